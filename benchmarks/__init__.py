@@ -1,0 +1,1 @@
+"""Benchmarks: speed is measured here, never in timed tests. `make bench` runs them all."""

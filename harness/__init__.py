@@ -1,0 +1,1 @@
+"""reachbench's engine: env specs, run protocol, run logs, registry and CLI."""

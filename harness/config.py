@@ -1,0 +1,94 @@
+"""A run's full config and its id: one run is a pure function of this."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from harness.envs import EnvSpec
+from harness.errors import ReachbenchError
+from harness.registry import load_algorithm
+from harness.validation import validate
+
+# Bumped when the protocol changes what a run measures, so old logs are not reused.
+PROTOCOL_VERSION = 1
+
+
+class Budget(BaseModel):
+    """How much real experience a run may collect."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    steps: int = Field(gt=0, description="real env steps")
+
+
+class EvalProtocol(BaseModel):
+    """Deterministic evaluation on a fixed, seeded set of goals at fixed real-step marks."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    every: int = Field(default=500, ge=0, description="real steps between evaluations; 0: only at start and end")
+    episodes: int = Field(default=20, gt=0, description="evaluation goals (one episode each)")
+
+
+class RunConfig(BaseModel):
+    """Everything that determines a run's results."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    algorithm: str
+    params: dict[str, Any]
+    env: EnvSpec
+    seed: int = Field(ge=0)
+    budget: Budget
+    evaluation: EvalProtocol = EvalProtocol()
+    protocol_version: int = PROTOCOL_VERSION
+
+    def canonical_json(self) -> str:
+        return json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+
+    @property
+    def run_id(self) -> str:
+        return hashlib.sha256(self.canonical_json().encode()).hexdigest()[:16]
+
+    def label(self) -> str:
+        return f"{self.algorithm} {self.env.label()} seed={self.seed}"
+
+
+def resolve_run_config(
+    algorithm: str,
+    params: dict[str, Any] | None,
+    env: dict[str, Any] | EnvSpec | None,
+    seed: int,
+    budget: dict[str, Any] | Budget,
+    evaluation: dict[str, Any] | EvalProtocol | None = None,
+    where: str = "run",
+) -> RunConfig:
+    """Validate every part and fill in defaults, so equal runs get equal ids.
+
+    `params` are checked against the algorithm's own config; the stored params are the
+    full, defaulted config, so omitting a default and spelling it out are the same run.
+    """
+    algo_cls = load_algorithm(algorithm)
+    algo_config = validate(algo_cls.Config, params, f"{where}: algorithm '{algorithm}' params")
+    env_spec = env if isinstance(env, EnvSpec) else validate(EnvSpec, env, f"{where}: env")
+    budget_obj = budget if isinstance(budget, Budget) else validate(Budget, budget, f"{where}: budget")
+    if evaluation is None:
+        eval_obj = EvalProtocol()
+    elif isinstance(evaluation, EvalProtocol):
+        eval_obj = evaluation
+    else:
+        eval_obj = validate(EvalProtocol, evaluation, f"{where}: evaluation")
+    if seed < 0:
+        raise ReachbenchError(f"{where}: seed must be >= 0 (got {seed})")
+    return RunConfig(
+        algorithm=algorithm,
+        params=algo_config.model_dump(mode="json"),
+        env=env_spec,
+        seed=seed,
+        budget=budget_obj,
+        evaluation=eval_obj,
+    )

@@ -1,0 +1,25 @@
+"""Simulator backends by name. A new backend adds one entry; callers never change."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import gymnasium as gym
+
+from harness.envs.task import ReachTask
+
+Builder = Callable[[ReachTask, int], gym.Env]
+
+
+def _mujoco(task: ReachTask, horizon: int) -> gym.Env:
+    from harness.envs.mujoco_fetch import build_mujoco
+
+    return build_mujoco(task, horizon)
+
+
+SIMULATORS: dict[str, Builder] = {"mujoco": _mujoco}
+
+# What the log records as the env's origin, per simulator.
+UPSTREAM_ENV_IDS: dict[str, Callable[[ReachTask], str]] = {
+    "mujoco": lambda task: {"sparse": "FetchReach-v4", "dense": "FetchReachDense-v4"}[task.reward],
+}

@@ -1,0 +1,214 @@
+"""The run protocol the harness owns for every algorithm.
+
+`RealStepRecorder` wraps the real env: it counts real steps, enforces the budget, records
+every episode and fires the evaluation marks. `Evaluator` runs the current policy
+deterministically on a fixed, seeded set of goals, identical for every algorithm that
+runs with the same seed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+
+from harness.algorithm import Observation
+from harness.envs import EnvSpec, goal_distance, make_env
+from harness.errors import BudgetExhausted, ReachbenchError
+
+# Spawn key that separates evaluation goals from the training env's stream.
+_EVAL_STREAM = 0xE7A1
+
+
+@dataclass
+class EpisodeRecord:
+    index: int
+    actor: str
+    start_step: int
+    end_step: int
+    length: int
+    ret: float
+    success: bool
+    final_distance: float
+    complete: bool
+    grip: np.ndarray
+    goal: np.ndarray
+
+
+@dataclass
+class _Trajectory:
+    actor: str
+    start_step: int
+    grip: list[np.ndarray] = field(default_factory=list)
+    goal: list[np.ndarray] = field(default_factory=list)
+    ret: float = 0.0
+    success: bool = False
+
+    @property
+    def length(self) -> int:
+        return len(self.grip) - 1
+
+
+class RealStepRecorder(gym.Wrapper):
+    """Counts and records every real env step; nothing an algorithm does bypasses it.
+
+    :param budget_steps: a step past this many raises `BudgetExhausted`
+    :param on_episode: receives each finished episode (also one cut short by `reset`)
+    :param actor: label of the actor whose episodes are recorded; algorithms with
+        several actors (MPC and TD3, say) set `recorder.actor` before each episode
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        budget_steps: int,
+        on_episode: Callable[[EpisodeRecord], None],
+        actor: str = "policy",
+    ) -> None:
+        super().__init__(env)
+        self.budget_steps = budget_steps
+        self.real_steps = 0
+        self.virtual_steps = 0
+        self.episodes = 0
+        self.actor = actor
+        self._on_episode = on_episode
+        self._marks: list[tuple[int, Callable[[int], None]]] = []
+        self._step_hooks: list[Callable[[int], None]] = []
+        self._trajectory: _Trajectory | None = None
+
+    def every(self, period: int, hook: Callable[[int], None]) -> None:
+        """Call `hook(real_steps)` after each step that completes a multiple of `period`."""
+        if period > 0:
+            self._marks.append((period, hook))
+
+    def on_step(self, hook: Callable[[int], None]) -> None:
+        self._step_hooks.append(hook)
+
+    def count_virtual(self, steps: int) -> None:
+        """Model-generated steps are counted apart and never as real ones."""
+        self.virtual_steps += steps
+
+    @property
+    def budget_left(self) -> int:
+        return self.budget_steps - self.real_steps
+
+    def reset(self, **kwargs: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        self.finish_episode(complete=True)
+        obs, info = self.env.reset(**kwargs)
+        self._trajectory = _Trajectory(actor=self.actor, start_step=self.real_steps)
+        self._append(obs)
+        return obs, info
+
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[dict[str, np.ndarray], SupportsFloat, bool, bool, dict[str, Any]]:
+        if self.real_steps >= self.budget_steps:
+            raise BudgetExhausted(f"budget of {self.budget_steps} real steps is spent")
+        if np.shape(action) != self.action_space.shape:
+            raise ReachbenchError(
+                f"action of shape {np.shape(action)} given to the env; expected {self.action_space.shape}"
+            )
+        if self._trajectory is None:
+            raise ReachbenchError("env.step() called before env.reset()")
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.real_steps += 1
+        self._trajectory.ret += float(reward)
+        self._trajectory.success = bool(info.get("is_success", False))
+        self._append(obs)
+        if terminated or truncated:
+            self.finish_episode(complete=True)
+        for hook in self._step_hooks:
+            hook(self.real_steps)
+        for period, hook in self._marks:
+            if self.real_steps % period == 0:
+                hook(self.real_steps)
+        return obs, reward, terminated, truncated, info
+
+    def finish_episode(self, complete: bool) -> None:
+        """Record the episode in progress, if it has any step; `complete=False` marks one
+        cut off by the end of the budget."""
+        trajectory, self._trajectory = self._trajectory, None
+        if trajectory is None or trajectory.length == 0:
+            return
+        grip = np.asarray(trajectory.grip, dtype=np.float32)
+        goal = np.asarray(trajectory.goal, dtype=np.float32)
+        record = EpisodeRecord(
+            index=self.episodes,
+            actor=trajectory.actor,
+            start_step=trajectory.start_step,
+            end_step=self.real_steps,
+            length=trajectory.length,
+            ret=trajectory.ret,
+            success=trajectory.success,
+            final_distance=float(goal_distance(grip[-1], goal[-1])),
+            complete=complete,
+            grip=grip,
+            goal=goal,
+        )
+        self.episodes += 1
+        self._on_episode(record)
+
+    def _append(self, obs: dict[str, np.ndarray]) -> None:
+        assert self._trajectory is not None
+        self._trajectory.grip.append(np.asarray(obs["achieved_goal"], dtype=np.float64).copy())
+        self._trajectory.goal.append(np.asarray(obs["desired_goal"], dtype=np.float64).copy())
+
+
+@dataclass(frozen=True)
+class EvalResult:
+    step: int
+    episodes: int
+    success_rate: float
+    mean_return: float
+    mean_final_distance: float
+    successes: list[bool]
+
+
+def evaluation_seeds(seed: int, count: int) -> list[int]:
+    """The evaluation goals' reset seeds: a pure function of the run seed."""
+    state = np.random.SeedSequence(entropy=seed, spawn_key=(_EVAL_STREAM,)).generate_state(count)
+    return [int(s) for s in state]
+
+
+def stack_observations(observations: list[dict[str, np.ndarray]]) -> Observation:
+    return {key: np.stack([o[key] for o in observations]) for key in observations[0]}
+
+
+class Evaluator:
+    """Runs `predict` on one full-horizon episode per evaluation goal, all in lockstep."""
+
+    def __init__(self, spec: EnvSpec, episodes: int, seed: int) -> None:
+        self.spec = spec
+        self.seeds = evaluation_seeds(seed, episodes)
+        self.envs = [make_env(spec) for _ in self.seeds]
+
+    def evaluate(self, predict: Callable[[Observation], np.ndarray], step: int, train_episodes: int) -> EvalResult:
+        observations = [env.reset(seed=s)[0] for env, s in zip(self.envs, self.seeds)]
+        returns = np.zeros(len(self.envs))
+        successes = np.zeros(len(self.envs), dtype=bool)
+        action_shape = self.envs[0].action_space.shape
+        for _ in range(self.spec.horizon):
+            actions = np.asarray(predict(stack_observations(observations)))
+            if actions.shape != (len(self.envs), *action_shape):
+                raise ReachbenchError(
+                    f"predict returned actions of shape {actions.shape}; expected {(len(self.envs), *action_shape)}"
+                )
+            for i, env in enumerate(self.envs):
+                observations[i], reward, _, _, info = env.step(actions[i])
+                returns[i] += float(reward)
+                successes[i] = bool(info.get("is_success", False))
+        distances = [float(goal_distance(o["achieved_goal"], o["desired_goal"])) for o in observations]
+        return EvalResult(
+            step=step,
+            episodes=train_episodes,
+            success_rate=float(successes.mean()),
+            mean_return=float(returns.mean()),
+            mean_final_distance=float(np.mean(distances)),
+            successes=[bool(s) for s in successes],
+        )
+
+    def close(self) -> None:
+        for env in self.envs:
+            env.close()

@@ -1,0 +1,69 @@
+"""Algorithms found through the `reachbench.algorithms` entry-point group.
+
+Built-ins and third-party plugins register the same way; nothing is patched at import.
+A plugin that fails to load is reported by name and never hides the others.
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass
+from importlib.metadata import EntryPoint, entry_points
+
+from harness.algorithm import Algorithm, AlgorithmConfig
+from harness.errors import ReachbenchError
+
+ENTRY_POINT_GROUP = "reachbench.algorithms"
+
+
+@dataclass(frozen=True)
+class PluginProblem:
+    name: str
+    reason: str
+
+
+def _entry_points() -> dict[str, EntryPoint]:
+    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+
+
+def available_names() -> list[str]:
+    return sorted(_entry_points())
+
+
+def _check_contract(name: str, obj: object) -> type[Algorithm]:
+    if not (inspect.isclass(obj) and issubclass(obj, Algorithm)):
+        raise ReachbenchError(f"plugin '{name}': {obj!r} is not a subclass of harness.algorithm.Algorithm")
+    if inspect.isabstract(obj):
+        missing = ", ".join(sorted(obj.__abstractmethods__))
+        raise ReachbenchError(f"plugin '{name}': does not implement {missing}")
+    config = getattr(obj, "Config", None)
+    if config is AlgorithmConfig or not (inspect.isclass(config) and issubclass(config, AlgorithmConfig)):
+        raise ReachbenchError(
+            f"plugin '{name}': lacks a config (set `Config` to a subclass of AlgorithmConfig)"
+        )
+    return obj
+
+
+def load_algorithm(name: str) -> type[Algorithm]:
+    """The algorithm class registered as `name`, checked against the contract."""
+    points = _entry_points()
+    if name not in points:
+        available = ", ".join(sorted(points)) or "none"
+        raise ReachbenchError(f"unknown algorithm '{name}' (available: {available})")
+    try:
+        obj = points[name].load()
+    except Exception as error:  # a broken plugin must not take the harness down
+        raise ReachbenchError(f"plugin '{name}' failed to import: {type(error).__name__}: {error}") from None
+    return _check_contract(name, obj)
+
+
+def load_all() -> tuple[dict[str, type[Algorithm]], list[PluginProblem]]:
+    """Every registered algorithm that loads, and a problem entry for each that does not."""
+    loaded: dict[str, type[Algorithm]] = {}
+    problems: list[PluginProblem] = []
+    for name in available_names():
+        try:
+            loaded[name] = load_algorithm(name)
+        except ReachbenchError as error:
+            problems.append(PluginProblem(name, str(error)))
+    return loaded, problems

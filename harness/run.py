@@ -1,0 +1,84 @@
+"""Executing one run: env + algorithm + protocol -> one finished MCAP log."""
+
+from __future__ import annotations
+
+import random
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from harness.config import RunConfig
+from harness.envs import make_env, upstream_env_id
+from harness.errors import BudgetExhausted
+from harness.protocol import Evaluator, EvalResult, RealStepRecorder
+from harness.provenance import provenance
+from harness.registry import load_algorithm
+from harness.runlog.writer import RunLogWriter, TrainingLog
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def execute_run(config: RunConfig, results_dir: Path, progress: bool = False) -> Path:
+    """Run `config` to the end of its budget and return the path of its finished log.
+
+    On any exception the partial log is removed and the exception propagates; a
+    finished log is only ever created by the final rename.
+    """
+    # One torch thread per training process: the cores go to parallel runs.
+    torch.set_num_threads(1)
+    seed_everything(config.seed)
+    algo_cls = load_algorithm(config.algorithm)
+    algo_config = algo_cls.Config.model_validate(config.params)
+    meta = provenance()
+    meta["env_id"] = upstream_env_id(config.env)
+    writer = RunLogWriter(results_dir, config, meta)
+    evaluator: Evaluator | None = None
+    bar = tqdm(total=config.budget.steps, desc=config.label(), unit="step", disable=not progress, leave=False)
+    try:
+        recorder = RealStepRecorder(
+            make_env(config.env), config.budget.steps, writer.episode, actor=algo_cls.default_actor
+        )
+        recorder.reset(seed=config.seed)
+        algorithm = algo_cls(algo_config, recorder, config.seed, TrainingLog(writer, recorder))
+        evaluator = Evaluator(config.env, config.evaluation.episodes, config.seed)
+        evaluations: list[EvalResult] = []
+
+        def evaluate(step: int) -> None:
+            result = evaluator.evaluate(algorithm.predict, step, recorder.episodes)
+            evaluations.append(result)
+            writer.evaluation(result)
+            bar.set_postfix(success=f"{result.success_rate:.2f}")
+
+        recorder.on_step(lambda _: bar.update(1))
+        recorder.every(config.evaluation.every, evaluate)
+        started = time.perf_counter()
+        evaluate(0)
+        try:
+            algorithm.train(config.budget.steps)
+        except BudgetExhausted:
+            pass
+        recorder.finish_episode(complete=False)
+        if evaluations[-1].step != recorder.real_steps:
+            evaluate(recorder.real_steps)
+        summary = {
+            "real_steps": recorder.real_steps,
+            "virtual_steps": recorder.virtual_steps,
+            "episodes": recorder.episodes,
+            "final_success_rate": evaluations[-1].success_rate,
+            "wall_seconds": round(time.perf_counter() - started, 3),
+        }
+        return writer.finish(summary)
+    except BaseException:
+        writer.abort()
+        raise
+    finally:
+        bar.close()
+        if evaluator is not None:
+            evaluator.close()

@@ -1,0 +1,1 @@
+"""One run = one MCAP file: written by `writer`, read back by `reader`."""

@@ -1,0 +1,67 @@
+"""Channels and JSON schemas of a run log. Every file carries these, so it reads back
+without this code."""
+
+from __future__ import annotations
+
+from typing import Any
+
+_ARRAY_3D = {
+    "type": "array",
+    "description": "one [x, y, z] per recorded state, the reset state first",
+    "items": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+}
+
+EPISODE_SCHEMA: dict[str, Any] = {
+    "title": "reachbench.Episode",
+    "type": "object",
+    "properties": {
+        "index": {"type": "integer", "description": "episode number in the run, from 0"},
+        "actor": {"type": "string", "description": "which actor acted (td3, mpc, ...)"},
+        "start_step": {"type": "integer", "description": "real steps before the episode"},
+        "end_step": {"type": "integer", "description": "real steps after the episode"},
+        "length": {"type": "integer"},
+        "return": {"type": "number"},
+        "success": {"type": "boolean", "description": "is_success at the last step"},
+        "final_distance": {"type": "number", "description": "grip-goal distance at the end, m"},
+        "complete": {"type": "boolean", "description": "false: cut off by the end of the budget"},
+        "grip": _ARRAY_3D,
+        "goal": _ARRAY_3D,
+    },
+    "required": ["index", "actor", "start_step", "end_step", "length", "return", "success"],
+}
+
+EVALUATION_SCHEMA: dict[str, Any] = {
+    "title": "reachbench.Evaluation",
+    "type": "object",
+    "properties": {
+        "step": {"type": "integer", "description": "real steps when evaluated"},
+        "episodes": {"type": "integer", "description": "training episodes finished by then"},
+        "success_rate": {"type": "number"},
+        "mean_return": {"type": "number"},
+        "mean_final_distance": {"type": "number"},
+        "successes": {"type": "array", "items": {"type": "boolean"}, "description": "per evaluation goal"},
+    },
+    "required": ["step", "success_rate", "mean_return"],
+}
+
+RECORD_SCHEMA: dict[str, Any] = {
+    "title": "reachbench.Record",
+    "type": "object",
+    "description": "named scalar values at a real step (losses, model errors, ...)",
+    "properties": {
+        "step": {"type": "integer", "description": "real steps when recorded"},
+        "virtual_steps": {"type": "integer"},
+        "values": {"type": "object", "additionalProperties": {"type": "number"}},
+    },
+    "required": ["step", "values"],
+}
+
+CHANNELS: dict[str, dict[str, Any]] = {
+    "/episodes": EPISODE_SCHEMA,
+    "/evaluations": EVALUATION_SCHEMA,
+    "/losses": RECORD_SCHEMA,
+    "/model": RECORD_SCHEMA,
+}
+
+RUN_METADATA = "run"
+SUMMARY_METADATA = "summary"

@@ -1,0 +1,140 @@
+"""Writing one run's MCAP log: zstd chunks, one message per episode, schemas embedded.
+
+The file is written as `<run_id>.mcap.partial` and renamed to `<run_id>.mcap` only when
+the run finished, so a killed run never leaves a file that looks complete.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from mcap.writer import CompressionType, Writer
+
+from harness.runlog.schema import CHANNELS, RUN_METADATA, SUMMARY_METADATA
+
+if TYPE_CHECKING:
+    from harness.config import RunConfig
+    from harness.protocol import EpisodeRecord, EvalResult, RealStepRecorder
+
+FINISHED_SUFFIX = ".mcap"
+PARTIAL_SUFFIX = ".mcap.partial"
+
+
+def log_path(results_dir: Path, run_id: str) -> Path:
+    return Path(results_dir) / f"{run_id}{FINISHED_SUFFIX}"
+
+
+def _json(payload: Any) -> bytes:
+    return json.dumps(payload, separators=(",", ":")).encode()
+
+
+class RunLogWriter:
+    def __init__(self, results_dir: Path, config: RunConfig, provenance: dict[str, Any]) -> None:
+        self.final_path = log_path(results_dir, config.run_id)
+        self.partial_path = self.final_path.with_name(config.run_id + PARTIAL_SUFFIX)
+        self.final_path.parent.mkdir(parents=True, exist_ok=True)
+        self._stream = open(self.partial_path, "wb")
+        self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
+        self._writer.start(profile="reachbench", library="reachbench")
+        self._channels: dict[str, int] = {}
+        self._sequence = 0
+        for topic, schema in CHANNELS.items():
+            schema_id = self._writer.register_schema(
+                name=schema["title"], encoding="jsonschema", data=_json(schema)
+            )
+            self._channels[topic] = self._writer.register_channel(
+                topic=topic, message_encoding="json", schema_id=schema_id
+            )
+        self._writer.add_metadata(
+            RUN_METADATA,
+            {
+                "run_id": config.run_id,
+                "label": config.label(),
+                "config": config.canonical_json(),
+                "seed": str(config.seed),
+                "algorithm": config.algorithm,
+                "provenance": json.dumps(provenance, sort_keys=True),
+                "started_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            },
+        )
+
+    def _add(self, topic: str, payload: dict[str, Any]) -> None:
+        now = time.time_ns()
+        self._writer.add_message(
+            channel_id=self._channels[topic], log_time=now, publish_time=now,
+            data=_json(payload), sequence=self._sequence,
+        )
+        self._sequence += 1
+
+    def episode(self, record: EpisodeRecord) -> None:
+        self._add(
+            "/episodes",
+            {
+                "index": record.index,
+                "actor": record.actor,
+                "start_step": record.start_step,
+                "end_step": record.end_step,
+                "length": record.length,
+                "return": record.ret,
+                "success": record.success,
+                "final_distance": record.final_distance,
+                "complete": record.complete,
+                "grip": record.grip.round(5).tolist(),
+                "goal": record.goal.round(5).tolist(),
+            },
+        )
+
+    def evaluation(self, result: EvalResult) -> None:
+        self._add(
+            "/evaluations",
+            {
+                "step": result.step,
+                "episodes": result.episodes,
+                "success_rate": result.success_rate,
+                "mean_return": result.mean_return,
+                "mean_final_distance": result.mean_final_distance,
+                "successes": result.successes,
+            },
+        )
+
+    def record(self, topic: str, step: int, virtual_steps: int, values: dict[str, float]) -> None:
+        self._add(topic, {"step": step, "virtual_steps": virtual_steps, "values": values})
+
+    def finish(self, summary: dict[str, Any]) -> Path:
+        """Close the file and give it its finished name."""
+        self._writer.add_metadata(SUMMARY_METADATA, {k: json.dumps(v) for k, v in summary.items()})
+        self._writer.finish()
+        self._stream.flush()
+        os.fsync(self._stream.fileno())
+        self._stream.close()
+        os.replace(self.partial_path, self.final_path)
+        return self.final_path
+
+    def abort(self) -> None:
+        """Drop the partial file of a run that raised."""
+        if not self._stream.closed:
+            self._stream.close()
+        self.partial_path.unlink(missing_ok=True)
+
+
+class TrainingLog:
+    """What an algorithm may write: per-update scalars, stamped with the real-step count."""
+
+    def __init__(self, writer: RunLogWriter, recorder: RealStepRecorder) -> None:
+        self._writer = writer
+        self._recorder = recorder
+
+    def losses(self, **values: float) -> None:
+        self._put("/losses", values)
+
+    def model(self, **values: float) -> None:
+        """Dynamics-model training records (training curve, validation error, gate)."""
+        self._put("/model", values)
+
+    def _put(self, topic: str, values: dict[str, float]) -> None:
+        clean = {k: float(v) for k, v in values.items()}
+        self._writer.record(topic, self._recorder.real_steps, self._recorder.virtual_steps, clean)

@@ -1,0 +1,74 @@
+import json
+import subprocess
+import sys
+import sysconfig
+import textwrap
+
+import numpy as np
+
+from harness.config import resolve_run_config
+from harness.protocol import EpisodeRecord
+from harness.run import execute_run
+from harness.runlog.reader import load_results, read_run
+from harness.runlog.writer import RunLogWriter
+
+
+def _config(seed=0):
+    return resolve_run_config("oracle", {}, {"horizon": 20}, seed, {"steps": 60}, {"every": 20, "episodes": 3})
+
+
+def test_stock_mcap_reader_opens_the_log_without_project_code(results_dir):
+    path = execute_run(_config(), results_dir)
+    script = textwrap.dedent(
+        f"""
+        import importlib.util, json, sys
+        sys.path.append({sysconfig.get_paths()["purelib"]!r})
+        assert importlib.util.find_spec("harness") is None, "project code is importable"
+        from mcap.reader import make_reader
+        with open({str(path)!r}, "rb") as f:
+            reader = make_reader(f)
+            summary = reader.get_summary()
+            schemas = {{s.name: json.loads(s.data) for s in summary.schemas.values()}}
+            topics = {{c.id: c.topic for c in summary.channels.values()}}
+            counts = {{topics[k]: v for k, v in summary.statistics.channel_message_counts.items()}}
+            meta = {{m.name: dict(m.metadata) for m in reader.iter_metadata()}}
+            first = next(reader.iter_messages(topics=["/episodes"]))[2]
+        print(json.dumps({{"schemas": sorted(schemas), "counts": counts, "meta": meta,
+                          "compression": summary.chunk_indexes[0].compression,
+                          "first": json.loads(first.data)}}))
+        """
+    )
+    # -S: no site-packages .pth files, so the editable install of the project is invisible.
+    out = subprocess.run([sys.executable, "-S", "-c", script], capture_output=True, text=True, check=True, cwd="/")
+    found = json.loads(out.stdout)
+    assert found["schemas"] == ["reachbench.Episode", "reachbench.Evaluation", "reachbench.Record"]
+    assert found["counts"]["/episodes"] == 3
+    assert found["counts"]["/evaluations"] == 4
+    assert found["compression"] == "zstd"
+    run = found["meta"]["run"]
+    config = json.loads(run["config"])
+    assert config["algorithm"] == "oracle" and config["env"]["horizon"] == 20
+    versions = json.loads(run["provenance"])["versions"]
+    assert {"gymnasium-robotics", "mujoco", "pybullet", "torch", "stable-baselines3"} <= set(versions)
+    assert "git_commit" in json.loads(run["provenance"])
+    assert len(found["first"]["grip"]) == 21
+
+
+def test_an_unfinished_log_never_looks_finished(results_dir):
+    config = _config()
+    writer = RunLogWriter(results_dir, config, {})
+    grip = np.zeros((2, 3), dtype=np.float32)
+    writer.episode(EpisodeRecord(0, "x", 0, 1, 1, -1.0, False, 0.1, True, grip, grip))
+    assert not writer.final_path.exists() and writer.partial_path.exists()
+    writer.abort()
+    assert list(results_dir.iterdir()) == []
+
+
+def test_loader_combines_runs_into_frames(results_dir):
+    for seed in (0, 1):
+        execute_run(_config(seed), results_dir)
+    results = load_results([results_dir])
+    assert sorted(results.runs.seed) == [0, 1]
+    assert len(results.episodes) == 6 and len(results.evaluations) == 8
+    assert {"run_id", "algorithm", "env.reward", "params.gain", "return", "success"} <= set(results.episodes.columns)
+    assert read_run(next(results_dir.glob("*.mcap"))).summary["real_steps"] == 60
