@@ -9,7 +9,7 @@ import warnings
 from benchmarks.common import Row, format_table
 
 # Each module has `run() -> list[Row]`; later issues add theirs here.
-BENCHMARKS = ["harness_overhead"]
+BENCHMARKS = ["harness_overhead", "suite_parallelism"]
 
 
 def main(argv: list[str]) -> int:

@@ -18,6 +18,7 @@ from benchmarks.common import Row
 from harness.config import resolve_run_config
 from harness.envs import make_env
 from harness.run import execute_run, seed_everything
+from harness.runlog.reader import read_run
 
 STEPS = 1500
 PARAMS = {"her": True, "learning_starts": 100}
@@ -33,10 +34,11 @@ def _bare_sb3_steps_per_second(config) -> float:
 
 
 def _harness_steps_per_second(config) -> float:
+    """Timed like the bare run: from the start of training to its end (the run's
+    `wall_seconds`), so building the SB3 model is outside both measurements."""
     with tempfile.TemporaryDirectory() as tmp:
-        started = time.perf_counter()
-        execute_run(config, Path(tmp))
-        return STEPS / (time.perf_counter() - started)
+        summary = read_run(execute_run(config, Path(tmp))).summary
+        return summary["real_steps"] / summary["wall_seconds"]
 
 
 def run() -> list[Row]:

@@ -44,7 +44,74 @@ def _merge_assignments(values: list[str] | None, flag: str) -> dict[str, Any]:
     return merged
 
 
+def _load_suites(args: argparse.Namespace) -> list:
+    from harness.suite import load_suite
+
+    return [load_suite(path, args.profile) for path in args.suites]
+
+
 def cmd_run(args: argparse.Namespace) -> int:
+    if args.suites:
+        if args.algo or args.set or args.env or args.steps is not None:
+            raise ReachbenchError("run: give either suite files or --algo/--set/--env/--steps, not both")
+        return _run_suites(args)
+    return _run_single(args)
+
+
+def _run_suites(args: argparse.Namespace) -> int:
+    from harness.executors import LocalProcessExecutor
+    from harness.runner import plan_suite, run_suite
+    from harness.store import ResultStore
+
+    if args.jobs is not None and args.jobs <= 0:
+        raise ReachbenchError(f"run: --jobs must be a positive number of worker processes (got {args.jobs})")
+    suites = _load_suites(args)  # every file is validated before any run starts
+    store = ResultStore(Path(args.out))
+    if args.dry_run:
+        for suite in suites:
+            _print_status(plan_suite(suite, store))
+        return 0
+    executor = LocalProcessExecutor(args.jobs)
+    failed = []
+    try:
+        for suite in suites:
+            report = run_suite(suite, store, executor, retry_failed=args.retry_failed)
+            failed += [(o.run_id, o.label) for o in report.failed]
+            failed += [(r.run_id, r.label) for r in report.skipped_failed]
+    except KeyboardInterrupt:
+        print("reachbench: interrupted; finished logs are kept, the next `run` redoes only unfinished runs", file=sys.stderr)
+        return 130
+    if failed:
+        print(f"{len(failed)} run(s) failed (details in {store.root}/<run_id>.failed.json; rerun them with --retry-failed):")
+        for run_id, label in failed:
+            print(f"  {run_id}  {label}")
+        return 1
+    return 0
+
+
+def _print_status(plan) -> None:
+    suite = plan.suite
+    print(f"{suite.name} ({suite.path}{', profile ' + suite.profile if suite.profile else ''}): {len(suite.runs)} runs")
+    for run in suite.runs:
+        config = run.config
+        budget = config.budget
+        amount = f"{budget.steps} steps" if budget.steps else f"{budget.episodes} episodes"
+        print(f"  {plan.status[run.run_id]:<8} {run.run_id}  {run.label:<24} {config.env.label():<28} seed={config.seed:<3} {amount}")
+    counts = {s: sum(1 for v in plan.status.values() if v == s) for s in ("done", "missing", "failed")}
+    print("  " + ", ".join(f"{n} {s}" for s, n in counts.items()))
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    from harness.runner import plan_suite
+    from harness.store import ResultStore
+
+    store = ResultStore(Path(args.out))
+    for suite in _load_suites(args):
+        _print_status(plan_suite(suite, store))
+    return 0
+
+
+def _run_single(args: argparse.Namespace) -> int:
     from harness.config import resolve_run_config
     from harness.run import execute_run
 
@@ -95,7 +162,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
-    run = sub.add_parser("run", help="run one algorithm on one env spec and seed; writes one MCAP log")
+    run = sub.add_parser(
+        "run",
+        help="run suite files, or one algorithm on one env spec and seed; one MCAP log per run",
+        description="`reachbench run SUITE.yaml...` runs every missing run of the suites in parallel; "
+        "`reachbench run --algo NAME ...` runs one run.",
+    )
+    run.add_argument("suites", nargs="*", metavar="SUITE.yaml", help="suite files to run")
+    run.add_argument("--profile", help="suite profile overriding seeds and budgets (e.g. quick, paper)")
+    run.add_argument("--jobs", type=int, help="parallel worker processes (default: number of cores)")
+    run.add_argument("--dry-run", action="store_true", help="print the expanded runs and their status; run nothing")
+    run.add_argument("--retry-failed", action="store_true", help="rerun only the runs that failed before")
     run.add_argument("--algo", help="algorithm name (see `reachbench algorithms`)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE[,...]", help="algorithm params, e.g. her=true")
     run.add_argument("--env", action="append", metavar="KEY=VALUE[,...]",
@@ -104,9 +181,15 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--steps", type=int, help="budget in real env steps")
     run.add_argument("--eval-every", type=int, default=500, help="real steps between evaluations (0: start and end only)")
     run.add_argument("--eval-episodes", type=int, default=20, help="evaluation goals")
-    run.add_argument("--out", default="results/adhoc", help="directory for the run log (default: results/adhoc)")
+    run.add_argument("--out", default="results", help="results directory for run logs (default: results)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=cmd_run)
+
+    status = sub.add_parser("status", help="show per run of the suites: done / missing / failed; runs nothing")
+    status.add_argument("suites", nargs="+", metavar="SUITE.yaml")
+    status.add_argument("--profile", help="suite profile")
+    status.add_argument("--out", default="results", help="results directory (default: results)")
+    status.set_defaults(handler=cmd_status)
 
     algos = sub.add_parser("algorithms", help="list registered algorithms with their config fields and defaults")
     algos.set_defaults(handler=cmd_algorithms)

@@ -6,7 +6,7 @@ import hashlib
 import json
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from harness.envs import EnvSpec
 from harness.errors import ReachbenchError
@@ -18,11 +18,24 @@ PROTOCOL_VERSION = 1
 
 
 class Budget(BaseModel):
-    """How much real experience a run may collect."""
+    """How much real experience a run may collect: real steps, episodes, or both
+    (whichever is reached first)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    steps: int = Field(gt=0, description="real env steps")
+    steps: int | None = Field(default=None, gt=0, description="real env steps")
+    episodes: int | None = Field(default=None, gt=0, description="real episodes (the paper's x axis)")
+
+    @model_validator(mode="after")
+    def _at_least_one(self) -> "Budget":
+        if self.steps is None and self.episodes is None:
+            raise ValueError("give steps, episodes or both")
+        return self
+
+    def max_steps(self, horizon: int) -> int:
+        """An upper bound on real steps; episodes never exceed `horizon` steps."""
+        by_episodes = self.episodes * horizon if self.episodes is not None else None
+        return min(v for v in (self.steps, by_episodes) if v is not None)
 
 
 class EvalProtocol(BaseModel):
@@ -72,7 +85,10 @@ def resolve_run_config(
     `params` are checked against the algorithm's own config; the stored params are the
     full, defaulted config, so omitting a default and spelling it out are the same run.
     """
-    algo_cls = load_algorithm(algorithm)
+    try:
+        algo_cls = load_algorithm(algorithm)
+    except ReachbenchError as error:
+        raise ReachbenchError(f"{where}: {error}") from None
     algo_config = validate(algo_cls.Config, params, f"{where}: algorithm '{algorithm}' params")
     env_spec = env if isinstance(env, EnvSpec) else validate(EnvSpec, env, f"{where}: env")
     budget_obj = budget if isinstance(budget, Budget) else validate(Budget, budget, f"{where}: budget")

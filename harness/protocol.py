@@ -55,6 +55,7 @@ class RealStepRecorder(gym.Wrapper):
     """Counts and records every real env step; nothing an algorithm does bypasses it.
 
     :param budget_steps: a step past this many raises `BudgetExhausted`
+    :param budget_episodes: likewise, a step once this many episodes have finished
     :param on_episode: receives each finished episode (also one cut short by `reset`)
     :param actor: label of the actor whose episodes are recorded; algorithms with
         several actors (MPC and TD3, say) set `recorder.actor` before each episode
@@ -66,9 +67,11 @@ class RealStepRecorder(gym.Wrapper):
         budget_steps: int,
         on_episode: Callable[[EpisodeRecord], None],
         actor: str = "policy",
+        budget_episodes: int | None = None,
     ) -> None:
         super().__init__(env)
         self.budget_steps = budget_steps
+        self.budget_episodes = budget_episodes
         self.real_steps = 0
         self.virtual_steps = 0
         self.episodes = 0
@@ -106,6 +109,8 @@ class RealStepRecorder(gym.Wrapper):
     ) -> tuple[dict[str, np.ndarray], SupportsFloat, bool, bool, dict[str, Any]]:
         if self.real_steps >= self.budget_steps:
             raise BudgetExhausted(f"budget of {self.budget_steps} real steps is spent")
+        if self.budget_episodes is not None and self.episodes >= self.budget_episodes:
+            raise BudgetExhausted(f"budget of {self.budget_episodes} episodes is spent")
         if np.shape(action) != self.action_space.shape:
             raise ReachbenchError(
                 f"action of shape {np.shape(action)} given to the env; expected {self.action_space.shape}"

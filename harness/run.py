@@ -40,10 +40,12 @@ def execute_run(config: RunConfig, results_dir: Path, progress: bool = False) ->
     meta["env_id"] = upstream_env_id(config.env)
     writer = RunLogWriter(results_dir, config, meta)
     evaluator: Evaluator | None = None
-    bar = tqdm(total=config.budget.steps, desc=config.label(), unit="step", disable=not progress, leave=False)
+    max_steps = config.budget.max_steps(config.env.horizon)
+    bar = tqdm(total=max_steps, desc=config.label(), unit="step", disable=not progress, leave=False)
     try:
         recorder = RealStepRecorder(
-            make_env(config.env), config.budget.steps, writer.episode, actor=algo_cls.default_actor
+            make_env(config.env), max_steps, writer.episode,
+            actor=algo_cls.default_actor, budget_episodes=config.budget.episodes,
         )
         recorder.reset(seed=config.seed)
         algorithm = algo_cls(algo_config, recorder, config.seed, TrainingLog(writer, recorder))
@@ -61,7 +63,7 @@ def execute_run(config: RunConfig, results_dir: Path, progress: bool = False) ->
         started = time.perf_counter()
         evaluate(0)
         try:
-            algorithm.train(config.budget.steps)
+            algorithm.train(max_steps)
         except BudgetExhausted:
             pass
         recorder.finish_episode(complete=False)

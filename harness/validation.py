@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+import typing
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
@@ -9,24 +11,48 @@ from pydantic import BaseModel, ValidationError
 from harness.errors import ReachbenchError
 
 
-def _key_path(loc: tuple[Any, ...]) -> str:
-    return ".".join(str(part) for part in loc) or "<root>"
+def key_path(loc: tuple[Any, ...] | list[Any]) -> str:
+    """('algorithms', 1, 'name') -> 'algorithms[1].name'."""
+    text = ""
+    for part in loc:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text or "<root>"
+
+
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    if inspect.isclass(annotation) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for arg in typing.get_args(annotation) for m in _models_in(arg)]
+
+
+def _model_at(model: type[BaseModel], loc: tuple[Any, ...]) -> type[BaseModel]:
+    """The (nested) model that owns the last key of `loc`, to list its allowed keys."""
+    current = model
+    for part in loc[:-1]:
+        field = current.model_fields.get(part) if isinstance(part, str) else None
+        if field is None:
+            continue
+        nested = _models_in(field.annotation)
+        if nested:
+            current = nested[0]
+    return current
 
 
 def describe_validation_error(error: ValidationError, model: type[BaseModel], where: str) -> str:
-    """One line per problem: `<where>: key 'a.b': <what is wrong> (allowed: ...)`."""
-    allowed = ", ".join(sorted(model.model_fields))
-    lines = []
+    """One clause per problem: `<where>: key 'a.b': <what is wrong> (allowed: ...)`."""
+    clauses = []
     for problem in error.errors():
-        key = _key_path(problem["loc"])
+        loc = tuple(problem["loc"])
+        key = key_path(loc)
         if problem["type"] == "extra_forbidden":
-            lines.append(f"{where}: unknown key '{key}' (allowed: {allowed})")
+            allowed = ", ".join(_model_at(model, loc).model_fields)
+            clauses.append(f"{where}: unknown key '{key}' (allowed: {allowed})")
         elif problem["type"] == "missing":
-            lines.append(f"{where}: missing key '{key}'")
+            clauses.append(f"{where}: missing key '{key}'")
         else:
-            got = problem.get("input")
-            lines.append(f"{where}: key '{key}': {problem['msg']} (got {got!r})")
-    return "; ".join(lines)
+            message = problem["msg"].removeprefix("Value error, ")
+            clauses.append(f"{where}: key '{key}': {message} (got {problem.get('input')!r})")
+    return "; ".join(clauses)
 
 
 def validate(model: type[BaseModel], data: Any, where: str) -> Any:

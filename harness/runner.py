@@ -1,0 +1,87 @@
+"""Running a suite: which runs are done, missing or failed, and executing the rest."""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import TextIO
+
+from tqdm import tqdm
+
+from harness.executors import Executor, RunOutcome, RunTask
+from harness.store import ResultStore, RunStatus
+from harness.suite import Suite, SuiteRun
+
+
+@dataclass
+class SuitePlan:
+    suite: Suite
+    status: dict[str, RunStatus]
+
+    def runs_with(self, status: RunStatus) -> list[SuiteRun]:
+        return [run for run in self.suite.runs if self.status[run.run_id] == status]
+
+
+def plan_suite(suite: Suite, store: ResultStore) -> SuitePlan:
+    return SuitePlan(suite, {run.run_id: store.status(run.run_id) for run in suite.runs})
+
+
+@dataclass
+class SuiteReport:
+    started: list[str] = field(default_factory=list)
+    finished: list[str] = field(default_factory=list)
+    failed: list[RunOutcome] = field(default_factory=list)
+    skipped_failed: list[SuiteRun] = field(default_factory=list)
+
+
+def run_suite(
+    suite: Suite,
+    store: ResultStore,
+    executor: Executor,
+    retry_failed: bool = False,
+    out: TextIO | None = None,
+) -> SuiteReport:
+    """Run every missing run (or, with `retry_failed`, only the failed ones)."""
+    out = out or sys.stdout
+    plan = plan_suite(suite, store)
+    done = plan.runs_with("done")
+    failed_before = plan.runs_with("failed")
+    to_run = failed_before if retry_failed else plan.runs_with("missing")
+    report = SuiteReport(skipped_failed=[] if retry_failed else failed_before)
+    print(
+        f"{suite.name}: {len(suite.runs)} runs; {len(done)} already done, {len(failed_before)} failed before, "
+        f"{len(to_run)} to run" + (f" (profile {suite.profile})" if suite.profile else ""),
+        file=out,
+    )
+    if not to_run:
+        print(f"{suite.name}: nothing to run", file=out)
+        return report
+    tasks = [RunTask(run.run_id, run.label, run.config.model_dump_json()) for run in to_run]
+    labels = {run.run_id: f"{run.label} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run}
+    report.started = [t.run_id for t in tasks]
+    bar = tqdm(total=len(tasks), desc=suite.name, unit="run", file=out, dynamic_ncols=True)
+    started = time.perf_counter()
+
+    def on_outcome(outcome: RunOutcome) -> None:
+        if outcome.ok:
+            store.clear_failure(outcome.run_id)
+            report.finished.append(outcome.run_id)
+            bar.write(f"done    {outcome.run_id}  {labels[outcome.run_id]}  ({outcome.seconds:.0f}s)", file=out)
+        else:
+            run = next(r for r in to_run if r.run_id == outcome.run_id)
+            path = store.record_failure(outcome.run_id, outcome.label, run.config.model_dump_json(), outcome.error or "")
+            report.failed.append(outcome)
+            last_line = (outcome.error or "").strip().splitlines()[-1:] or ["?"]
+            bar.write(f"FAILED  {outcome.run_id}  {labels[outcome.run_id]}: {last_line[0]}  (traceback: {path})", file=out)
+        bar.update(1)
+
+    try:
+        executor.run(tasks, store.root, on_outcome)
+    finally:
+        bar.close()
+    print(
+        f"{suite.name}: {len(report.finished)} finished, {len(report.failed)} failed in {time.perf_counter() - started:.0f}s",
+        file=out,
+    )
+    return report

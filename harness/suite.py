@@ -1,0 +1,205 @@
+"""Suite files: declarative YAML that crosses algorithms x env specs x seeds x params.
+
+A suite expands to a list of `RunConfig`s; everything is validated before any run starts,
+with errors that name the file, the key path and what is allowed.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from harness.config import Budget, EvalProtocol, RunConfig, resolve_run_config
+from harness.envs import EnvSpec
+from harness.errors import ReachbenchError
+from harness.validation import validate
+
+Scalar = str | int | float | bool
+
+
+def _non_empty_axes(axes: dict[str, Any]) -> dict[str, Any]:
+    for key, value in axes.items():
+        if isinstance(value, list) and not value:
+            raise ValueError(f"axis '{key}' is empty (give at least one value)")
+    return axes
+
+
+class AlgorithmEntry(BaseModel):
+    """One algorithm of the suite: fixed params, and params crossed as axes."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str
+    label: str | None = Field(default=None, description="name in figures and status (default: name)")
+    params: dict[str, Any] = {}
+    axes: dict[str, list[Any]] = Field(default={}, description="param -> values, crossed")
+
+    _check_axes = field_validator("axes")(classmethod(lambda cls, v: _non_empty_axes(v)))
+
+    @property
+    def display(self) -> str:
+        return self.label or self.name
+
+
+class Profile(BaseModel):
+    """Overrides for a named profile (`--profile quick|paper`)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    seeds: list[int] | None = Field(default=None, min_length=1)
+    budget: Budget | None = None
+    evaluation: EvalProtocol | None = None
+    env: dict[str, Scalar | list[Scalar]] | None = None
+
+
+class IncludeEntry(BaseModel):
+    """A single extra combination added to the grid."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    algorithm: AlgorithmEntry
+    env: dict[str, Scalar] = {}
+    seed: int = Field(ge=0)
+
+
+class SuiteFile(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    description: str = ""
+    algorithms: list[AlgorithmEntry] = Field(min_length=1)
+    env: dict[str, Scalar | list[Scalar]] = Field(default={}, description="env spec field -> value or list (an axis)")
+    seeds: list[int] = Field(min_length=1)
+    budget: Budget
+    evaluation: EvalProtocol = EvalProtocol()
+    exclude: list[dict[str, Scalar]] = Field(default=[], description="drop combinations matching all given keys")
+    include: list[IncludeEntry] = []
+    profiles: dict[str, Profile] = {}
+    # Declared here, interpreted by the report (harness.reports); kept raw so the runner
+    # does not depend on the report.
+    figures: list[dict[str, Any]] = []
+    claims: list[dict[str, Any]] = []
+
+    _check_env = field_validator("env")(classmethod(lambda cls, v: _non_empty_axes(v)))
+
+    @field_validator("seeds")
+    @classmethod
+    def _seeds_non_negative(cls, seeds: list[int]) -> list[int]:
+        if any(s < 0 for s in seeds):
+            raise ValueError("seeds must be >= 0")
+        return seeds
+
+
+class SuiteRun(BaseModel):
+    """One expanded run with the labels that figures and status select on."""
+
+    model_config = ConfigDict(frozen=True)
+
+    label: str
+    config: RunConfig
+
+    @property
+    def run_id(self) -> str:
+        return self.config.run_id
+
+    def selectors(self) -> dict[str, Any]:
+        """Keys `exclude`, figures and claims match on: algorithm, label, seed, env.*, params.*."""
+        values: dict[str, Any] = {
+            "algorithm": self.config.algorithm,
+            "label": self.label,
+            "seed": self.config.seed,
+        }
+        values.update({f"env.{k}": v for k, v in self.config.env.model_dump().items()})
+        values.update({f"params.{k}": v for k, v in self.config.params.items()})
+        return values
+
+
+class Suite(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    path: Path
+    file: SuiteFile
+    profile: str | None
+    runs: list[SuiteRun]
+
+    @property
+    def name(self) -> str:
+        return self.file.name
+
+
+def matches(selectors: dict[str, Any], pattern: dict[str, Any]) -> bool:
+    return all(key in selectors and selectors[key] == value for key, value in pattern.items())
+
+
+def read_suite_file(path: Path) -> SuiteFile:
+    try:
+        text = Path(path).read_text()
+    except OSError as error:
+        raise ReachbenchError(f"{path}: cannot read suite file ({error.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+        problem = getattr(error, "problem", None) or str(error)
+        raise ReachbenchError(f"{where}: YAML syntax error: {problem}") from None
+    return validate(SuiteFile, data, str(path))
+
+
+def _axes_product(axes: dict[str, Any]) -> list[dict[str, Any]]:
+    """Lists are axes, scalars are fixed: {'a': [1, 2], 'b': 3} -> [{a:1,b:3}, {a:2,b:3}]."""
+    keys = list(axes)
+    values = [v if isinstance(v, list) else [v] for v in axes.values()]
+    return [dict(zip(keys, combo)) for combo in itertools.product(*values)]
+
+
+def load_suite(path: str | Path, profile: str | None = None) -> Suite:
+    """Read, validate and expand a suite file; raises ReachbenchError naming file and key."""
+    path = Path(path)
+    suite_file = read_suite_file(path)
+    seeds, budget, evaluation, env_axes = suite_file.seeds, suite_file.budget, suite_file.evaluation, dict(suite_file.env)
+    if profile is not None:
+        if profile not in suite_file.profiles:
+            allowed = ", ".join(suite_file.profiles) or "none defined"
+            raise ReachbenchError(f"{path}: profile '{profile}' does not exist (allowed: {allowed})")
+        chosen = suite_file.profiles[profile]
+        seeds = chosen.seeds or seeds
+        budget = chosen.budget or budget
+        evaluation = chosen.evaluation or evaluation
+        env_axes.update(chosen.env or {})
+
+    runs: dict[str, SuiteRun] = {}
+
+    def add(
+        entry: AlgorithmEntry, where: str, env: dict[str, Any], seed: int, axis_params: dict[str, Any], grid: bool
+    ) -> None:
+        config = resolve_run_config(
+            algorithm=entry.name,
+            params={**entry.params, **axis_params},
+            env=validate(EnvSpec, env, f"{path}: env"),
+            seed=seed,
+            budget=budget,
+            evaluation=evaluation,
+            where=f"{path}: {where}",
+        )
+        suffix = "".join(f" {k}={v}" for k, v in axis_params.items())
+        run = SuiteRun(label=entry.display + suffix, config=config)
+        # `exclude` thins the grid; an explicit `include` always stands.
+        if not grid or not any(matches(run.selectors(), pattern) for pattern in suite_file.exclude):
+            runs.setdefault(run.run_id, run)
+
+    env_grid = _axes_product(env_axes)
+    for index, entry in enumerate(suite_file.algorithms):
+        for axis_params in _axes_product(entry.axes):
+            for env, seed in itertools.product(env_grid, seeds):
+                add(entry, f"algorithms[{index}]", env, seed, axis_params, grid=True)
+    # An included combination takes the suite's fixed (non-axis) env values unless it sets them.
+    fixed_env = {k: v for k, v in env_axes.items() if not isinstance(v, list)}
+    for index, extra in enumerate(suite_file.include):
+        for axis_params in _axes_product(extra.algorithm.axes):
+            add(extra.algorithm, f"include[{index}].algorithm", {**fixed_env, **extra.env}, extra.seed, axis_params, grid=False)
+    return Suite(path=path, file=suite_file, profile=profile, runs=list(runs.values()))

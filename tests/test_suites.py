@@ -1,0 +1,154 @@
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from harness.cli import main
+from harness.errors import ReachbenchError
+from harness.suite import load_suite
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def write_suite(tmp_path, name="s", **overrides):
+    suite = {
+        "name": name,
+        "algorithms": [{"name": "oracle"}, {"name": "random"}],
+        "env": {"reward": ["sparse", "dense"], "horizon": 20},
+        "seeds": [0, 1],
+        "budget": {"steps": 40},
+        "evaluation": {"every": 0, "episodes": 2},
+        "profiles": {"quick": {"seeds": [0], "budget": {"steps": 20}}},
+    }
+    suite.update(overrides)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(suite))
+    return path
+
+
+def test_grid_expansion_with_axes_exclude_include_and_profiles(tmp_path):
+    path = write_suite(
+        tmp_path,
+        algorithms=[{"name": "oracle", "axes": {"gain": [5.0, 10.0]}}, {"name": "random", "label": "rnd"}],
+        exclude=[{"label": "rnd", "env.reward": "dense"}],
+        include=[{"algorithm": {"name": "random", "label": "rnd"}, "env": {"reward": "dense"}, "seed": 7}],
+    )
+    suite = load_suite(path)
+    labels = sorted((r.label, r.config.env.reward, r.config.seed) for r in suite.runs)
+    assert len(suite.runs) == 2 * 2 * 2 + 2 + 1
+    assert ("oracle gain=5.0", "dense", 1) in labels
+    assert [l for l in labels if l[0] == "rnd"] == [("rnd", "dense", 7), ("rnd", "sparse", 0), ("rnd", "sparse", 1)]
+    assert all(r.config.env.horizon == 20 for r in suite.runs)
+    quick = load_suite(path, "quick")
+    assert {r.config.seed for r in quick.runs} == {0, 7} and quick.runs[0].config.budget.steps == 20
+    assert len({r.run_id for r in suite.runs}) == len(suite.runs)
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        ({"colour": "red"}, r"s\.yaml: unknown key 'colour' \(allowed: name, description, algorithms"),
+        ({"algorithms": [{"name": "sac"}]}, r"s\.yaml: algorithms\[0\]: unknown algorithm 'sac' \(available: "),
+        ({"algorithms": [{"name": "oracle", "params": {"gain": "high"}}]}, r"algorithms\[0\]: algorithm 'oracle' params: key 'gain'"),
+        ({"seeds": "zero"}, r"s\.yaml: key 'seeds': .*list"),
+        ({"seeds": []}, r"s\.yaml: key 'seeds'"),
+        ({"env": {"reward": []}}, r"s\.yaml: key 'env': axis 'reward' is empty"),
+        ({"env": {"reward": "shaped"}}, r"s\.yaml: env: key 'reward'"),
+        ({"budget": {"stepz": 5}}, r"unknown key 'budget\.stepz' \(allowed: steps, episodes\)"),
+        ({"algorithms": [{"name": "oracle", "params": {"gain": 1.0}, "axes": {"gain": []}}]}, r"key 'algorithms\[0\]\.axes': axis 'gain' is empty"),
+    ],
+)
+def test_malformed_suites_fail_before_any_run(tmp_path, overrides, message):
+    path = write_suite(tmp_path, **overrides)
+    with pytest.raises(ReachbenchError, match=message):
+        load_suite(path)
+
+
+def test_unknown_profile_and_yaml_syntax_errors(tmp_path):
+    with pytest.raises(ReachbenchError, match=r"profile 'huge' does not exist \(allowed: quick\)"):
+        load_suite(write_suite(tmp_path), "huge")
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: b\nalgorithms:\n  - name: oracle\n seeds: [0\n")
+    with pytest.raises(ReachbenchError, match=r"broken\.yaml:4: YAML syntax error"):
+        load_suite(broken)
+
+
+def test_cli_rejects_bad_suite_without_running(tmp_path, capsys):
+    path = write_suite(tmp_path, algorithms=[{"name": "nope"}])
+    assert main(["run", str(path), "--out", str(tmp_path / "r")]) == 2
+    assert "unknown algorithm 'nope'" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_second_run_starts_nothing_and_says_so(tmp_path, capsys):
+    path = write_suite(tmp_path)
+    out = str(tmp_path / "r")
+    assert main(["run", str(path), "--out", out, "--jobs", "2"]) == 0
+    first = capsys.readouterr().out
+    assert "8 to run" in first and "8 finished, 0 failed" in first
+    assert len(list(Path(out).glob("*.mcap"))) == 8
+    assert main(["run", str(path), "--out", out]) == 0
+    second = capsys.readouterr().out
+    assert "8 already done" in second and "0 to run" in second and "nothing to run" in second
+    assert main(["status", str(path), "--out", out]) == 0
+    assert "8 done, 0 missing, 0 failed" in capsys.readouterr().out
+
+
+def test_a_failing_run_is_isolated_and_retried_alone(tmp_path, capsys):
+    path = write_suite(
+        tmp_path,
+        algorithms=[{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 10}}],
+        env={"horizon": 20},
+        seeds=[0],
+    )
+    out = tmp_path / "r"
+    assert main(["run", str(path), "--out", str(out), "--jobs", "2"]) == 1
+    text = capsys.readouterr().out
+    assert "1 finished, 1 failed" in text and "FAILED" in text and "fault injected" in text
+    assert len(list(out.glob("*.mcap"))) == 1
+    failure = next(out.glob("*.failed.json")).read_text()
+    assert "Traceback" in failure and "RuntimeError: fault injected after 10 real steps" in failure
+    assert not list(out.glob("*.partial"))
+    # A plain rerun does not retry it; --retry-failed reruns only that one.
+    assert main(["run", str(path), "--out", str(out)]) == 1
+    assert "0 to run" in capsys.readouterr().out
+    assert main(["run", str(path), "--out", str(out), "--retry-failed"]) == 1
+    assert "1 to run" in capsys.readouterr().out
+
+
+def _digests(directory):
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in directory.glob("*.mcap")}
+
+
+def test_sigkill_mid_run_keeps_finished_logs_and_resume_completes(tmp_path):
+    path = write_suite(
+        tmp_path, algorithms=[{"name": "random"}], env={"horizon": 50}, seeds=[0, 1, 2],
+        budget={"steps": 3000}, evaluation={"every": 1000, "episodes": 2},
+    )
+    out = tmp_path / "r"
+    command = [sys.executable, "-m", "harness.cli", "run", str(path), "--out", str(out), "--jobs", "1"]
+    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 120
+    try:
+        while time.time() < deadline and not (list(out.glob("*.mcap")) and list(out.glob("*.mcap.partial"))):
+            time.sleep(0.05)
+        before = _digests(out)
+        assert before, "no run finished before the deadline"
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    assert len(before) < 3
+    done_at_restart = len(_digests(out))  # a worker may have finished one more before it died
+    resumed = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stdout + resumed.stderr
+    assert f"{done_at_restart} already done" in resumed.stdout
+    after = _digests(out)
+    assert len(after) == 3
+    assert all(after[name] == digest for name, digest in before.items())
+    assert not list(out.glob("*.partial"))
