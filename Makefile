@@ -4,7 +4,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup test bench clean lock
+.PHONY: setup test bench replicate clean lock
+
+# `make replicate PROFILE=quick` for a first look in minutes; `paper` is the full replication.
+PROFILE ?= paper
+JOBS ?=
+PAPER_SUITES := $(sort $(wildcard suites/paper/*.yaml))
 
 setup: $(STAMP)
 
@@ -19,12 +24,21 @@ $(STAMP): requirements.lock pyproject.toml
 test: setup
 	$(BIN)/python -m pytest -q tests
 
+# Runs every paper suite (resuming where it stopped), then renders the report even if some
+# runs failed, so the failures show as missing; exits non-zero if any run failed.
+replicate: setup
+	@status=0; \
+	$(BIN)/reachbench run $(PAPER_SUITES) --profile $(PROFILE) $(if $(JOBS),--jobs $(JOBS)) || status=$$?; \
+	$(BIN)/reachbench report $(PAPER_SUITES) --profile $(PROFILE) --out reports/$(PROFILE) || status=$$?; \
+	echo "open reports/$(PROFILE)/index.html"; \
+	exit $$status
+
 bench: setup
 	$(BIN)/python -m benchmarks
 
 # Regenerate the lock from the current venv (after changing pyproject.toml's ranges).
 lock: setup
-	$(BIN)/python -m pip freeze --all --exclude-editable | grep -v -e '^reachbench' -e '^pip==' | sed 's/+cpu$$//' > requirements.lock
+	$(BIN)/python -m pip list --format=freeze --exclude-editable | grep -v -e '^reachbench=' -e '^pip=' | sed 's/+cpu$$//' > requirements.lock
 
 clean:
 	rm -rf $(VENV) results reports

@@ -45,9 +45,25 @@ def _merge_assignments(values: list[str] | None, flag: str) -> dict[str, Any]:
 
 
 def _load_suites(args: argparse.Namespace) -> list:
+    """Load and validate suites, their figure and claim declarations included."""
+    from harness.reports.spec import load_declarations
     from harness.suite import load_suite
 
-    return [load_suite(path, args.profile) for path in args.suites]
+    suites = [load_suite(path, args.profile) for path in args.suites]
+    for suite in suites:
+        load_declarations(suite)
+    return suites
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from harness.reports.report import build_report
+    from harness.store import ResultStore
+
+    suites = _load_suites(args)
+    index = build_report(suites, ResultStore(Path(args.results)), Path(args.out))
+    print(f"report: {index.resolve()}")
+    print(f"        {index.with_suffix('.md').resolve()}")
+    return 0
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -77,7 +93,7 @@ def _run_suites(args: argparse.Namespace) -> int:
         for suite in suites:
             report = run_suite(suite, store, executor, retry_failed=args.retry_failed)
             failed += [(o.run_id, o.label) for o in report.failed]
-            failed += [(r.run_id, r.label) for r in report.skipped_failed]
+            failed += [(r.run_id, r.title) for r in report.skipped_failed]
     except KeyboardInterrupt:
         print("reachbench: interrupted; finished logs are kept, the next `run` redoes only unfinished runs", file=sys.stderr)
         return 130
@@ -96,7 +112,7 @@ def _print_status(plan) -> None:
         config = run.config
         budget = config.budget
         amount = f"{budget.steps} steps" if budget.steps else f"{budget.episodes} episodes"
-        print(f"  {plan.status[run.run_id]:<8} {run.run_id}  {run.label:<24} {config.env.label():<28} seed={config.seed:<3} {amount}")
+        print(f"  {plan.status[run.run_id]:<8} {run.run_id}  {run.title:<24} {config.env.label():<28} seed={config.seed:<3} {amount}")
     counts = {s: sum(1 for v in plan.status.values() if v == s) for s in ("done", "missing", "failed")}
     print("  " + ", ".join(f"{n} {s}" for s, n in counts.items()))
 
@@ -190,6 +206,15 @@ def build_parser() -> argparse.ArgumentParser:
     status.add_argument("--profile", help="suite profile")
     status.add_argument("--out", default="results", help="results directory (default: results)")
     status.set_defaults(handler=cmd_status)
+
+    report = sub.add_parser(
+        "report", help="render every declared figure, table and claim verdict of the suites from their run logs"
+    )
+    report.add_argument("suites", nargs="+", metavar="SUITE.yaml")
+    report.add_argument("--profile", help="suite profile the runs were made with")
+    report.add_argument("--results", default="results", help="results directory with the run logs (default: results)")
+    report.add_argument("--out", default="reports/latest", help="output directory (default: reports/latest)")
+    report.set_defaults(handler=cmd_report)
 
     algos = sub.add_parser("algorithms", help="list registered algorithms with their config fields and defaults")
     algos.set_defaults(handler=cmd_algorithms)

@@ -57,8 +57,8 @@ def run_suite(
     if not to_run:
         print(f"{suite.name}: nothing to run", file=out)
         return report
-    tasks = [RunTask(run.run_id, run.label, run.config.model_dump_json()) for run in to_run]
-    labels = {run.run_id: f"{run.label} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run}
+    tasks = [RunTask(run.run_id, run.title, run.config.model_dump_json()) for run in to_run]
+    labels = {run.run_id: f"{run.title} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run}
     report.started = [t.run_id for t in tasks]
     bar = tqdm(total=len(tasks), desc=suite.name, unit="run", file=out, dynamic_ncols=True)
     started = time.perf_counter()

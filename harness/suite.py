@@ -99,7 +99,8 @@ class SuiteRun(BaseModel):
 
     model_config = ConfigDict(frozen=True)
 
-    label: str
+    label: str  # the algorithm entry's label: what selections match
+    title: str  # label plus the axis values, for status lines
     config: RunConfig
 
     @property
@@ -187,7 +188,7 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
             where=f"{path}: {where}",
         )
         suffix = "".join(f" {k}={v}" for k, v in axis_params.items())
-        run = SuiteRun(label=entry.display + suffix, config=config)
+        run = SuiteRun(label=entry.display, title=entry.display + suffix, config=config)
         # `exclude` thins the grid; an explicit `include` always stands.
         if not grid or not any(matches(run.selectors(), pattern) for pattern in suite_file.exclude):
             runs.setdefault(run.run_id, run)

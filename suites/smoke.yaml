@@ -16,3 +16,38 @@ evaluation: {every: 100, episodes: 5}
 profiles:
   quick: {seeds: [0], budget: {steps: 200}}
   paper: {seeds: [0, 1, 2], budget: {steps: 1000}}
+figures:
+  - id: smoke-return
+    title: "Smoke: training episode return"
+    x: episodes
+    y: return
+    smooth: 2
+    panels:
+      - title: sparse
+        curves:
+          - {label: td3+HER, select: {label: td3-her, env.reward: sparse}}
+          - {label: oracle, select: {algorithm: oracle, env.reward: sparse}}
+      - title: dense
+        curves:
+          - {label: td3+HER, select: {label: td3-her, env.reward: dense}}
+          - {label: oracle, select: {algorithm: oracle, env.reward: dense}}
+  - id: smoke-success
+    title: "Smoke: evaluation success"
+    x: steps
+    y: eval_success
+    panels:
+      - curves:
+          - {label: td3+HER, select: {label: td3-her}}
+          - {label: oracle, select: {algorithm: oracle}}
+claims:
+  - id: S1
+    section: smoke
+    text: The oracle beats a barely trained td3+HER.
+    figure: smoke-success
+    checks:
+      - {metric: eval_success_auc, better: {algorithm: oracle}, worse: {label: td3-her}}
+  - id: S2
+    section: smoke
+    text: The oracle reaches at least 95% success.
+    checks:
+      - {metric: final_eval_success, select: {algorithm: oracle}, at_least: 0.95}

@@ -15,7 +15,7 @@ def test_parse_assignments_keeps_lists_together():
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--algo", "sac"], r"unknown algorithm 'sac' \(available: ddpg, oracle, random, td3"),
+        (["--algo", "sac"], r"unknown algorithm 'sac' \(available: ddpg, .*oracle, random, td3"),
         (["--algo", "td3", "--set", "colour=red"], r"unknown key 'colour' \(allowed: "),
         (["--algo", "td3", "--set", "batch_size=big"], r"key 'batch_size'.*got 'big'"),
         (["--algo", "td3", "--env", "reward=shaped"], r"env: key 'reward'.*'sparse' or 'dense'"),

@@ -42,7 +42,7 @@ def test_grid_expansion_with_axes_exclude_include_and_profiles(tmp_path):
     suite = load_suite(path)
     labels = sorted((r.label, r.config.env.reward, r.config.seed) for r in suite.runs)
     assert len(suite.runs) == 2 * 2 * 2 + 2 + 1
-    assert ("oracle gain=5.0", "dense", 1) in labels
+    assert ("oracle", "dense", 1) in labels and {r.title for r in suite.runs} >= {"oracle gain=5.0", "oracle gain=10.0"}
     assert [l for l in labels if l[0] == "rnd"] == [("rnd", "dense", 7), ("rnd", "sparse", 0), ("rnd", "sparse", 1)]
     assert all(r.config.env.horizon == 20 for r in suite.runs)
     quick = load_suite(path, "quick")

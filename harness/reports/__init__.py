@@ -1,0 +1,1 @@
+"""Reports: figures, summary tables and claim verdicts rendered from run logs."""

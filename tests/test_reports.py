@@ -1,0 +1,140 @@
+import io
+from pathlib import Path
+
+import pytest
+import yaml
+
+from harness.cli import main
+from harness.errors import ReachbenchError
+from harness.executors import LocalProcessExecutor
+from harness.reports.spec import load_declarations
+from harness.runner import run_suite
+from harness.store import ResultStore
+from harness.suite import load_suite
+
+FIGURES = [
+    {
+        "id": "ret",
+        "title": "Return",
+        "x": "episodes",
+        "y": "return",
+        "smooth": 2,
+        "panels": [
+            {"title": "sparse", "curves": [{"label": "oracle", "select": {"algorithm": "oracle", "env.reward": "sparse"}},
+                                           {"label": "random", "select": {"algorithm": "random", "env.reward": "sparse"}}]},
+            {"title": "dense", "curves": [{"label": "oracle", "select": {"algorithm": "oracle", "env.reward": "dense"}}]},
+        ],
+    },
+    {
+        "id": "succ",
+        "title": "Success",
+        "x": "steps",
+        "y": "eval_success",
+        "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}},
+                               {"label": "random", "select": {"algorithm": "random"}}]}],
+    },
+]
+CLAIMS = [
+    {"id": "K1", "section": "t", "text": "oracle beats random", "figure": "succ",
+     "checks": [{"metric": "eval_success_auc", "better": {"algorithm": "oracle"}, "worse": {"algorithm": "random"}}]},
+    {"id": "K2", "section": "t", "text": "random beats oracle", "figure": "succ",
+     "checks": [{"metric": "final_eval_success", "better": {"algorithm": "random"}, "worse": {"algorithm": "oracle"}}]},
+    {"id": "K3", "section": "t", "text": "random stays under 10%",
+     "checks": [{"metric": "final_eval_success", "select": {"algorithm": "random"}, "at_most": 0.1}]},
+    {"id": "K4", "section": "t", "text": "one seed only",
+     "checks": [{"metric": "final_eval_success", "select": {"algorithm": "oracle", "seed": 0, "env.reward": "dense"}, "at_least": 0.9}]},
+]
+
+
+def write_suite(tmp_path, figures=FIGURES, claims=CLAIMS):
+    suite = {
+        "name": "rep",
+        "algorithms": [{"name": "oracle"}, {"name": "random"}],
+        "env": {"reward": ["sparse", "dense"], "horizon": 20},
+        "seeds": [0, 1, 2],
+        "budget": {"steps": 80},
+        "evaluation": {"every": 40, "episodes": 10},
+        "figures": figures,
+        "claims": claims,
+    }
+    path = tmp_path / "rep.yaml"
+    path.write_text(yaml.safe_dump(suite))
+    return path
+
+
+def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
+    path = write_suite(tmp_path)
+    store = ResultStore(tmp_path / "results")
+    suite = load_suite(path)
+    run_suite(suite, store, LocalProcessExecutor(2), out=io.StringIO())
+    # Drop one finished run: the report must name it as missing, not silently skip it.
+    dropped = next(r for r in suite.runs if r.config.algorithm == "random" and r.config.env.reward == "dense")
+    store.log(dropped.run_id).unlink()
+    out = tmp_path / "report"
+    assert main(["report", str(path), "--results", str(store.root), "--out", str(out)]) == 0
+    for figure in ("ret", "succ"):
+        for suffix in ("png", "pdf"):
+            assert (out / "figures" / f"{figure}.{suffix}").stat().st_size > 1000
+    markdown = (out / "index.md").read_text()
+    html = (out / "index.html").read_text()
+    assert "**K1** (t) — *oracle beats random* → **HOLDS**" in markdown
+    assert "**K2** (t) — *random beats oracle* → **FAILS**" in markdown
+    assert "**K3** (t) — *random stays under 10%* → **HOLDS**" in markdown
+    assert "**K4** (t) — *one seed only* → **INCONCLUSIVE**" in markdown and "needs >= 2 seeds" in markdown
+    assert "Claims: 2 holds, 1 fails, 1 inconclusive." in markdown
+    assert f"missing runs: {dropped.run_id}" in markdown and dropped.run_id in html
+    assert "Runs: 11 of 12 done." in markdown
+    assert "stable-baselines3 2.9.2" in markdown and "git commit" in markdown
+    for claim in ("K1", "K2", "K3", "K4"):
+        assert f"<b>{claim}</b>" in html
+
+
+@pytest.mark.parametrize(
+    "figures, claims, message",
+    [
+        ([{**FIGURES[1], "panels": [{"curves": [{"label": "x", "select": {"algorithm": "td3"}}]}]}], [],
+         r"figures\[0\]\.panels\[0\]\.curves\[0\]\.select: selection \{'algorithm': 'td3'\} matches no run"),
+        ([{**FIGURES[1], "panels": [{"curves": [{"label": "x", "select": {"colour": "red"}}]}]}], [],
+         r"unknown key\(s\) colour \(selectable: algorithm, label, seed"),
+        ([{**FIGURES[1], "y": "loss"}], [], r"figures\[0\]: key 'y'"),
+        (FIGURES, [{**CLAIMS[0], "figure": "fig9"}], r"claims\[0\]\.figure: no figure 'fig9' \(declared: ret, succ\)"),
+        (FIGURES, [{**CLAIMS[0], "checks": [{"metric": "eval_success_auc", "better": {"algorithm": "oracle"}}]}],
+         r"claims\[0\]: key 'checks\[0\]': a comparison needs both better and worse"),
+        (FIGURES, [{**CLAIMS[0], "checks": [{"metric": "luck", "select": {"algorithm": "oracle"}, "at_least": 1}]}],
+         r"claims\[0\]: key 'checks\[0\]\.metric\.name'"),
+        (FIGURES, [{**CLAIMS[2], "checks": [{"metric": "final_eval_success", "select": {"params.gain": 3.0}, "at_most": 0.1}]}],
+         r"claims\[0\]\.checks\[0\]\.select: selection \{'params\.gain': 3\.0\} matches no run"),
+    ],
+)
+def test_declarations_reject_bad_selections_at_load_time(tmp_path, figures, claims, message):
+    suite = load_suite(write_suite(tmp_path, figures, claims))
+    with pytest.raises(ReachbenchError, match=message):
+        load_declarations(suite)
+
+
+def test_run_refuses_a_suite_with_a_bad_figure_before_running(tmp_path, capsys):
+    bad = [{**FIGURES[1], "panels": [{"curves": [{"label": "x", "select": {"algorithm": "td3"}}]}]}]
+    path = write_suite(tmp_path, bad, [])
+    assert main(["run", str(path), "--out", str(tmp_path / "r")]) == 2
+    assert "matches no run" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_paper_suites_and_their_declarations_load():
+    repo = Path(__file__).resolve().parent.parent
+    for path in sorted((repo / "suites/paper").glob("*.yaml")) + [repo / "suites/smoke.yaml"]:
+        for profile in (None, "quick", "paper"):
+            suite = load_suite(path, profile)
+            declarations = load_declarations(suite)
+            assert suite.runs
+            assert declarations.figures or path.name == "smoke.yaml"
+
+
+def test_the_readme_suite_example_is_valid(tmp_path):
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    example = readme.split("```yaml\n", 1)[1].split("```", 1)[0]
+    path = tmp_path / "example.yaml"
+    path.write_text(example)
+    suite = load_suite(path, "quick")
+    assert len(suite.runs) == 2 * 2 + 2 * 2 * 2 - 2 * 2 + 1  # td3, td3-her minus dense, oracle
+    assert load_declarations(suite).claims[0].id == "C3"
