@@ -76,7 +76,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def _run_suites(args: argparse.Namespace) -> int:
     from harness.executors import LocalProcessExecutor
-    from harness.runner import plan_suite, run_suite
+    from harness.runner import plan_suite, run_suites
     from harness.store import ResultStore
 
     if args.jobs is not None and args.jobs <= 0:
@@ -88,12 +88,9 @@ def _run_suites(args: argparse.Namespace) -> int:
             _print_status(plan_suite(suite, store))
         return 0
     executor = LocalProcessExecutor(args.jobs)
-    failed = []
     try:
-        for suite in suites:
-            report = run_suite(suite, store, executor, retry_failed=args.retry_failed)
-            failed += [(o.run_id, o.label) for o in report.failed]
-            failed += [(r.run_id, r.title) for r in report.skipped_failed]
+        report = run_suites(suites, store, executor, retry_failed=args.retry_failed)
+        failed = [(o.run_id, o.label) for o in report.failed] + [(r.run_id, r.title) for r in report.skipped_failed]
     except KeyboardInterrupt:
         print("reachbench: interrupted; finished logs are kept, the next `run` redoes only unfinished runs", file=sys.stderr)
         return 130

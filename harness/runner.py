@@ -36,31 +36,48 @@ class SuiteReport:
 
 
 def run_suite(
-    suite: Suite,
+    suite: Suite, store: ResultStore, executor: Executor, retry_failed: bool = False, out: TextIO | None = None
+) -> SuiteReport:
+    return run_suites([suite], store, executor, retry_failed, out)
+
+
+def run_suites(
+    suites: list[Suite],
     store: ResultStore,
     executor: Executor,
     retry_failed: bool = False,
     out: TextIO | None = None,
 ) -> SuiteReport:
-    """Run every missing run (or, with `retry_failed`, only the failed ones)."""
+    """Run every missing run of the suites (or, with `retry_failed`, only the failed ones).
+
+    The suites' runs are pooled, so a run shared by two suites runs once and the workers
+    stay busy across suite boundaries.
+    """
     out = out or sys.stdout
-    plan = plan_suite(suite, store)
-    done = plan.runs_with("done")
-    failed_before = plan.runs_with("failed")
-    to_run = failed_before if retry_failed else plan.runs_with("missing")
-    report = SuiteReport(skipped_failed=[] if retry_failed else failed_before)
-    print(
-        f"{suite.name}: {len(suite.runs)} runs; {len(done)} already done, {len(failed_before)} failed before, "
-        f"{len(to_run)} to run" + (f" (profile {suite.profile})" if suite.profile else ""),
-        file=out,
-    )
+    report = SuiteReport()
+    to_run: dict[str, SuiteRun] = {}
+    for suite in suites:
+        plan = plan_suite(suite, store)
+        failed_before = plan.runs_with("failed")
+        chosen = failed_before if retry_failed else plan.runs_with("missing")
+        if not retry_failed:
+            report.skipped_failed += [r for r in failed_before if r.run_id not in {x.run_id for x in report.skipped_failed}]
+        print(
+            f"{suite.name}: {len(suite.runs)} runs; {len(plan.runs_with('done'))} already done, "
+            f"{len(failed_before)} failed before, {len(chosen)} to run"
+            + (f" (profile {suite.profile})" if suite.profile else ""),
+            file=out,
+        )
+        for run in chosen:
+            to_run.setdefault(run.run_id, run)
+    name = "+".join(suite.name for suite in suites)
     if not to_run:
-        print(f"{suite.name}: nothing to run", file=out)
+        print(f"{name}: nothing to run", file=out)
         return report
-    tasks = [RunTask(run.run_id, run.title, run.config.model_dump_json()) for run in to_run]
-    labels = {run.run_id: f"{run.title} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run}
+    tasks = [RunTask(run.run_id, run.title, run.config.model_dump_json()) for run in to_run.values()]
+    labels = {run.run_id: f"{run.title} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run.values()}
     report.started = [t.run_id for t in tasks]
-    bar = tqdm(total=len(tasks), desc=suite.name, unit="run", file=out, dynamic_ncols=True)
+    bar = tqdm(total=len(tasks), desc=name, unit="run", file=out, dynamic_ncols=True)
     started = time.perf_counter()
 
     def on_outcome(outcome: RunOutcome) -> None:
@@ -69,7 +86,7 @@ def run_suite(
             report.finished.append(outcome.run_id)
             bar.write(f"done    {outcome.run_id}  {labels[outcome.run_id]}  ({outcome.seconds:.0f}s)", file=out)
         else:
-            run = next(r for r in to_run if r.run_id == outcome.run_id)
+            run = to_run[outcome.run_id]
             path = store.record_failure(outcome.run_id, outcome.label, run.config.model_dump_json(), outcome.error or "")
             report.failed.append(outcome)
             last_line = (outcome.error or "").strip().splitlines()[-1:] or ["?"]
@@ -81,7 +98,7 @@ def run_suite(
     finally:
         bar.close()
     print(
-        f"{suite.name}: {len(report.finished)} finished, {len(report.failed)} failed in {time.perf_counter() - started:.0f}s",
+        f"{name}: {len(report.finished)} finished, {len(report.failed)} failed in {time.perf_counter() - started:.0f}s",
         file=out,
     )
     return report

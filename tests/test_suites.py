@@ -152,3 +152,28 @@ def test_sigkill_mid_run_keeps_finished_logs_and_resume_completes(tmp_path):
     assert len(after) == 3
     assert all(after[name] == digest for name, digest in before.items())
     assert not list(out.glob("*.partial"))
+
+
+def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
+    path = write_suite(
+        tmp_path, algorithms=[{"name": "random"}], env={"horizon": 50}, seeds=[0, 1],
+        budget={"steps": 20000}, evaluation={"every": 5000, "episodes": 2},
+    )
+    out = tmp_path / "r"
+    command = [sys.executable, "-m", "harness.cli", "run", str(path), "--out", str(out), "--jobs", "2"]
+    # Ctrl-C in a terminal sends SIGINT to the whole foreground process group.
+    proc = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(out.glob("*.mcap.partial")):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "interrupted" in err and "Traceback" not in err
+    assert list(out.glob("*.mcap*")) == []
+    status = subprocess.run([sys.executable, "-m", "harness.cli", "status", str(path), "--out", str(out)],
+                            capture_output=True, text=True)
+    assert "0 done, 2 missing, 0 failed" in status.stdout
