@@ -61,7 +61,13 @@ class _LossRecorder(BaseCallback):
         return True
 
 
-class _SB3OffPolicy(Algorithm):
+class SB3OffPolicyAlgorithm(Algorithm):
+    """Base for algorithms backed by a stable-baselines3 off-policy class (`sb3_class`).
+
+    Subclasses (built-in or plugin) set `sb3_class` and `Config` and may extend
+    `sb3_kwargs()`; training, loss logging and batched deterministic prediction are shared.
+    """
+
     sb3_class: ClassVar[type[OffPolicyAlgorithm]]
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
@@ -106,7 +112,7 @@ class _SB3OffPolicy(Algorithm):
         return actions
 
 
-class TD3(_SB3OffPolicy):
+class TD3(SB3OffPolicyAlgorithm):
     """Twin Delayed DDPG (Fujimoto et al., 2018); `her: true` adds hindsight replay."""
 
     Config = TD3Config
@@ -123,7 +129,7 @@ class TD3(_SB3OffPolicy):
         }
 
 
-class DDPG(_SB3OffPolicy):
+class DDPG(SB3OffPolicyAlgorithm):
     """Deep Deterministic Policy Gradient (Lillicrap et al., 2016); `her: true` adds hindsight replay."""
 
     Config = OffPolicyConfig

@@ -167,6 +167,15 @@ def cmd_algorithms(args: argparse.Namespace) -> int:
     return 1 if problems and not loaded else 0
 
 
+def cmd_new_algorithm(args: argparse.Namespace) -> int:
+    from harness.scaffold import write_plugin_skeleton
+
+    root = write_plugin_skeleton(args.name, Path(args.dir))
+    print(f"wrote {root}")
+    print(f"install it with `pip install -e {root}`, then run `pytest {root / 'tests'}`")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="reachbench",
@@ -212,6 +221,11 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--results", default="results", help="results directory with the run logs (default: results)")
     report.add_argument("--out", default="reports/latest", help="output directory (default: reports/latest)")
     report.set_defaults(handler=cmd_report)
+
+    new = sub.add_parser("new-algorithm", help="write a ready-to-install plugin package skeleton for a new algorithm")
+    new.add_argument("name", help="algorithm name as used in suites, e.g. my-algo")
+    new.add_argument("--dir", default=".", help="parent directory of the new package (default: .)")
+    new.set_defaults(handler=cmd_new_algorithm)
 
     algos = sub.add_parser("algorithms", help="list registered algorithms with their config fields and defaults")
     algos.set_defaults(handler=cmd_algorithms)

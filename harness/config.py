@@ -88,7 +88,7 @@ def resolve_run_config(
     try:
         algo_cls = load_algorithm(algorithm)
     except ReachbenchError as error:
-        raise ReachbenchError(f"{where}: {error}") from None
+        raise type(error)(f"{where}: {error}") from None
     algo_config = validate(algo_cls.Config, params, f"{where}: algorithm '{algorithm}' params")
     env_spec = env if isinstance(env, EnvSpec) else validate(EnvSpec, env, f"{where}: env")
     budget_obj = budget if isinstance(budget, Budget) else validate(Budget, budget, f"{where}: budget")

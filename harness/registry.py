@@ -16,6 +16,10 @@ from harness.errors import ReachbenchError
 ENTRY_POINT_GROUP = "reachbench.algorithms"
 
 
+class PluginError(ReachbenchError):
+    """A registered algorithm that cannot be used: it fails to import or breaks the contract."""
+
+
 @dataclass(frozen=True)
 class PluginProblem:
     name: str
@@ -32,15 +36,13 @@ def available_names() -> list[str]:
 
 def _check_contract(name: str, obj: object) -> type[Algorithm]:
     if not (inspect.isclass(obj) and issubclass(obj, Algorithm)):
-        raise ReachbenchError(f"plugin '{name}': {obj!r} is not a subclass of harness.algorithm.Algorithm")
+        raise PluginError(f"plugin '{name}': {obj!r} is not a subclass of harness.algorithm.Algorithm")
     if inspect.isabstract(obj):
         missing = ", ".join(sorted(obj.__abstractmethods__))
-        raise ReachbenchError(f"plugin '{name}': does not implement {missing}")
+        raise PluginError(f"plugin '{name}': does not implement {missing}")
     config = getattr(obj, "Config", None)
     if config is AlgorithmConfig or not (inspect.isclass(config) and issubclass(config, AlgorithmConfig)):
-        raise ReachbenchError(
-            f"plugin '{name}': lacks a config (set `Config` to a subclass of AlgorithmConfig)"
-        )
+        raise PluginError(f"plugin '{name}': lacks a config (set `Config` to a subclass of AlgorithmConfig)")
     return obj
 
 
@@ -53,7 +55,7 @@ def load_algorithm(name: str) -> type[Algorithm]:
     try:
         obj = points[name].load()
     except Exception as error:  # a broken plugin must not take the harness down
-        raise ReachbenchError(f"plugin '{name}' failed to import: {type(error).__name__}: {error}") from None
+        raise PluginError(f"plugin '{name}' failed to import: {type(error).__name__}: {error}") from None
     return _check_contract(name, obj)
 
 

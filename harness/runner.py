@@ -74,10 +74,10 @@ def run_suites(
     if not to_run:
         print(f"{name}: nothing to run", file=out)
         return report
-    tasks = [RunTask(run.run_id, run.title, run.config.model_dump_json()) for run in to_run.values()]
     labels = {run.run_id: f"{run.title} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run.values()}
-    report.started = [t.run_id for t in tasks]
-    bar = tqdm(total=len(tasks), desc=name, unit="run", file=out, dynamic_ncols=True)
+    tasks = [RunTask(r.run_id, r.title, r.config.model_dump_json()) for r in to_run.values() if r.broken is None]
+    report.started = list(to_run)
+    bar = tqdm(total=len(to_run), desc=name, unit="run", file=out, dynamic_ncols=True)
     started = time.perf_counter()
 
     def on_outcome(outcome: RunOutcome) -> None:
@@ -93,6 +93,9 @@ def run_suites(
             bar.write(f"FAILED  {outcome.run_id}  {labels[outcome.run_id]}: {last_line[0]}  (traceback: {path})", file=out)
         bar.update(1)
 
+    for run in to_run.values():
+        if run.broken is not None:
+            on_outcome(RunOutcome(run.run_id, run.title, False, 0.0, error=run.broken))
     try:
         executor.run(tasks, store.root, on_outcome)
     finally:

@@ -16,6 +16,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 from harness.config import Budget, EvalProtocol, RunConfig, resolve_run_config
 from harness.envs import EnvSpec
 from harness.errors import ReachbenchError
+from harness.registry import PluginError
 from harness.validation import validate
 
 Scalar = str | int | float | bool
@@ -102,6 +103,9 @@ class SuiteRun(BaseModel):
     label: str  # the algorithm entry's label: what selections match
     title: str  # label plus the axis values, for status lines
     config: RunConfig
+    # Set when the algorithm is registered but its plugin is broken: the run is reported
+    # failed with this reason instead of taking the whole suite down.
+    broken: str | None = None
 
     @property
     def run_id(self) -> str:
@@ -178,17 +182,19 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
     def add(
         entry: AlgorithmEntry, where: str, env: dict[str, Any], seed: int, axis_params: dict[str, Any], grid: bool
     ) -> None:
-        config = resolve_run_config(
-            algorithm=entry.name,
-            params={**entry.params, **axis_params},
-            env=validate(EnvSpec, env, f"{path}: env"),
-            seed=seed,
-            budget=budget,
-            evaluation=evaluation,
-            where=f"{path}: {where}",
-        )
+        params = {**entry.params, **axis_params}
+        env_spec = validate(EnvSpec, env, f"{path}: env")
+        broken = None
+        try:
+            config = resolve_run_config(
+                entry.name, params, env_spec, seed, budget, evaluation, where=f"{path}: {where}"
+            )
+        except PluginError as error:
+            # Its params cannot be checked without the plugin; the id uses them as given.
+            broken = str(error)
+            config = RunConfig(algorithm=entry.name, params=params, env=env_spec, seed=seed, budget=budget, evaluation=evaluation)
         suffix = "".join(f" {k}={v}" for k, v in axis_params.items())
-        run = SuiteRun(label=entry.display, title=entry.display + suffix, config=config)
+        run = SuiteRun(label=entry.display, title=entry.display + suffix, config=config, broken=broken)
         # `exclude` thins the grid; an explicit `include` always stands.
         if not grid or not any(matches(run.selectors(), pattern) for pattern in suite_file.exclude):
             runs.setdefault(run.run_id, run)

@@ -14,7 +14,7 @@ gym.register_envs(gymnasium_robotics)
 def test_spec_defaults_and_validation():
     spec = EnvSpec()
     assert (spec.sim, spec.reward, spec.goal, spec.horizon) == ("mujoco", "sparse", "random", 50)
-    with pytest.raises(ReachbenchError, match="sim.*unknown simulator 'bullet'.*allowed: mujoco"):
+    with pytest.raises(ReachbenchError, match="sim.*unknown simulator 'bullet'.*allowed: mujoco, pybullet"):
         validate(EnvSpec, {"sim": "bullet"}, "env")
     with pytest.raises(ReachbenchError, match="reward"):
         validate(EnvSpec, {"reward": "shaped"}, "env")

@@ -2,7 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
+
 import gymnasium as gym
+
+# gymnasium-robotics 1.4.2 prints a notice about the Adroit envs to stderr at import; it
+# does not concern FetchReach and would break every progress bar. Imported once here, so
+# every simulator module below finds it imported.
+with contextlib.redirect_stderr(io.StringIO()):
+    import gymnasium_robotics  # noqa: F401
 
 from harness.envs.registry import SIMULATORS, UPSTREAM_ENV_IDS
 from harness.envs.spec import EnvSpec

@@ -2,17 +2,10 @@
 
 from __future__ import annotations
 
-import contextlib
-import io
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-
-# gymnasium-robotics 1.4.2 prints a notice about the Adroit envs to stderr at import; it
-# does not concern FetchReach and would break every progress bar.
-with contextlib.redirect_stderr(io.StringIO()):
-    import gymnasium_robotics  # noqa: F401
 from gymnasium_robotics.envs.fetch.reach import MujocoFetchReachEnv
 
 from harness.envs.task import ReachTask

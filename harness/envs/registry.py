@@ -17,9 +17,19 @@ def _mujoco(task: ReachTask, horizon: int) -> gym.Env:
     return build_mujoco(task, horizon)
 
 
-SIMULATORS: dict[str, Builder] = {"mujoco": _mujoco}
+def _pybullet(task: ReachTask, horizon: int) -> gym.Env:
+    from harness.envs.pybullet_fetch import build_pybullet
+
+    return build_pybullet(task, horizon)
+
+
+SIMULATORS: dict[str, Builder] = {"mujoco": _mujoco, "pybullet": _pybullet}
 
 # What the log records as the env's origin, per simulator.
 UPSTREAM_ENV_IDS: dict[str, Callable[[ReachTask], str]] = {
     "mujoco": lambda task: {"sparse": "FetchReach-v4", "dense": "FetchReachDense-v4"}[task.reward],
+    "pybullet": lambda task: {
+        "sparse": "reachbench/FetchReachBullet-v0",
+        "dense": "reachbench/FetchReachBulletDense-v0",
+    }[task.reward],
 }

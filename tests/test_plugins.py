@@ -1,0 +1,134 @@
+"""Plugins: the example package, a generated skeleton and broken plugins, each installed
+for real (a wheel built into a target directory put on PYTHONPATH) and run in a suite."""
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def pip_install(package: Path, target: Path) -> None:
+    subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
+         "--disable-pip-version-check", "--target", str(target), str(package)],
+        check=True, capture_output=True,
+    )
+
+
+def reachbench(args, site: Path, cwd: Path | None = None):
+    env = {**os.environ, "PYTHONPATH": str(site)}
+    return subprocess.run([sys.executable, "-m", "harness.cli", *map(str, args)], capture_output=True, text=True, env=env, cwd=cwd)
+
+
+def test_example_sac_her_plugin_runs_beside_td3_and_renders_its_figure(tmp_path):
+    site = tmp_path / "site"
+    pip_install(REPO / "examples/plugin-sac-her", site)
+    listing = reachbench(["algorithms"], site)
+    assert "sac-her: Soft Actor-Critic" in listing.stdout and "ent_coef" in listing.stdout
+    suite = REPO / "examples/plugin-sac-her/suite.yaml"
+    results, report = tmp_path / "results", tmp_path / "report"
+    run = reachbench(["run", suite, "--profile", "tiny", "--out", results, "--jobs", "2"], site)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "4 finished, 0 failed" in run.stdout
+    rendered = reachbench(["report", suite, "--profile", "tiny", "--results", results, "--out", report], site)
+    assert rendered.returncode == 0, rendered.stderr
+    assert (report / "figures/plugin-sac-her.png").stat().st_size > 1000
+    markdown = (report / "index.md").read_text()
+    assert "SAC + HER (plugin)" in (report / "index.html").read_text()
+    assert "**P1**" in markdown and "Runs: 4 of 4 done." in markdown
+
+
+def test_generated_skeleton_passes_its_test_and_runs_in_a_suite(tmp_path):
+    made = reachbench(["new-algorithm", "my-algo", "--dir", tmp_path], tmp_path)
+    assert made.returncode == 0, made.stderr
+    package = tmp_path / "reachbench-my-algo"
+    site = tmp_path / "site"
+    pip_install(package, site)
+    own_test = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(package / "tests")],
+        capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(site)}, cwd=tmp_path,
+    )
+    assert own_test.returncode == 0, own_test.stdout + own_test.stderr
+    assert "2 passed" in own_test.stdout
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(yaml.safe_dump({
+        "name": "skeleton", "algorithms": [{"name": "my-algo"}, {"name": "oracle"}], "env": {"horizon": 20},
+        "seeds": [0], "budget": {"steps": 40}, "evaluation": {"every": 0, "episodes": 2},
+    }))
+    run = reachbench(["run", suite, "--out", tmp_path / "results", "--jobs", "1"], site)
+    assert run.returncode == 0 and "2 finished, 0 failed" in run.stdout, run.stdout + run.stderr
+    again = reachbench(["new-algorithm", "my-algo", "--dir", tmp_path], tmp_path)
+    assert again.returncode == 2 and "already exists" in again.stderr
+
+
+BROKEN = {
+    "raises-at-import": ("broken_import", "raise RuntimeError('boom at import')\n", "Thing"),
+    "no-config": ("broken_config", textwrap.dedent('''
+        import numpy as np
+        from harness.algorithm import Algorithm
+        class Thing(Algorithm):
+            def train(self, total_steps): pass
+            def predict(self, observation): return np.zeros((len(observation["observation"]), 4))
+    '''), "Thing"),
+    "bad-shape": ("broken_shape", textwrap.dedent('''
+        import numpy as np
+        from harness.algorithm import Algorithm, AlgorithmConfig
+        class ThingConfig(AlgorithmConfig):
+            pass
+        class Thing(Algorithm):
+            Config = ThingConfig
+            def train(self, total_steps):
+                self.env.reset()
+            def predict(self, observation): return np.zeros((len(observation["observation"]), 2))
+    '''), "Thing"),
+}
+
+
+@pytest.fixture
+def broken_site(tmp_path):
+    """A distribution with three broken plugins, laid out as an installed package would be."""
+    site = tmp_path / "site"
+    dist = site / "broken_plugins-0.1.dist-info"
+    dist.mkdir(parents=True)
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: broken-plugins\nVersion: 0.1\n")
+    lines = ["[reachbench.algorithms]"]
+    for name, (module, source, cls) in BROKEN.items():
+        (site / f"{module}.py").write_text(source)
+        lines.append(f"{name} = {module}:{cls}")
+    (dist / "entry_points.txt").write_text("\n".join(lines) + "\n")
+    return site
+
+
+def test_broken_plugins_are_named_and_do_not_hide_the_others(broken_site):
+    listing = reachbench(["algorithms"], broken_site)
+    assert listing.returncode == 0
+    out = listing.stdout
+    assert "raises-at-import: BROKEN: plugin 'raises-at-import' failed to import: RuntimeError: boom at import" in out
+    assert "no-config: BROKEN: plugin 'no-config': lacks a config" in out
+    assert "bad-shape: " in out and "bad-shape: BROKEN" not in out  # shape errors show only when it acts
+    assert "td3: Twin Delayed DDPG" in out and "oracle: " in out
+
+
+def test_broken_plugins_fail_only_their_own_runs_in_a_suite(tmp_path, broken_site):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(yaml.safe_dump({
+        "name": "mixed",
+        "algorithms": [{"name": n} for n in BROKEN] + [{"name": "oracle"}],
+        "env": {"horizon": 20}, "seeds": [0], "budget": {"steps": 40}, "evaluation": {"every": 0, "episodes": 2},
+    }))
+    results = tmp_path / "results"
+    run = reachbench(["run", suite, "--out", results, "--jobs", "2"], broken_site)
+    assert run.returncode == 1
+    assert "1 finished, 3 failed" in run.stdout
+    assert "failed to import: RuntimeError: boom at import" in run.stdout
+    assert "lacks a config" in run.stdout
+    assert "predict returned actions of shape (2, 2); expected (2, 4)" in run.stdout
+    assert len(list(results.glob("*.mcap"))) == 1 and len(list(results.glob("*.failed.json"))) == 3
+    status = reachbench(["status", suite, "--out", results], broken_site)
+    assert "1 done, 0 missing, 3 failed" in status.stdout
