@@ -2,6 +2,7 @@
 for real (a wheel built into a target directory put on PYTHONPATH) and run in a suite."""
 
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -14,6 +15,10 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 def pip_install(package: Path, target: Path) -> None:
+    # Build from a copy: an in-tree build would leave build/ and *.egg-info in the repo.
+    copy = target.parent / f"src-{package.name}"
+    shutil.copytree(package, copy, ignore=shutil.ignore_patterns("build", "*.egg-info"))
+    package = copy
     subprocess.run(
         [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
          "--disable-pip-version-check", "--target", str(target), str(package)],
