@@ -55,6 +55,9 @@ class Profile(BaseModel):
     budget: Budget | None = None
     evaluation: EvalProtocol | None = None
     env: dict[str, Scalar | list[Scalar]] | None = None
+    params: dict[str, Any] | None = Field(
+        default=None, description="algorithm params set on every entry whose algorithm has them (e.g. learning_starts)"
+    )
 
 
 class IncludeEntry(BaseModel):
@@ -162,6 +165,31 @@ def _axes_product(axes: dict[str, Any]) -> list[dict[str, Any]]:
     return [dict(zip(keys, combo)) for combo in itertools.product(*values)]
 
 
+def _algorithm_fields(name: str) -> set[str]:
+    from harness.registry import load_algorithm
+
+    try:
+        return set(load_algorithm(name).Config.model_fields)
+    except ReachbenchError:
+        return set()  # unknown or broken: reported where its runs are built
+
+
+def _params_it_has(algorithm: str, params: dict[str, Any]) -> dict[str, Any]:
+    fields = _algorithm_fields(algorithm)
+    return {k: v for k, v in params.items() if k in fields}
+
+
+def _check_profile_params(path: Path, profile: str | None, params: dict[str, Any], suite_file: SuiteFile) -> None:
+    names = {entry.name for entry in suite_file.algorithms} | {extra.algorithm.name for extra in suite_file.include}
+    known = set().union(*(_algorithm_fields(name) for name in names))
+    for key in params:
+        if key not in known:
+            raise ReachbenchError(
+                f"{path}: profiles.{profile}.params: '{key}' is a param of none of the suite's algorithms "
+                f"({', '.join(sorted(names))})"
+            )
+
+
 def load_suite(path: str | Path, profile: str | None = None) -> Suite:
     """Read, validate and expand a suite file; raises ReachbenchError naming file and key."""
     path = Path(path)
@@ -176,13 +204,15 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
         budget = chosen.budget or budget
         evaluation = chosen.evaluation or evaluation
         env_axes.update(chosen.env or {})
+    profile_params = suite_file.profiles[profile].params or {} if profile is not None else {}
+    _check_profile_params(path, profile, profile_params, suite_file)
 
     runs: dict[str, SuiteRun] = {}
 
     def add(
         entry: AlgorithmEntry, where: str, env: dict[str, Any], seed: int, axis_params: dict[str, Any], grid: bool
     ) -> None:
-        params = {**entry.params, **axis_params}
+        params = {**entry.params, **_params_it_has(entry.name, profile_params), **axis_params}
         env_spec = validate(EnvSpec, env, f"{path}: env")
         broken = None
         try:

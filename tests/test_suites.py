@@ -177,3 +177,16 @@ def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
     status = subprocess.run([sys.executable, "-m", "harness.cli", "status", str(path), "--out", str(out)],
                             capture_output=True, text=True)
     assert "0 done, 2 missing, 0 failed" in status.stdout
+
+
+def test_profile_params_apply_to_the_algorithms_that_have_them(tmp_path):
+    path = write_suite(
+        tmp_path,
+        algorithms=[{"name": "td3"}, {"name": "oracle"}],
+        profiles={"quick": {"params": {"learning_starts": 50}}, "bad": {"params": {"learning_startz": 50}}},
+    )
+    quick = load_suite(path, "quick")
+    assert {r.config.params.get("learning_starts") for r in quick.runs if r.config.algorithm == "td3"} == {50}
+    assert all("learning_starts" not in r.config.params for r in quick.runs if r.config.algorithm == "oracle")
+    with pytest.raises(ReachbenchError, match=r"profiles\.bad\.params: 'learning_startz' is a param of none"):
+        load_suite(path, "bad")

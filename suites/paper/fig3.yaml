@@ -14,10 +14,11 @@ seeds: [0, 1, 2, 3, 4]
 budget: {episodes: 300}
 evaluation: {every: 1000, episodes: 20}
 profiles:
-  quick:
+  quick:   # a first look at the pipeline: too short for the learners to converge
     seeds: [0, 1]
-    budget: {episodes: 15}
+    budget: {episodes: 20}
     evaluation: {every: 500, episodes: 10}
+    params: {learning_starts: 200}
   paper:
     seeds: [0, 1, 2, 3, 4]
     budget: {episodes: 300}
