@@ -122,7 +122,7 @@ def test_run_refuses_a_suite_with_a_bad_figure_before_running(tmp_path, capsys):
 
 def test_paper_suites_and_their_declarations_load():
     repo = Path(__file__).resolve().parent.parent
-    for path in sorted(repo.glob("suites/**/*.yaml")):
+    for path in sorted(p for p in repo.glob("suites/**/*.yaml") if "tune" not in p.parts):
         for profile in (None, "quick", "paper"):
             suite = load_suite(path, profile)
             declarations = load_declarations(suite)

@@ -28,6 +28,24 @@ def log_path(results_dir: Path, run_id: str) -> Path:
     return Path(results_dir) / f"{run_id}{FINISHED_SUFFIX}"
 
 
+def process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _remove_stale_partials(directory: Path, run_id: str) -> None:
+    """Partial files of this run left by processes that died (SIGKILL, OOM)."""
+    for partial in directory.glob(f"{run_id}.*{PARTIAL_SUFFIX}"):
+        pid = partial.name[len(run_id) + 1 : -len(PARTIAL_SUFFIX)]
+        if pid.isdigit() and not process_alive(int(pid)):
+            partial.unlink(missing_ok=True)
+
+
 def _json(payload: Any) -> bytes:
     return json.dumps(payload, separators=(",", ":")).encode()
 
@@ -35,8 +53,11 @@ def _json(payload: Any) -> bytes:
 class RunLogWriter:
     def __init__(self, results_dir: Path, config: RunConfig, provenance: dict[str, Any]) -> None:
         self.final_path = log_path(results_dir, config.run_id)
-        self.partial_path = self.final_path.with_name(config.run_id + PARTIAL_SUFFIX)
+        # One partial file per writer process: two processes computing the same run
+        # (tuning workers proposing equal params) never write into one file.
+        self.partial_path = self.final_path.with_name(f"{config.run_id}.{os.getpid()}{PARTIAL_SUFFIX}")
         self.final_path.parent.mkdir(parents=True, exist_ok=True)
+        _remove_stale_partials(self.final_path.parent, config.run_id)
         self._stream = open(self.partial_path, "wb")
         self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
         self._writer.start(profile="reachbench", library="reachbench")
@@ -105,13 +126,18 @@ class RunLogWriter:
         self._add(topic, {"step": step, "virtual_steps": virtual_steps, "values": values})
 
     def finish(self, summary: dict[str, Any]) -> Path:
-        """Close the file and give it its finished name."""
+        """Close the file and give it its finished name, unless another process finished
+        the same run first: a finished log is never replaced."""
         self._writer.add_metadata(SUMMARY_METADATA, {k: json.dumps(v) for k, v in summary.items()})
         self._writer.finish()
         self._stream.flush()
         os.fsync(self._stream.fileno())
         self._stream.close()
-        os.replace(self.partial_path, self.final_path)
+        try:
+            os.link(self.partial_path, self.final_path)  # atomic, and fails if it exists
+        except FileExistsError:
+            pass
+        self.partial_path.unlink()
         return self.final_path
 
     def abort(self) -> None:

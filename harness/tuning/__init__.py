@@ -1,0 +1,1 @@
+"""Optuna studies over the same runs, run logs and metrics as suites."""

@@ -1,0 +1,167 @@
+"""Running a study: each trial scores its params on every listed seed, reporting after
+each seed so the pruner can stop a bad trial between seeds. Every seed is an ordinary run
+with an ordinary log, reused when it already exists."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import socket
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import optuna
+from optuna.storages import JournalStorage
+from optuna.storages.journal import JournalFileBackend
+from optuna.trial import TrialState
+
+from harness.errors import ReachbenchError
+from harness.reports.metrics import RunData, compute_metric, higher_is_better
+from harness.run import execute_run
+from harness.runlog.reader import read_run
+from harness.runlog.writer import process_alive
+from harness.store import ResultStore
+from harness.tuning.spec import ParamSpace, Study, decode_choice, encode_choice, load_study
+
+FINISHED = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
+
+
+def default_storage(study: Study, results: Path) -> str:
+    return f"journal:{results / 'tune' / (study.name + '.journal')}"
+
+
+def open_storage(url: str) -> optuna.storages.BaseStorage:
+    """`journal:PATH` is an embedded, multi-process-safe file; anything else is a database URL."""
+    if url.startswith("journal:"):
+        path = Path(url.removeprefix("journal:"))
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return JournalStorage(JournalFileBackend(str(path)))
+    # Workers started together race to create optuna's tables; the loser retries.
+    for attempt in range(6):
+        try:
+            return optuna.storages.RDBStorage(url, engine_kwargs={"pool_pre_ping": True})
+        except Exception as error:  # sqlalchemy/driver errors: say which URL and why
+            if attempt == 5 or "IntegrityError" not in type(error).__name__ + str(error)[:200]:
+                raise ReachbenchError(f"--storage {url}: cannot open ({type(error).__name__}: {error})") from None
+            time.sleep(0.5 * (attempt + 1))
+    raise AssertionError("unreachable")
+
+
+def _sampler(study: Study, shared: bool) -> optuna.samplers.BaseSampler:
+    """Seeded as the study says; when several workers share the study, each mixes its
+    process id into the seed, or they would all propose the same params."""
+    spec = study.file.sampler
+    seed = spec.seed if not shared else (spec.seed * 1_000_003 + os.getpid()) % 2**32
+    if spec.type == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=spec.n_startup_trials)
+
+
+def _pruner(study: Study) -> optuna.pruners.BasePruner:
+    spec = study.file.pruner
+    if spec.type == "none":
+        return optuna.pruners.NopPruner()
+    return optuna.pruners.MedianPruner(n_startup_trials=spec.n_startup_trials, n_warmup_steps=0)
+
+
+def open_study(study: Study, storage_url: str, shared: bool = False) -> optuna.Study:
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    direction = "maximize" if higher_is_better(study.file.objective) else "minimize"
+    return optuna.create_study(
+        study_name=study.name, storage=open_storage(storage_url), sampler=_sampler(study, shared),
+        pruner=_pruner(study), direction=direction, load_if_exists=True,
+    )
+
+
+def _suggest(trial: optuna.Trial, name: str, space: ParamSpace) -> Any:
+    if space.type == "categorical":
+        assert space.choices is not None
+        return decode_choice(space, trial.suggest_categorical(name, [encode_choice(c) for c in space.choices]))
+    assert space.low is not None and space.high is not None
+    if space.type == "int":
+        return trial.suggest_int(name, int(space.low), int(space.high), log=space.log, step=int(space.step or 1))
+    return trial.suggest_float(name, space.low, space.high, log=space.log, step=space.step)
+
+
+def score_trial(trial: optuna.Trial, study: Study, store: ResultStore) -> float:
+    """Mean of the objective over the study's seeds, reported after each seed."""
+    params = {name: _suggest(trial, name, space) for name, space in study.file.search.items()}
+    trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
+    scores: dict[str, float] = {}
+    runs: dict[str, str] = {}
+    for step, seed in enumerate(study.file.seeds):
+        config = study.run_config(params, seed)
+        path = store.log(config.run_id)
+        if not path.exists():
+            path = execute_run(config, store.root)
+        log = read_run(path)
+        score = compute_metric(RunData(log.episodes, log.evaluations, config.budget.max_steps(config.env.horizon)), study.file.objective)
+        scores[str(seed)], runs[str(seed)] = score, config.run_id
+        trial.set_user_attr("seed_scores", scores)
+        trial.set_user_attr("run_ids", runs)
+        trial.report(float(np.mean(list(scores.values()))), step)
+        if trial.should_prune():
+            raise optuna.TrialPruned(f"pruned after {len(scores)} of {len(study.file.seeds)} seeds")
+    return float(np.mean(list(scores.values())))
+
+
+def _fail_dead_trials(optuna_study: optuna.Study) -> int:
+    """Trials left RUNNING by a worker of this host that no longer exists (killed, Ctrl-C)
+    are marked failed and their params enqueued again; their finished seeds are reused."""
+    host = socket.gethostname()
+    revived = 0
+    for trial in optuna_study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        worker = str(trial.user_attrs.get("worker", ""))
+        name, _, pid = worker.rpartition(":")
+        if name != host or not pid.isdigit() or process_alive(int(pid)):
+            continue
+        optuna_study._storage.set_trial_state_values(trial._trial_id, TrialState.FAIL)
+        optuna_study.enqueue_trial(trial.params, skip_if_exists=False)
+        revived += 1
+    return revived
+
+
+def _enqueue_first(optuna_study: optuna.Study, study: Study) -> None:
+    if not optuna_study.trials:
+        for params in study.file.enqueue:
+            optuna_study.enqueue_trial({k: encode_choice(v) for k, v in params.items()})
+
+
+def run_worker(study_path: str, storage_url: str, results: str, total_trials: int, shared: bool) -> None:
+    """One worker: trials until the study holds `total_trials` finished ones."""
+    import torch
+
+    torch.set_num_threads(1)
+    study = load_study(study_path)
+    optuna_study = open_study(study, storage_url, shared)
+    store = ResultStore(Path(results))
+    stop = optuna.study.MaxTrialsCallback(total_trials, states=FINISHED)
+    if len(optuna_study.get_trials(deepcopy=False, states=FINISHED)) >= total_trials:
+        return
+    optuna_study.optimize(
+        lambda trial: score_trial(trial, study, store), callbacks=[stop], catch=(Exception,), gc_after_trial=True,
+    )
+
+
+def tune(study: Study, storage_url: str, results: Path, total_trials: int, workers: int) -> optuna.Study:
+    """Run (or resume) `study` until it holds `total_trials` finished trials."""
+    optuna_study = open_study(study, storage_url)
+    revived = _fail_dead_trials(optuna_study)
+    if revived:
+        print(f"{study.name}: {revived} interrupted trial(s) marked failed and enqueued again")
+    _enqueue_first(optuna_study, study)
+    # A database may be shared with `tune` processes on other machines.
+    shared = workers > 1 or not storage_url.startswith("journal:")
+    args = (str(study.path), storage_url, str(results), total_trials, shared)
+    if workers == 1:
+        run_worker(*args)
+    else:
+        context = multiprocessing.get_context("spawn")
+        processes = [context.Process(target=run_worker, args=args) for _ in range(workers)]
+        for process in processes:
+            process.start()
+        for process in processes:
+            process.join()
+    return open_study(study, storage_url)

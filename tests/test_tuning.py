@@ -1,0 +1,159 @@
+import glob
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import optuna
+import pytest
+import yaml
+from optuna.trial import TrialState
+
+from harness.errors import ReachbenchError
+from harness.tuning.optimize import default_storage, open_study, tune
+from harness.tuning.spec import load_study
+
+STUDY = {
+    "name": "oracle-gain",
+    "base": {"algorithm": "oracle", "env": {"horizon": 20}, "budget": {"steps": 40}, "evaluation": {"every": 20, "episodes": 3}},
+    "search": {"gain": {"type": "float", "low": 0.01, "high": 20, "log": True}},
+    "objective": "eval_success_auc",
+    "seeds": [0, 1, 2],
+    "sampler": {"type": "tpe", "seed": 0, "n_startup_trials": 2},
+    "pruner": {"type": "median", "n_startup_trials": 1},
+    # A good and a hopeless gain first, so that a prune between seeds is certain.
+    "enqueue": [{"gain": 10.0}, {"gain": 0.01}],
+}
+
+
+def write_study(tmp_path, **overrides):
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump({**STUDY, **overrides}))
+    return path
+
+
+def test_trials_are_scored_on_every_seed_pruned_between_seeds_and_resumed(tmp_path):
+    study = load_study(write_study(tmp_path))
+    results = tmp_path / "results"
+    storage = default_storage(study, results)
+    first = tune(study, storage, results, total_trials=2, workers=1)
+    assert [t.state for t in first.trials] == [TrialState.COMPLETE, TrialState.PRUNED]
+    good, hopeless = first.trials
+    assert sorted(good.user_attrs["seed_scores"]) == ["0", "1", "2"] and good.value == 1.0
+    # Pruned after its first seed: between seeds, never judged on all of them.
+    assert list(hopeless.user_attrs["seed_scores"]) == ["0"] and list(hopeless.intermediate_values) == [0]
+    # Each seed was an ordinary run log.
+    assert all((results / f"{run_id}.mcap").exists() for run_id in good.user_attrs["run_ids"].values())
+    resumed = tune(study, storage, results, total_trials=4, workers=1)
+    assert resumed._study_id == first._study_id
+    assert [t.number for t in resumed.trials] == [0, 1, 2, 3]
+    for trial in resumed.trials:
+        if trial.state == TrialState.COMPLETE:
+            assert len(trial.user_attrs["seed_scores"]) == 3
+
+
+def test_an_interrupted_trial_is_failed_and_retried_on_restart(tmp_path):
+    study = load_study(write_study(tmp_path, enqueue=[]))
+    results = tmp_path / "results"
+    storage = default_storage(study, results)
+    optuna_study = open_study(study, storage)
+    orphan = optuna_study.ask({"gain": optuna.distributions.FloatDistribution(0.01, 20, log=True)})
+    orphan.set_user_attr("worker", f"{socket.gethostname()}:999999999")  # a pid that does not exist
+    resumed = tune(study, storage, results, total_trials=2, workers=1)
+    states = {t.number: t.state for t in resumed.trials}
+    assert states[0] == TrialState.FAIL
+    assert resumed.trials[1].params == resumed.trials[0].params  # enqueued again
+
+
+def test_failed_trial_is_recorded_and_the_study_goes_on(tmp_path):
+    path = write_study(
+        tmp_path, base={**STUDY["base"], "algorithm": "random"},
+        search={"fail_after_steps": {"type": "int", "low": 5, "high": 1000}},
+        enqueue=[{"fail_after_steps": 5}], pruner={"type": "none"},
+    )
+    study = load_study(path)
+    result = tune(study, default_storage(study, tmp_path / "r"), tmp_path / "r", total_trials=2, workers=1)
+    assert result.trials[0].state == TrialState.FAIL
+    assert len(result.trials) == 2
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        ({"search": {"gane": {"type": "float", "low": 1, "high": 2}}}, r"search\.gane: 'gane' is not a param of algorithm 'oracle' \(allowed: gain\)"),
+        ({"search": {"gain": {"type": "float", "low": 2, "high": 2}}}, r"key 'search\.gain': empty range: low \(2\) must be below high \(2\)"),
+        ({"search": {"gain": {"type": "float", "low": 0, "high": 2, "log": True}}}, r"key 'search\.gain': log scale needs a positive low bound"),
+        ({"search": {"gain": {"type": "categorical", "choices": []}}}, r"key 'search\.gain': categorical needs a non-empty list"),
+        ({"objective": "luck"}, r"key 'objective\.name'"),
+        ({"base": {"algorithm": "sac", "budget": {"steps": 5}}}, r"base\.algorithm: unknown algorithm 'sac'"),
+        ({"seeds": []}, r"key 'seeds'"),
+        ({"enqueue": [{"gian": 1}]}, r"enqueue\[0\]: gian not in search"),
+    ],
+)
+def test_bad_study_files_fail_before_any_trial(tmp_path, overrides, message):
+    with pytest.raises(ReachbenchError, match=message):
+        load_study(write_study(tmp_path, **overrides))
+
+
+def _postgres_bin(name: str) -> str | None:
+    found = sorted(glob.glob(f"/usr/lib/postgresql/*/bin/{name}"))
+    return found[-1] if found else shutil.which(name)
+
+
+@pytest.fixture
+def postgres_url(tmp_path):
+    """A real PostgreSQL server on loopback, in a temporary cluster (`.ci/run` installs
+    the system's postgresql package)."""
+    initdb, pg_ctl = _postgres_bin("initdb"), _postgres_bin("pg_ctl")
+    if initdb is None or pg_ctl is None:
+        pytest.fail("PostgreSQL is not installed (`apt-get install postgresql`; .ci/run does this)")
+    # Outside pytest's tmp_path: that is private to root, and the server may not run as root.
+    scratch = Path(tempfile.mkdtemp(prefix="reachbench-pg-"))
+    os.chmod(scratch, 0o755)
+    data = scratch / "data"
+    data.mkdir()
+    as_postgres = []
+    if os.geteuid() == 0:
+        shutil.chown(data, "postgres")
+        as_postgres = ["runuser", "-u", "postgres", "--"]
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    subprocess.run([*as_postgres, initdb, "-D", str(data), "-A", "trust", "-U", "postgres"], check=True, capture_output=True)
+    options = f"-h 127.0.0.1 -p {port} -k {data}"
+    subprocess.run([*as_postgres, pg_ctl, "-D", str(data), "-o", options, "-l", str(data / "log"), "-w", "start"], check=True, capture_output=True)
+    try:
+        subprocess.run([*as_postgres, _postgres_bin("createdb") or "createdb", "-h", "127.0.0.1", "-p", str(port), "-U", "postgres", "tune"],
+                       check=True, capture_output=True)
+        yield f"postgresql+psycopg2://postgres@127.0.0.1:{port}/tune"
+    finally:
+        subprocess.run([*as_postgres, pg_ctl, "-D", str(data), "-m", "fast", "-w", "stop"], capture_output=True)
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def test_two_tune_processes_share_one_postgres_study_without_duplicates(tmp_path, postgres_url):
+    path = write_study(tmp_path, enqueue=[], pruner={"type": "none"})
+    results = tmp_path / "results"
+    command = [sys.executable, "-m", "harness.cli", "tune", str(path), "--trials", "6", "--storage", postgres_url, "--results", str(results)]
+    workers = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    outputs = [w.communicate(timeout=300) for w in workers]
+    assert all(w.returncode == 0 for w in workers), outputs
+    study = optuna.load_study(study_name="oracle-gain", storage=postgres_url)
+    trials = study.get_trials(deepcopy=False)
+    numbers = [t.number for t in trials]
+    assert len(numbers) == len(set(numbers)) and 6 <= len(trials) <= 7  # one extra if both start the last at once
+    assert all(t.state == TrialState.COMPLETE and len(t.user_attrs["seed_scores"]) == 3 for t in trials)
+    pids = {t.user_attrs["worker"] for t in trials}
+    assert len(pids) == 2, "both processes ran trials of the one shared study"
+    assert len({t._trial_id for t in trials}) == len(trials)
+
+
+def test_shipped_study_files_load():
+    shipped = sorted((Path(__file__).resolve().parent.parent / "suites/tune").glob("*.yaml"))
+    assert shipped
+    for path in shipped:
+        study = load_study(path)
+        assert study.file.search and len(study.file.seeds) >= 2
