@@ -87,7 +87,16 @@ def _run_suites(args: argparse.Namespace) -> int:
         for suite in suites:
             _print_status(plan_suite(suite, store))
         return 0
-    executor = LocalProcessExecutor(args.jobs)
+    if args.executor == "ray":
+        from harness.ray_executor import RayExecutor
+
+        if args.jobs is not None:
+            raise ReachbenchError("run: --jobs is for the local executor; a Ray cluster's CPUs set the parallelism")
+        executor = RayExecutor(args.address, gpus_per_run=args.ray_gpus_per_run)
+    else:
+        if args.address is not None:
+            raise ReachbenchError("run: --address needs --executor ray")
+        executor = LocalProcessExecutor(args.jobs)
     try:
         report = run_suites(suites, store, executor, retry_failed=args.retry_failed)
         failed = [(o.run_id, o.label) for o in report.failed] + [(r.run_id, r.title) for r in report.skipped_failed]
@@ -235,6 +244,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--jobs", type=int, help="parallel worker processes (default: number of cores)")
     run.add_argument("--dry-run", action="store_true", help="print the expanded runs and their status; run nothing")
     run.add_argument("--retry-failed", action="store_true", help="rerun only the runs that failed before")
+    run.add_argument("--executor", choices=["local", "ray"], default="local",
+                     help="where suite runs execute: a local process pool (default) or a Ray cluster")
+    run.add_argument("--address", help="Ray cluster address: auto, HOST:PORT or ray://HOST:PORT (default: a new local Ray)")
+    run.add_argument("--ray-gpus-per-run", type=float, default=0.0, help="GPUs (or a fraction) per run on Ray (default 0)")
     run.add_argument("--algo", help="algorithm name (see `reachbench algorithms`)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE[,...]", help="algorithm params, e.g. her=true")
     run.add_argument("--env", action="append", metavar="KEY=VALUE[,...]",

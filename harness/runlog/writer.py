@@ -46,6 +46,22 @@ def _remove_stale_partials(directory: Path, run_id: str) -> None:
             partial.unlink(missing_ok=True)
 
 
+def publish(partial: Path, final: Path) -> Path:
+    """Give a complete log its finished name, unless another process finished the same run
+    first: a finished log is never replaced (the run is deterministic, so both are equal)."""
+    try:
+        os.link(partial, final)  # atomic, and fails if `final` exists
+    except FileExistsError:
+        pass
+    partial.unlink()
+    return final
+
+
+def partial_path_for(final: Path) -> Path:
+    """One partial file per process: two processes computing the same run never share one."""
+    return final.with_name(f"{final.name.removesuffix(FINISHED_SUFFIX)}.{os.getpid()}{PARTIAL_SUFFIX}")
+
+
 def _json(payload: Any) -> bytes:
     return json.dumps(payload, separators=(",", ":")).encode()
 
@@ -53,9 +69,7 @@ def _json(payload: Any) -> bytes:
 class RunLogWriter:
     def __init__(self, results_dir: Path, config: RunConfig, provenance: dict[str, Any]) -> None:
         self.final_path = log_path(results_dir, config.run_id)
-        # One partial file per writer process: two processes computing the same run
-        # (tuning workers proposing equal params) never write into one file.
-        self.partial_path = self.final_path.with_name(f"{config.run_id}.{os.getpid()}{PARTIAL_SUFFIX}")
+        self.partial_path = partial_path_for(self.final_path)
         self.final_path.parent.mkdir(parents=True, exist_ok=True)
         _remove_stale_partials(self.final_path.parent, config.run_id)
         self._stream = open(self.partial_path, "wb")
@@ -133,12 +147,7 @@ class RunLogWriter:
         self._stream.flush()
         os.fsync(self._stream.fileno())
         self._stream.close()
-        try:
-            os.link(self.partial_path, self.final_path)  # atomic, and fails if it exists
-        except FileExistsError:
-            pass
-        self.partial_path.unlink()
-        return self.final_path
+        return publish(self.partial_path, self.final_path)
 
     def abort(self) -> None:
         """Drop the partial file of a run that raised."""
