@@ -10,14 +10,13 @@ import itertools
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from harness.config import Budget, EvalProtocol, RunConfig, resolve_run_config
 from harness.envs import EnvSpec
 from harness.errors import ReachbenchError
 from harness.registry import PluginError
-from harness.validation import validate
+from harness.validation import read_yaml, validate
 
 Scalar = str | int | float | bool
 
@@ -144,18 +143,7 @@ def matches(selectors: dict[str, Any], pattern: dict[str, Any]) -> bool:
 
 
 def read_suite_file(path: Path) -> SuiteFile:
-    try:
-        text = Path(path).read_text()
-    except OSError as error:
-        raise ReachbenchError(f"{path}: cannot read suite file ({error.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
-        problem = getattr(error, "problem", None) or str(error)
-        raise ReachbenchError(f"{where}: YAML syntax error: {problem}") from None
-    return validate(SuiteFile, data, str(path))
+    return validate(SuiteFile, read_yaml(path, "suite file"), str(path))
 
 
 def _axes_product(axes: dict[str, Any]) -> list[dict[str, Any]]:

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import inspect
 import typing
+from pathlib import Path
 from typing import Any
 
+import yaml
 from pydantic import BaseModel, ValidationError
 
 from harness.errors import ReachbenchError
@@ -65,3 +67,19 @@ def validate(model: type[BaseModel], data: Any, where: str) -> Any:
         return model.model_validate(data)
     except ValidationError as error:
         raise ReachbenchError(describe_validation_error(error, model, where)) from None
+
+
+def read_yaml(path: Path, what: str) -> Any:
+    """The parsed YAML of `path`; unreadable files and syntax errors (with their line) are
+    one-line errors naming the file."""
+    try:
+        text = Path(path).read_text()
+    except OSError as error:
+        raise ReachbenchError(f"{path}: cannot read {what} ({error.strerror})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+        problem = getattr(error, "problem", None) or str(error)
+        raise ReachbenchError(f"{where}: YAML syntax error: {problem}") from None

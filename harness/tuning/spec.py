@@ -7,7 +7,6 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from harness.config import Budget, EvalProtocol, RunConfig, resolve_run_config
@@ -15,7 +14,7 @@ from harness.envs import EnvSpec
 from harness.errors import ReachbenchError
 from harness.registry import load_algorithm
 from harness.reports.metrics import MetricSpec
-from harness.validation import validate
+from harness.validation import read_yaml, validate
 
 
 class BaseRun(BaseModel):
@@ -130,15 +129,7 @@ def decode_choice(space: ParamSpace, value: Any) -> Any:
 def load_study(path: str | Path) -> Study:
     """Read and validate a study file; every check happens here, before any trial."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as error:
-        raise ReachbenchError(f"{path}: cannot read study file ({error.strerror})") from None
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
-        raise ReachbenchError(f"{where}: YAML syntax error: {getattr(error, 'problem', error)}") from None
-    study_file = validate(StudyFile, data, str(path))
+    study_file = validate(StudyFile, read_yaml(path, "study file"), str(path))
     study = Study(path=path, file=study_file)
     base = study_file.base
     try:
