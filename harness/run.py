@@ -40,6 +40,7 @@ def execute_run(config: RunConfig, results_dir: Path, progress: bool = False) ->
     meta["env_id"] = upstream_env_id(config.env)
     writer = RunLogWriter(results_dir, config, meta)
     evaluator: Evaluator | None = None
+    recorder: RealStepRecorder | None = None
     max_steps = config.budget.max_steps(config.env.horizon)
     bar = tqdm(total=max_steps, desc=config.label(), unit="step", disable=not progress, leave=False)
     try:
@@ -82,5 +83,6 @@ def execute_run(config: RunConfig, results_dir: Path, progress: bool = False) ->
         raise
     finally:
         bar.close()
-        if evaluator is not None:
-            evaluator.close()
+        for env in (evaluator, recorder):
+            if env is not None:
+                env.close()

@@ -69,10 +69,13 @@ def evaluate_check(check: CheckSpec, data: SuiteData, rng: np.random.Generator) 
         return CheckResult(description, verdict, f"mean {mean.fmt()} (95% CI over seeds)", seeds, mean=mean)
 
     assert check.better is not None and check.worse is not None
+    worse_metric = check.worse_metric or metric
     better = metric_values(data.select(check.better), metric)
-    worse = metric_values(data.select(check.worse), metric)
+    worse = metric_values(data.select(check.worse), worse_metric)
     word = "not worse than" if check.relation == "not_worse" else "better than"
     description = f"{metric.describe()}: [{_describe(check.better)}] {word} [{_describe(check.worse)}]"
+    if worse_metric != metric:
+        description = f"{metric.describe()} of [{_describe(check.better)}] {word} {worse_metric.describe()} of [{_describe(check.worse)}]"
     seeds = {"better": len(better), "worse": len(worse)}
     too_few = _too_few({"better": better, "worse": worse})
     if too_few:

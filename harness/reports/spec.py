@@ -56,6 +56,9 @@ class CheckSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     metric: MetricSpec
+    worse_metric: MetricSpec | None = Field(
+        default=None, description="the metric on the `worse` side when it differs (another actor, say)"
+    )
     better: Selection | None = None
     worse: Selection | None = None
     relation: Literal["better", "not_worse"] = Field(default="better", description="not_worse: within `margin`")
@@ -64,7 +67,7 @@ class CheckSpec(BaseModel):
     at_least: float | None = None
     at_most: float | None = None
 
-    _metric = field_validator("metric", mode="before")(classmethod(lambda cls, v: _metric_from_name(v)))
+    _metric = field_validator("metric", "worse_metric", mode="before")(classmethod(lambda cls, v: _metric_from_name(v)))
 
     @model_validator(mode="after")
     def _one_form(self) -> "CheckSpec":
@@ -74,6 +77,10 @@ class CheckSpec(BaseModel):
             raise ValueError("give either better + worse (a comparison) or select + at_least/at_most (a threshold)")
         if comparison and (self.better is None or self.worse is None):
             raise ValueError("a comparison needs both better and worse")
+        if threshold and self.worse_metric is not None:
+            raise ValueError("worse_metric belongs to a comparison")
+        if self.worse_metric is not None and self.worse_metric.name != self.metric.name:
+            raise ValueError("worse_metric must be the same metric as metric (other parameters only)")
         if threshold and (self.select is None or (self.at_least is None) == (self.at_most is None)):
             raise ValueError("a threshold needs select and exactly one of at_least, at_most")
         return self
