@@ -19,6 +19,9 @@ $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.lock
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	@# The editable build leaves reachbench.egg-info in the repo; with the repo on sys.path its
+	@# entry points would shadow the installed ones once pyproject.toml changes.
+	rm -rf reachbench.egg-info
 	touch $(STAMP)
 
 test: setup

@@ -1,0 +1,112 @@
+"""A compact goal-conditioned TD3 learner (UVFA inputs: observation || goal) in torch.
+
+It owns the networks and the optimisers and nothing else: where transitions come from
+(real replay, relabelled replay, model rollouts) is the caller's business; `update` takes
+a batch of (obs, goal, action, reward, next_obs).
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import torch
+from pydantic import BaseModel, ConfigDict, Field
+from torch import nn
+
+from harness.models.dynamics import mlp
+from harness.models.normalizer import Normalizer
+
+# Normalized inputs are clipped like HER's baselines: rare extreme values do not dominate.
+_INPUT_CLIP = 5.0
+
+
+class TD3LearnerConfig(BaseModel):
+    """Network sizes and TD3's update rule (Fujimoto et al., 2018)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    net_arch: list[int] = Field(default=[256, 256], min_length=1)
+    learning_rate: float = Field(default=1e-3, gt=0)
+    gamma: float = Field(default=0.95, gt=0, le=1)
+    tau: float = Field(default=0.05, gt=0, le=1)
+    policy_delay: int = Field(default=2, gt=0)
+    target_policy_noise: float = Field(default=0.2, ge=0)
+    target_noise_clip: float = Field(default=0.5, ge=0)
+    action_l2: float = Field(default=0.0, ge=0, description="penalty on the actor's squared actions")
+    clip_target: bool = Field(default=True, description="clip TD targets to the range returns can take")
+
+
+class TD3Learner:
+    """Actor, twin critics, their target copies, delayed policy updates and target smoothing.
+
+    :param obs_dim: observation size
+    :param goal_dim: goal size
+    :param act_dim: action size (actions in [-1, 1])
+    :param config: hyperparameters
+    :param reward_range: (min, max) one-step reward, for clipping targets
+    """
+
+    def __init__(self, obs_dim: int, goal_dim: int, act_dim: int, config: TD3LearnerConfig, reward_range: tuple[float, float] = (-1.0, 0.0)) -> None:
+        self.config = config
+        self.act_dim = act_dim
+        inputs = obs_dim + goal_dim
+        self.actor = nn.Sequential(mlp(inputs, act_dim, config.net_arch), nn.Tanh())
+        self.critics = nn.ModuleList(mlp(inputs + act_dim, 1, config.net_arch) for _ in range(2))
+        self.actor_target = copy.deepcopy(self.actor)
+        self.critics_target = copy.deepcopy(self.critics)
+        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=config.learning_rate)
+        self.critic_optimizer = torch.optim.Adam(self.critics.parameters(), lr=config.learning_rate)
+        self.input_norm = Normalizer(inputs)
+        horizon = 1.0 / (1.0 - config.gamma) if config.gamma < 1 else float("inf")
+        self.q_range = (min(0.0, reward_range[0] * horizon), max(0.0, reward_range[1] * horizon))
+        self.updates = 0
+
+    def fit_normalizer(self, obs: np.ndarray, goal: np.ndarray) -> None:
+        self.input_norm.fit(np.concatenate([obs, goal], axis=-1))
+
+    def _inputs(self, obs: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+        return self.input_norm.normalize(torch.cat([obs, goal], dim=-1)).clamp(-_INPUT_CLIP, _INPUT_CLIP)
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """Deterministic actions for a batch (numpy)."""
+        x = self._inputs(torch.as_tensor(obs, dtype=torch.float32), torch.as_tensor(goal, dtype=torch.float32))
+        return self.actor(x).numpy()
+
+    @staticmethod
+    def _q(critic: nn.Module, x: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return critic(torch.cat([x, action], dim=-1)).squeeze(-1)
+
+    def update(self, batch: dict[str, np.ndarray]) -> dict[str, float]:
+        """One TD3 gradient step on `batch`; returns its losses (actor loss on delayed steps)."""
+        c = self.config
+        t = {k: torch.as_tensor(batch[k], dtype=torch.float32) for k in ("obs", "goal", "action", "reward", "next_obs")}
+        x = self._inputs(t["obs"], t["goal"])
+        x_next = self._inputs(t["next_obs"], t["goal"])
+        with torch.no_grad():
+            noise = (torch.randn_like(t["action"]) * c.target_policy_noise).clamp(-c.target_noise_clip, c.target_noise_clip)
+            next_action = (self.actor_target(x_next) + noise).clamp(-1.0, 1.0)
+            next_q = torch.min(*(self._q(q, x_next, next_action) for q in self.critics_target))
+            # Episodes never terminate in reaching (time limits only), so every target bootstraps.
+            target = t["reward"] + c.gamma * next_q
+            if c.clip_target:
+                target = target.clamp(*self.q_range)
+        critic_loss = sum(((self._q(q, x, t["action"]) - target) ** 2).mean() for q in self.critics)
+        self.critic_optimizer.zero_grad()
+        critic_loss.backward()
+        self.critic_optimizer.step()
+        losses = {"critic_loss": float(critic_loss.detach())}
+        self.updates += 1
+        if self.updates % c.policy_delay == 0:
+            action = self.actor(x)
+            actor_loss = -self._q(self.critics[0], x, action).mean() + c.action_l2 * (action**2).mean()
+            self.actor_optimizer.zero_grad()
+            actor_loss.backward()
+            self.actor_optimizer.step()
+            losses["actor_loss"] = float(actor_loss.detach())
+            with torch.no_grad():
+                for net, target_net in ((self.actor, self.actor_target), (self.critics, self.critics_target)):
+                    for p, p_target in zip(net.parameters(), target_net.parameters()):
+                        p_target.mul_(1 - c.tau).add_(p, alpha=c.tau)
+        return losses

@@ -1,0 +1,121 @@
+"""Fitting T_phi on real transitions (squared error of eq. (1)) and its accuracy gate."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from pydantic import BaseModel, ConfigDict, Field
+
+from harness.models.data import TransitionData
+from harness.models.dynamics import DynamicsModel
+
+
+class ModelTrainingConfig(BaseModel):
+    """How T_phi is (re)fit and when it counts as accurate."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    learning_rate: float = Field(default=1e-3, gt=0)
+    batch_size: int = Field(default=256, gt=0)
+    steps: int = Field(default=500, gt=0, description="gradient steps per (re)fit; fits warm-start")
+    eval_every: int = Field(default=100, gt=0, description="gradient steps between training-curve points")
+    gate_threshold: float = Field(
+        default=0.1, gt=0,
+        description="T_phi is accurate when its validation MSE is below this fraction of the MSE of predicting 'no change'",
+    )
+
+
+@dataclass
+class FitResult:
+    """One (re)fit: the training curve and the validation errors after it.
+
+    `val_error` is the MSE in normalized-change units (the training objective); `val_mse`
+    and `no_change_mse` are one-step next-observation MSEs in raw units, of the model and
+    of predicting "no change" (s_{t+1} = s_t), on the same held-out transitions, and
+    `relative_error` is their ratio: the gate's measure. (FetchReach's observation is in
+    metres and metres per step throughout, so raw units weigh its entries alike, while the
+    normalized error is dominated by the finger velocities, which are noise for reaching.)
+    """
+
+    curve: list[tuple[int, float, float]] = field(default_factory=list)
+    train_loss: float = float("nan")
+    val_error: float = float("nan")
+    val_mse: float = float("nan")
+    no_change_mse: float = float("nan")
+    relative_error: float = float("nan")
+    accurate: bool = False
+    samples: int = 0
+    val_samples: int = 0
+
+    def record(self) -> dict[str, float]:
+        return {
+            "train_loss": self.train_loss, "val_error": self.val_error, "val_mse": self.val_mse,
+            "no_change_mse": self.no_change_mse, "relative_error": self.relative_error, "accurate": float(self.accurate),
+            "samples": float(self.samples), "val_samples": float(self.val_samples),
+        }
+
+
+class ModelTrainer:
+    """Refits a `DynamicsModel` on all of `TransitionData` with Adam, warm-starting each time.
+
+    :param model: the model to train in place
+    :param config: optimiser settings and gate threshold
+    :param seed: seeds minibatch sampling
+    """
+
+    def __init__(self, model: DynamicsModel, config: ModelTrainingConfig, seed: int = 0) -> None:
+        self.model = model
+        self.config = config
+        self.optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
+        self._rng = np.random.default_rng(seed)
+
+    def _targets(self, obs: np.ndarray, act: np.ndarray, nxt: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+        model = self.model
+        with torch.no_grad():
+            inputs = model.normalized_inputs(torch.as_tensor(obs), torch.as_tensor(act))
+            targets = model.target_norm.normalize(torch.as_tensor(nxt - obs))
+        return inputs, targets
+
+    def fit(self, data: TransitionData) -> FitResult:
+        obs, act, nxt = data.split(validation=False)
+        v_obs, v_act, v_nxt = data.split(validation=True)
+        model, cfg = self.model, self.config
+        model.fit_normalizers(obs, act, nxt)
+        inputs, targets = self._targets(obs, act, nxt)
+        v_inputs, v_targets = self._targets(v_obs, v_act, v_nxt)
+        result = FitResult(samples=len(obs), val_samples=len(v_obs))
+        ensemble = len(model.members)
+        recent: list[float] = []
+        model.train()
+        for step in range(1, cfg.steps + 1):
+            # Each member gets its own bootstrap minibatch, so an ensemble's members differ.
+            index = torch.as_tensor(self._rng.integers(0, len(obs), size=(ensemble, min(cfg.batch_size, len(obs)))))
+            outputs = torch.stack([m(inputs[i]) for m, i in zip(model.members, index)])
+            loss = ((outputs - targets[index]) ** 2).mean()
+            self.optimizer.zero_grad()
+            loss.backward()
+            self.optimizer.step()
+            recent.append(float(loss.detach()))
+            if step % cfg.eval_every == 0 or step == cfg.steps:
+                result.curve.append((step, float(np.mean(recent)), self._val_error(v_inputs, v_targets)))
+                recent = []
+        model.eval()
+        result.train_loss = result.curve[-1][1]
+        result.val_error = result.curve[-1][2]
+        if len(v_obs):
+            predicted = model.predict(v_obs, v_act)
+            result.val_mse = float(((predicted - v_nxt) ** 2).mean())
+            result.no_change_mse = float(((v_obs - v_nxt) ** 2).mean())
+            result.relative_error = result.val_mse / max(result.no_change_mse, 1e-12)
+        # No held-out data yet: no evidence of accuracy, so the gate stays shut.
+        result.accurate = bool(result.relative_error < cfg.gate_threshold)
+        return result
+
+    @torch.no_grad()
+    def _val_error(self, inputs: torch.Tensor, targets: torch.Tensor) -> float:
+        if len(inputs) == 0:
+            return float("nan")
+        outputs = self.model.member_outputs(inputs).mean(dim=0)
+        return float(((outputs - targets) ** 2).mean())

@@ -1,0 +1,28 @@
+"""What every planner offers: `plan(obs_batch, goal_batch) -> actions`, and a reset hook."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Callable
+
+import numpy as np
+import torch
+
+#: Batched one-step prediction: (observations (B, D), actions (B, A)) -> next observations (B, D).
+Dynamics = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
+
+
+class Planner(ABC):
+    """Chooses the first action of a planned sequence for each (observation, goal) pair.
+
+    Model-predictive use calls `plan` once per real step and executes its result; a
+    planner that keeps state between steps (MPPI's warm-started sequence) clears it in
+    `reset`, called at the start of each episode.
+    """
+
+    def reset(self, batch_size: int = 1) -> None:
+        """Start of an episode for `batch_size` parallel envs."""
+
+    @abstractmethod
+    def plan(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """Actions (B, A) for observations (B, D) and desired goals (B, G)."""

@@ -1,0 +1,123 @@
+"""Model predictive path integral control (Williams et al., 2017), seeded by a policy prior:
+the planner of the paper's Algorithm 3.
+
+Per real step: K noisy perturbations of a nominal control sequence are rolled out through
+the model in one batched pass per horizon step; their costs S give weights
+exp(-(S - min S) / temperature), and the nominal sequence becomes the weighted mean of the
+perturbed ones (repeated `iterations` times). The first action is executed; the sequence
+is shifted by one and its last slot filled by the prior's action at the sequence's
+predicted final state (Alg. 3, line 10). At an episode's start the nominal sequence is the
+prior rolled through the model (line 4). A zero prior gives plain MPPI.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import torch
+
+from harness.planning.base import Dynamics, Planner
+from harness.planning.costs import GoalCost
+
+#: (states (B, D), goals (B, G)) -> actions (B, A), all torch.
+Prior = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
+
+
+def zero_prior(action_dim: int) -> Prior:
+    return lambda states, goals: torch.zeros((states.shape[0], action_dim))
+
+
+class MPPI(Planner):
+    """MPPI over a batched one-step model.
+
+    :param dynamics: batched one-step model (torch)
+    :param cost: per-step goal cost
+    :param action_dim: action size
+    :param samples: K, perturbed sequences per env and iteration
+    :param horizon: H, planning horizon
+    :param temperature: lambda of the weights exp(-(S - min S) / lambda)
+    :param noise_std: sigma of the Gaussian perturbations
+    :param iterations: weighted updates of the nominal sequence per real step
+    :param prior: the policy that seeds and extends the nominal sequence (None: zeros)
+    :param goal_slice: where the achieved goal sits in the observation
+    :param low: lower action bound
+    :param high: upper action bound
+    :param seed: seeds the perturbations
+    """
+
+    def __init__(
+        self,
+        dynamics: Dynamics,
+        cost: GoalCost,
+        action_dim: int,
+        samples: int = 512,
+        horizon: int = 10,
+        temperature: float = 0.1,
+        noise_std: float = 0.5,
+        iterations: int = 1,
+        prior: Prior | None = None,
+        goal_slice: slice = slice(0, 3),
+        low: float = -1.0,
+        high: float = 1.0,
+        seed: int = 0,
+    ) -> None:
+        self.dynamics = dynamics
+        self.cost = cost
+        self.action_dim = action_dim
+        self.samples = samples
+        self.horizon = horizon
+        self.temperature = temperature
+        self.noise_std = noise_std
+        self.iterations = iterations
+        self.prior = prior or zero_prior(action_dim)
+        self.goal_slice = goal_slice
+        self.low, self.high = low, high
+        self.generator = torch.Generator().manual_seed(seed)
+        self.nominal: torch.Tensor | None = None  # (B, H, A)
+
+    def reset(self, batch_size: int = 1) -> None:
+        self.nominal = None
+
+    def _roll_prior(self, obs: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+        actions, state = [], obs
+        for _ in range(self.horizon):
+            action = self.prior(state, goal).clamp(self.low, self.high)
+            actions.append(action)
+            state = self.dynamics(state, action)
+        return torch.stack(actions, dim=1)
+
+    def _costs(self, obs: torch.Tensor, goal: torch.Tensor, sequences: torch.Tensor) -> torch.Tensor:
+        """Summed cost of each sequence (B, K, H, A) from `obs`; one model pass per step."""
+        batch, k = sequences.shape[:2]
+        state = obs.repeat_interleave(k, dim=0)
+        goals = goal.repeat_interleave(k, dim=0)
+        total = torch.zeros(batch * k)
+        for h in range(self.horizon):
+            state = self.dynamics(state, sequences[:, :, h].reshape(batch * k, self.action_dim))
+            total += self.cost(state[:, self.goal_slice], goals)
+        return total.view(batch, k)
+
+    def _final_state(self, obs: torch.Tensor, sequence: torch.Tensor) -> torch.Tensor:
+        state = obs
+        for h in range(self.horizon):
+            state = self.dynamics(state, sequence[:, h])
+        return state
+
+    @torch.no_grad()
+    def plan(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32))
+        goal_t = torch.as_tensor(np.asarray(goal, dtype=np.float32))
+        if self.nominal is None or self.nominal.shape[0] != obs_t.shape[0]:
+            self.nominal = self._roll_prior(obs_t, goal_t)
+        nominal = self.nominal
+        for _ in range(self.iterations):
+            noise = torch.randn((obs_t.shape[0], self.samples, self.horizon, self.action_dim), generator=self.generator)
+            sequences = (nominal[:, None] + self.noise_std * noise).clamp(self.low, self.high)
+            costs = self._costs(obs_t, goal_t, sequences)
+            weights = torch.softmax(-(costs - costs.min(dim=1, keepdim=True).values) / self.temperature, dim=1)
+            nominal = (weights[:, :, None, None] * sequences).sum(dim=1)
+        action = nominal[:, 0].clone()
+        last = self.prior(self._final_state(obs_t, nominal), goal_t).clamp(self.low, self.high)
+        self.nominal = torch.cat([nominal[:, 1:], last[:, None]], dim=1)
+        return action.numpy()

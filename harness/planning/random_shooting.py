@@ -1,0 +1,76 @@
+"""Random shooting: N uniform action sequences of length H, all rolled out in one batch."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from harness.planning.base import Dynamics, Planner
+from harness.planning.costs import GoalCost
+
+
+class RandomShooting(Planner):
+    """Samples `candidates` action sequences uniformly in [low, high]^(H x A), rolls all of
+    them (for every env of the batch at once) through `dynamics` with one forward pass per
+    horizon step, sums `cost` over the predicted achieved goals and returns each env's
+    best sequence's first action.
+
+    :param dynamics: batched one-step model (torch)
+    :param cost: per-step goal cost
+    :param action_dim: action size
+    :param candidates: N, sequences per env and step
+    :param horizon: H, planning horizon
+    :param goal_slice: where the achieved goal sits in the observation
+    :param low: lower action bound
+    :param high: upper action bound
+    :param seed: seeds the candidate sampling
+    :param max_rows: rows per forward pass; a large batch of envs is planned in chunks of
+        whole envs so that memory stays bounded (results do not depend on it)
+    """
+
+    def __init__(
+        self,
+        dynamics: Dynamics,
+        cost: GoalCost,
+        action_dim: int,
+        candidates: int = 1000,
+        horizon: int = 10,
+        goal_slice: slice = slice(0, 3),
+        low: float = -1.0,
+        high: float = 1.0,
+        seed: int = 0,
+        max_rows: int = 16_384,
+    ) -> None:
+        self.dynamics = dynamics
+        self.cost = cost
+        self.action_dim = action_dim
+        self.candidates = candidates
+        self.horizon = horizon
+        self.goal_slice = goal_slice
+        self.low, self.high = low, high
+        self.generator = torch.Generator().manual_seed(seed)
+        self.max_rows = max_rows
+
+    @torch.inference_mode()
+    def plan(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32))
+        goal_t = torch.as_tensor(np.asarray(goal, dtype=np.float32))
+        batch, n = obs_t.shape[0], self.candidates
+        sequences = torch.rand((batch, n, self.horizon, self.action_dim), generator=self.generator)
+        sequences = self.low + (self.high - self.low) * sequences
+        chunk = max(1, self.max_rows // n)
+        return np.concatenate([
+            self._best_first_actions(obs_t[i:i + chunk], goal_t[i:i + chunk], sequences[i:i + chunk])
+            for i in range(0, batch, chunk)
+        ])
+
+    def _best_first_actions(self, obs_t: torch.Tensor, goal_t: torch.Tensor, sequences: torch.Tensor) -> np.ndarray:
+        batch, n = obs_t.shape[0], self.candidates
+        state = obs_t.repeat_interleave(n, dim=0)
+        goals = goal_t.repeat_interleave(n, dim=0)
+        total = torch.zeros(batch * n)
+        for h in range(self.horizon):
+            state = self.dynamics(state, sequences[:, :, h].reshape(batch * n, self.action_dim))
+            total += self.cost(state[:, self.goal_slice], goals)
+        best = total.view(batch, n).argmin(dim=1)
+        return sequences[torch.arange(batch), best, 0].numpy()

@@ -1,0 +1,63 @@
+# Fig. 5 (section 4.3.2): which actors' real transitions TD3 learns from.
+name: paper-fig5
+description: MB-MF (Alg. 2) experience settings - TD3 updated with MPC only, TD3 only, or both actors' experience; dense reward.
+algorithms:
+  - name: mbmf-mpc
+    label: mbmf
+    params: {task: reach-next, virtual_updates: 2}
+    axes:
+      experience: [mpc, td3, both]
+env:
+  reward: dense
+  goal: random
+  horizon: 100
+seeds: [0, 1, 2, 3, 4]
+budget: {episodes: 200}
+evaluation: {every: 2000, episodes: 20}
+profiles:
+  quick: {seeds: [0], budget: {episodes: 8}, evaluation: {every: 200, episodes: 5}}
+  paper: {seeds: [0, 1, 2, 3, 4], budget: {episodes: 200}, evaluation: {every: 2000, episodes: 20}}
+
+figures:
+  - id: fig5
+    title: "Fig. 5: experience settings - the TD3 actor's training episode return"
+    caption: >
+      (a) TD3 updated without TD3 experience (MPC only) and (b) without MPC experience (TD3
+      only), each beside TD3 updated with both; TD3-actor episodes, moving average of 5,
+      mean over seeds with a 95% bootstrap interval.
+    x: episodes
+    y: return
+    smooth: 5
+    panels:
+      - title: "(a) without TD3 experience"
+        curves:
+          - {label: MPC experience only, actor: td3, select: {label: mbmf, params.experience: mpc}}
+          - {label: MPC + TD3 experience, actor: td3, select: {label: mbmf, params.experience: both}}
+      - title: "(b) without MPC experience"
+        curves:
+          - {label: TD3 experience only, actor: td3, select: {label: mbmf, params.experience: td3}}
+          - {label: MPC + TD3 experience, actor: td3, select: {label: mbmf, params.experience: both}}
+  - id: fig5-success
+    title: "Fig. 5 (success): the TD3 policy's evaluation success per experience setting"
+    x: episodes
+    y: eval_success
+    panels:
+      - title: "experience settings"
+        curves:
+          - {label: MPC only, select: {label: mbmf, params.experience: mpc}}
+          - {label: TD3 only, select: {label: mbmf, params.experience: td3}}
+          - {label: both, select: {label: mbmf, params.experience: both}}
+claims:
+  - id: C8
+    section: "4.3.2, Fig. 5"
+    text: TD3 updated with MPC and TD3 experience together beats TD3 updated with only one of them.
+    figure: fig5-success
+    checks:
+      - {metric: eval_success_auc, better: {params.experience: both}, worse: {params.experience: mpc}}
+      - {metric: eval_success_auc, better: {params.experience: both}, worse: {params.experience: td3}}
+  - id: C9
+    section: "4.3.2, Fig. 5"
+    text: TD3 updated with only TD3 experience beats TD3 updated with only MPC experience.
+    figure: fig5-success
+    checks:
+      - {metric: eval_success_auc, better: {params.experience: td3}, worse: {params.experience: mpc}}

@@ -1,0 +1,83 @@
+# Fig. 7 (section 4.3.4): virtual training. TD3 trained only in the learned model
+# (`virtual`), TD3 trained on real experience (Alg. 2, `mbmf-mpc`) and the MPC controller
+# alone (`mpc`), under dense and sparse reward, without HER, 300 episodes.
+name: paper-fig7
+description: Virtual TD3 vs real TD3 (Alg. 2) vs the MPC controller, dense and sparse reward, no HER.
+algorithms:
+  - name: virtual
+    label: virtual-td3
+  - name: mbmf-mpc
+    label: real-td3
+    params: {task: reach-next, experience: both, virtual_updates: 2}
+  - name: mpc
+    label: mpc
+env:
+  reward: [dense, sparse]
+  goal: random
+  horizon: 100
+seeds: [0, 1, 2, 3, 4]
+budget: {episodes: 300}
+evaluation: {every: 3000, episodes: 20}
+profiles:
+  quick: {seeds: [0], budget: {episodes: 6}, evaluation: {every: 200, episodes: 5}}
+  paper: {seeds: [0, 1, 2, 3, 4], budget: {episodes: 300}, evaluation: {every: 3000, episodes: 20}}
+
+figures:
+  - id: fig7
+    title: "Fig. 7: virtual training - evaluation return, dense (a) and sparse (b) reward"
+    caption: >
+      Virtual TD3 never acts in the real env, so every curve is the deterministic policy's
+      evaluation return on the run's fixed goals (TD3 policy for virtual and real TD3, the
+      planner for MPC), against real (MPC) training episodes; mean over seeds with a 95%
+      bootstrap interval.
+    x: episodes
+    y: eval_return
+    panels:
+      - title: "(a) dense reward"
+        curves:
+          - {label: virtual TD3, select: {label: virtual-td3, env.reward: dense}}
+          - {label: real TD3 (Alg. 2), select: {label: real-td3, env.reward: dense}}
+          - {label: MPC controller, select: {label: mpc, env.reward: dense}}
+      - title: "(b) sparse reward"
+        curves:
+          - {label: virtual TD3, select: {label: virtual-td3, env.reward: sparse}}
+          - {label: real TD3 (Alg. 2), select: {label: real-td3, env.reward: sparse}}
+          - {label: MPC controller, select: {label: mpc, env.reward: sparse}}
+  - id: fig7-success
+    title: "Fig. 7 (reachability): evaluation success, dense (a) and sparse (b) reward"
+    x: episodes
+    y: eval_success
+    panels:
+      - title: "(a) dense reward"
+        curves:
+          - {label: virtual TD3, select: {label: virtual-td3, env.reward: dense}}
+          - {label: real TD3 (Alg. 2), select: {label: real-td3, env.reward: dense}}
+          - {label: MPC controller, select: {label: mpc, env.reward: dense}}
+      - title: "(b) sparse reward"
+        curves:
+          - {label: virtual TD3, select: {label: virtual-td3, env.reward: sparse}}
+          - {label: real TD3 (Alg. 2), select: {label: real-td3, env.reward: sparse}}
+          - {label: MPC controller, select: {label: mpc, env.reward: sparse}}
+claims:
+  - id: C12
+    section: "4.3.4, Fig. 7a"
+    text: Under dense reward, TD3 trained only on virtual experience is at least as good as TD3 trained on real experience, and both beat the MPC controller.
+    figure: fig7
+    checks:
+      - {metric: final_eval_return, better: {label: virtual-td3, env.reward: dense}, worse: {label: real-td3, env.reward: dense}, relation: not_worse, margin: 0.5}
+      - {metric: final_eval_return, better: {label: virtual-td3, env.reward: dense}, worse: {label: mpc, env.reward: dense}}
+      - {metric: final_eval_return, better: {label: real-td3, env.reward: dense}, worse: {label: mpc, env.reward: dense}}
+  - id: C13
+    section: "4.3.4, Fig. 7a"
+    text: Under dense reward, the reachability (success rate) of virtual TD3, real TD3 and MPC is 100%.
+    figure: fig7-success
+    checks:
+      - {metric: final_eval_success, select: {label: virtual-td3, env.reward: dense}, at_least: 0.95}
+      - {metric: final_eval_success, select: {label: real-td3, env.reward: dense}, at_least: 0.95}
+      - {metric: final_eval_success, select: {label: mpc, env.reward: dense}, at_least: 0.95}
+  - id: C14
+    section: "4.3.4, Fig. 7b"
+    text: Under sparse reward without HER, virtual TD3 still reaches above 90% success after 300 episodes.
+    figure: fig7-success
+    checks:
+      - {metric: {name: eval_success_at_episode, episode: 300}, select: {label: virtual-td3, env.reward: sparse}, at_least: 0.9}
