@@ -8,8 +8,25 @@ from typing import Callable
 import numpy as np
 import torch
 
+from harness.planning.costs import GoalCost
+
 #: Batched one-step prediction: (observations (B, D), actions (B, A)) -> next observations (B, D).
 Dynamics = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
+
+
+def rollout_costs(
+    dynamics: Dynamics, cost: GoalCost, goal_slice: slice, obs: torch.Tensor, goal: torch.Tensor, sequences: torch.Tensor
+) -> torch.Tensor:
+    """Summed cost of each of the sequences (B, N, H, A) from `obs` (B, D) toward `goal`
+    (B, G): every sequence of every env in one model pass per horizon step. Returns (B, N)."""
+    batch, n, horizon, action_dim = sequences.shape
+    state = obs.repeat_interleave(n, dim=0)
+    goals = goal.repeat_interleave(n, dim=0)
+    total = torch.zeros(batch * n)
+    for h in range(horizon):
+        state = dynamics(state, sequences[:, :, h].reshape(batch * n, action_dim))
+        total += cost(state[:, goal_slice], goals)
+    return total.view(batch, n)
 
 
 class Planner(ABC):

@@ -17,7 +17,7 @@ from typing import Callable
 import numpy as np
 import torch
 
-from harness.planning.base import Dynamics, Planner
+from harness.planning.base import Dynamics, Planner, rollout_costs
 from harness.planning.costs import GoalCost
 
 #: (states (B, D), goals (B, G)) -> actions (B, A), all torch.
@@ -87,24 +87,13 @@ class MPPI(Planner):
             state = self.dynamics(state, action)
         return torch.stack(actions, dim=1)
 
-    def _costs(self, obs: torch.Tensor, goal: torch.Tensor, sequences: torch.Tensor) -> torch.Tensor:
-        """Summed cost of each sequence (B, K, H, A) from `obs`; one model pass per step."""
-        batch, k = sequences.shape[:2]
-        state = obs.repeat_interleave(k, dim=0)
-        goals = goal.repeat_interleave(k, dim=0)
-        total = torch.zeros(batch * k)
-        for h in range(self.horizon):
-            state = self.dynamics(state, sequences[:, :, h].reshape(batch * k, self.action_dim))
-            total += self.cost(state[:, self.goal_slice], goals)
-        return total.view(batch, k)
-
     def _final_state(self, obs: torch.Tensor, sequence: torch.Tensor) -> torch.Tensor:
         state = obs
         for h in range(self.horizon):
             state = self.dynamics(state, sequence[:, h])
         return state
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def plan(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
         obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32))
         goal_t = torch.as_tensor(np.asarray(goal, dtype=np.float32))
@@ -114,7 +103,7 @@ class MPPI(Planner):
         for _ in range(self.iterations):
             noise = torch.randn((obs_t.shape[0], self.samples, self.horizon, self.action_dim), generator=self.generator)
             sequences = (nominal[:, None] + self.noise_std * noise).clamp(self.low, self.high)
-            costs = self._costs(obs_t, goal_t, sequences)
+            costs = rollout_costs(self.dynamics, self.cost, self.goal_slice, obs_t, goal_t, sequences)
             weights = torch.softmax(-(costs - costs.min(dim=1, keepdim=True).values) / self.temperature, dim=1)
             nominal = (weights[:, :, None, None] * sequences).sum(dim=1)
         action = nominal[:, 0].clone()

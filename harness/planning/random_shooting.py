@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from harness.planning.base import Dynamics, Planner
+from harness.planning.base import Dynamics, Planner, rollout_costs
 from harness.planning.costs import GoalCost
 
 
@@ -65,12 +65,6 @@ class RandomShooting(Planner):
         ])
 
     def _best_first_actions(self, obs_t: torch.Tensor, goal_t: torch.Tensor, sequences: torch.Tensor) -> np.ndarray:
-        batch, n = obs_t.shape[0], self.candidates
-        state = obs_t.repeat_interleave(n, dim=0)
-        goals = goal_t.repeat_interleave(n, dim=0)
-        total = torch.zeros(batch * n)
-        for h in range(self.horizon):
-            state = self.dynamics(state, sequences[:, :, h].reshape(batch * n, self.action_dim))
-            total += self.cost(state[:, self.goal_slice], goals)
-        best = total.view(batch, n).argmin(dim=1)
-        return sequences[torch.arange(batch), best, 0].numpy()
+        total = rollout_costs(self.dynamics, self.cost, self.goal_slice, obs_t, goal_t, sequences)
+        best = total.argmin(dim=1)
+        return sequences[torch.arange(obs_t.shape[0]), best, 0].numpy()
