@@ -1,7 +1,7 @@
 # Fig. 4 (section 4.3.1): Alg. 2's MPC episodes under the three task settings.
 # Each run alternates an MPC-actor episode and a TD3-actor episode; the /episodes channel's
 # `actor` field separates the MPC actor's reward curve from the TD3 actor's.
-name: paper-fig4
+name: fig4
 description: MB-MF (Alg. 2) task settings reach-break / reach-stop / reach-next, dense reward, 100-step episodes.
 algorithms:
   - name: mbmf-mpc

@@ -1,5 +1,5 @@
 # Fig. 5 (section 4.3.2): which actors' real transitions TD3 learns from.
-name: paper-fig5
+name: fig5
 description: MB-MF (Alg. 2) experience settings - TD3 updated with MPC only, TD3 only, or both actors' experience; dense reward.
 algorithms:
   - name: mbmf-mpc

@@ -1,7 +1,7 @@
 # Fig. 6 (section 4.3.3): dense vs sparse reward, TD3 with vs without MPC experience.
 # "Without MPC experience" is Alg. 2 with experience=td3 (MPC still acts and trains T_phi,
 # TD3 learns only from its own real transitions); plain model-free TD3 is the reference.
-name: paper-fig6
+name: fig6
 description: Reward setting - dense vs sparse, TD3 with (experience=both) and without (experience=td3) MPC experience, no HER.
 algorithms:
   - name: mbmf-mpc

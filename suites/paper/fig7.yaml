@@ -1,7 +1,7 @@
 # Fig. 7 (section 4.3.4): virtual training. TD3 trained only in the learned model
 # (`virtual`), TD3 trained on real experience (Alg. 2, `mbmf-mpc`) and the MPC controller
 # alone (`mpc`), under dense and sparse reward, without HER, 300 episodes.
-name: paper-fig7
+name: fig7
 description: Virtual TD3 vs real TD3 (Alg. 2) vs the MPC controller, dense and sparse reward, no HER.
 algorithms:
   - name: virtual

@@ -1,7 +1,7 @@
 # The paper's Algorithm 3 (section 3.3; proposed, never run in the paper): MPPI seeded by the
 # TD3 actor, with HER and virtual updates, against Alg. 2 (random-shooting MPC) and
 # model-free TD3 + HER, on sparse reward with random goals.
-name: paper-fig8
+name: fig8
 description: >
   Alg. 3 (mbmf-mppi: MPPI with the TD3 actor as prior, HER, virtual updates) vs MPPI with a
   zero prior, vs Alg. 2 (mbmf-mpc: random-shooting MPC, here with HER) and model-free TD3 +
