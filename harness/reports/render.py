@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -47,7 +48,8 @@ def render_figure(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.ra
     axes[0][0].set_ylabel(Y_LABELS[figure.y])
     if figure.y in ("success", "eval_success"):
         axes[0][0].set_ylim(-0.03, 1.03)
-    fig.suptitle(figure.title, fontsize=12)
+    # A one-panel figure is narrow: wrap the title rather than cut it off.
+    fig.suptitle(textwrap.fill(figure.title, width=58 * panels), fontsize=12)
     fig.tight_layout()
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / f"{figure.id}.png", out_dir / f"{figure.id}.pdf"]
