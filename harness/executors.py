@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Protocol
 
+from harness.runlog.writer import remove_stale_partials
+
 
 @dataclass(frozen=True)
 class RunTask:
@@ -63,6 +65,20 @@ def _init_worker() -> None:
 class LocalProcessExecutor:
     """A pool of `jobs` worker processes on this machine."""
 
+    @staticmethod
+    def _stop(pool: ProcessPoolExecutor, results_dir: Path, in_flight: Iterable[RunTask]) -> None:
+        """Wait for the workers to exit (terminating any that linger), then remove what the
+        interrupted runs left, so that stopping never leaves a partial log behind."""
+        workers = list((pool._processes or {}).values())  # the pool keeps no public handle
+        pool.shutdown(wait=False, cancel_futures=True)
+        for worker in workers:
+            worker.join(timeout=10)
+            if worker.is_alive():
+                worker.terminate()
+                worker.join(timeout=5)
+        for task in in_flight:
+            remove_stale_partials(Path(results_dir), task.run_id)
+
     def __init__(self, jobs: int | None = None) -> None:
         self.jobs = jobs or os.cpu_count() or 1
 
@@ -94,8 +110,8 @@ class LocalProcessExecutor:
                 # The pool is unusable; runs still in flight died with it.
                 for task in pending.values():
                     on_outcome(RunOutcome(task.run_id, task.label, False, 0.0, error="worker process died (killed or out of memory)"))
-            except BaseException:
-                pool.shutdown(wait=False, cancel_futures=True)
+            except BaseException:  # Ctrl-C: the workers got SIGINT too and abort their runs
+                self._stop(pool, results_dir, pending.values())
                 raise
             else:
                 pool.shutdown(wait=True)

@@ -38,7 +38,7 @@ def process_alive(pid: int) -> bool:
     return True
 
 
-def _remove_stale_partials(directory: Path, run_id: str) -> None:
+def remove_stale_partials(directory: Path, run_id: str) -> None:
     """Partial files of this run left by processes that died (SIGKILL, OOM)."""
     for partial in directory.glob(f"{run_id}.*{PARTIAL_SUFFIX}"):
         pid = partial.name[len(run_id) + 1 : -len(PARTIAL_SUFFIX)]
@@ -71,7 +71,7 @@ class RunLogWriter:
         self.final_path = log_path(results_dir, config.run_id)
         self.partial_path = partial_path_for(self.final_path)
         self.final_path.parent.mkdir(parents=True, exist_ok=True)
-        _remove_stale_partials(self.final_path.parent, config.run_id)
+        remove_stale_partials(self.final_path.parent, config.run_id)
         self._stream = open(self.partial_path, "wb")
         self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
         self._writer.start(profile="reachbench", library="reachbench")
