@@ -1,8 +1,11 @@
 import json
+import os
 import subprocess
 import sys
 import sysconfig
 import textwrap
+import time
+from pathlib import Path
 
 import numpy as np
 
@@ -10,7 +13,7 @@ from harness.config import resolve_run_config
 from harness.protocol import EpisodeRecord
 from harness.run import execute_run
 from harness.runlog.reader import load_results, read_run
-from harness.runlog.writer import RunLogWriter
+from harness.runlog.writer import RunLogWriter, process_alive, remove_stale_partials
 
 
 def _config(seed=0):
@@ -72,3 +75,22 @@ def test_loader_combines_runs_into_frames(results_dir):
     assert len(results.episodes) == 6 and len(results.evaluations) == 8
     assert {"run_id", "algorithm", "env.reward", "params.gain", "return", "success"} <= set(results.episodes.columns)
     assert read_run(next(results_dir.glob("*.mcap"))).summary["real_steps"] == 60
+
+
+def test_a_partial_of_a_killed_but_unreaped_process_is_stale(tmp_path):
+    # SIGKILLed workers stay zombies until their new parent reaps them; their partials are stale.
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    deadline = time.time() + 30
+    while process_alive(child.pid) and time.time() < deadline:
+        time.sleep(0.05)
+    try:
+        assert Path(f"/proc/{child.pid}/stat").exists(), "the exited child is still a zombie (not reaped)"
+        assert not process_alive(child.pid)
+        stale = tmp_path / f"abc.{child.pid}.mcap.partial"
+        live = tmp_path / f"abc.{os.getpid()}.mcap.partial"
+        stale.touch()
+        live.touch()
+        remove_stale_partials(tmp_path, "abc")
+        assert not stale.exists() and live.exists()
+    finally:
+        child.wait()

@@ -29,13 +29,26 @@ def log_path(results_dir: Path, run_id: str) -> Path:
 
 
 def process_alive(pid: int) -> bool:
+    """Whether `pid` is a live process on this host. A killed process stays a zombie until
+    its new parent reaps it (seconds, or never under some container inits): that is dead."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True
-    return True
+    return _process_state(pid) not in ("Z", "X", None)
+
+
+def _process_state(pid: int) -> str | None:
+    """The state letter of /proc/<pid>/stat; "R" where /proc is not available."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except FileNotFoundError:
+        return None if Path("/proc/self/stat").exists() else "R"
+    except OSError:
+        return "R"
+    return stat.rpartition(")")[2].split()[0]
 
 
 def remove_stale_partials(directory: Path, run_id: str) -> None:
