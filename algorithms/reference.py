@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import signal
+
 import numpy as np
 from pydantic import Field
 
@@ -42,6 +45,10 @@ class RandomConfig(AlgorithmConfig):
         default=None, ge=0,
         description="fault injection: raise after this many real steps (tests failure isolation)",
     )
+    crash_after_steps: int | None = Field(
+        default=None, ge=0,
+        description="fault injection: SIGKILL the own process after this many real steps (tests worker death)",
+    )
 
 
 class RandomAgent(_NonLearning):
@@ -58,4 +65,6 @@ class RandomAgent(_NonLearning):
         batch = observation["observation"].shape[0]
         if self.config.fail_after_steps is not None and self.env.real_steps >= self.config.fail_after_steps:
             raise RuntimeError(f"fault injected after {self.env.real_steps} real steps (fail_after_steps)")
+        if self.config.crash_after_steps is not None and self.env.real_steps >= self.config.crash_after_steps:
+            os.kill(os.getpid(), signal.SIGKILL)
         return self._rng.uniform(-1.0, 1.0, size=(batch, 4)).astype(np.float32)

@@ -1,13 +1,16 @@
 """Where runs execute. A suite never knows: it hands tasks to an `Executor`.
 
 The local executor is a process pool with one torch thread per worker. A worker that
-dies (OOM, SIGKILL) fails only the runs it held; the pool is rebuilt for the rest.
+dies (OOM, SIGKILL, a segfault) takes the pool down; the pool is rebuilt, the runs that
+were in flight beside it rerun one at a time, and only the run that kills a worker while
+running alone is reported failed.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -57,9 +60,35 @@ class Executor(Protocol):
 
 
 def _init_worker() -> None:
+    import threading
+
     import torch
+    from tqdm import tqdm
 
     torch.set_num_threads(1)
+    # tqdm's default lock is a multiprocessing semaphore; one a killed worker held would be
+    # reported as leaked at exit. A worker's bars are its own, so a thread lock is enough.
+    tqdm.set_lock(threading.RLock())
+
+
+class _WorkerDied(Exception):
+    """A worker process ended abruptly; the pool and every run in it are gone."""
+
+    def __init__(self, tasks: list[RunTask]) -> None:
+        super().__init__(f"{len(tasks)} runs in flight")
+        self.tasks = tasks
+
+
+def _death_message(workers: list[multiprocessing.process.BaseProcess]) -> str:
+    """Why the worker died, from its exit code (the pool terminates the others with SIGTERM)."""
+    codes = [w.exitcode for w in workers if w.exitcode not in (None, 0, -signal.SIGTERM)]
+    if codes and codes[0] < 0:
+        cause = f"killed by {signal.Signals(-codes[0]).name}"
+    elif codes:
+        cause = f"exit code {codes[0]}"
+    else:
+        cause = "no exit code"
+    return f"worker process died ({cause}): killed, out of memory or crashed in native code"
 
 
 class LocalProcessExecutor:
@@ -76,6 +105,7 @@ class LocalProcessExecutor:
             if worker.is_alive():
                 worker.terminate()
                 worker.join(timeout=5)
+        pool.shutdown(wait=True)  # joins the pool's own threads and releases its queues
         for task in in_flight:
             remove_stale_partials(Path(results_dir), task.run_id)
 
@@ -91,29 +121,45 @@ class LocalProcessExecutor:
     def run(self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None]) -> None:
         os.environ.setdefault("OMP_NUM_THREADS", "1")
         queue = list(tasks)
-        while queue:
+        # Runs that were in flight beside others when a worker died: which one killed it is
+        # unknown, so each reruns alone; a run that kills its worker alone has failed.
+        suspects: list[RunTask] = []
+        while queue or suspects:
             pool = self._pool()
             pending: dict[Future[RunOutcome], RunTask] = {}
+            workers: list[multiprocessing.process.BaseProcess] = []
+            alone = False
             try:
-                while queue or pending:
-                    while queue and len(pending) < self.jobs:
-                        task = queue.pop(0)
+                while queue or suspects or pending:
+                    if suspects and not pending:
+                        task = suspects.pop(0)
                         pending[pool.submit(execute_task, task, str(results_dir))] = task
+                        alone = True
+                    elif not suspects and not (alone and pending):
+                        alone = False
+                        while queue and len(pending) < self.jobs:
+                            task = queue.pop(0)
+                            pending[pool.submit(execute_task, task, str(results_dir))] = task
+                    workers = list((pool._processes or {}).values())  # the pool keeps no public handle
                     done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    died: list[RunTask] = []
                     for future in done:
                         task = pending.pop(future)
-                        try:
+                        if isinstance(future.exception(), BrokenProcessPool):
+                            died.append(task)
+                        else:
                             on_outcome(future.result())
-                        except BrokenProcessPool:
-                            on_outcome(RunOutcome(task.run_id, task.label, False, 0.0, error="worker process died (killed or out of memory)"))
-            except BrokenProcessPool:
-                # The pool is unusable; runs still in flight died with it.
-                for task in pending.values():
-                    on_outcome(RunOutcome(task.run_id, task.label, False, 0.0, error="worker process died (killed or out of memory)"))
+                    if died:
+                        raise _WorkerDied([*died, *pending.values()])
+            except _WorkerDied as death:
+                self._stop(pool, results_dir, death.tasks)
+                if alone or len(death.tasks) == 1:
+                    for task in death.tasks:
+                        on_outcome(RunOutcome(task.run_id, task.label, False, 0.0, error=_death_message(workers)))
+                else:
+                    suspects.extend(death.tasks)
             except BaseException:  # Ctrl-C: the workers got SIGINT too and abort their runs
                 self._stop(pool, results_dir, pending.values())
                 raise
             else:
                 pool.shutdown(wait=True)
-                return
-            pool.shutdown(wait=False, cancel_futures=True)

@@ -11,6 +11,7 @@ import yaml
 
 from harness.cli import main
 from harness.errors import ReachbenchError
+from harness.runlog.reader import read_run
 from harness.suite import load_suite
 
 REPO = Path(__file__).resolve().parent.parent
@@ -121,6 +122,25 @@ def test_a_failing_run_is_isolated_and_retried_alone(tmp_path, capsys):
     assert main(["run", str(path), "--out", str(out), "--retry-failed"]) == 1
     assert "1 to run" in capsys.readouterr().out
 
+
+
+def test_a_run_that_kills_its_worker_fails_alone_and_the_runs_beside_it_finish(tmp_path, capsys):
+    path = write_suite(
+        tmp_path,
+        algorithms=[{"name": "oracle"}, {"name": "random", "params": {"crash_after_steps": 10}}],
+        env={"horizon": 20}, seeds=[0], budget={"steps": 3000},
+    )
+    out = tmp_path / "r"
+    # Both runs are in flight together when the random run kills its worker.
+    assert main(["run", str(path), "--out", str(out), "--jobs", "2"]) == 1
+    text = capsys.readouterr().out
+    assert "1 finished, 1 failed" in text
+    assert "FAILED" in text and "random" in text and "worker process died (killed by SIGKILL)" in text
+    finished = [read_run(p) for p in out.glob("*.mcap")]
+    assert [run.config["algorithm"] for run in finished] == ["oracle"]
+    assert finished[0].summary["real_steps"] == 3000
+    assert len(list(out.glob("*.failed.json"))) == 1
+    assert not list(out.glob("*.partial"))
 
 def _digests(directory):
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in directory.glob("*.mcap")}
