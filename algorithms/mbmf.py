@@ -16,7 +16,7 @@ import numpy as np
 from pydantic import Field
 
 from algorithms.replay import HindsightRelabeler, ReplayBuffer
-from algorithms.td3_learner import TD3Learner, TD3LearnerConfig
+from algorithms.td3_learner import TD3Learner, TD3UpdateRule
 from harness.algorithm import Algorithm, AlgorithmConfig, Observation
 from harness.envs.learned import LearnedModelEnv
 from harness.envs.task import ReachTask
@@ -183,17 +183,9 @@ class MPC(_ModelBased):
         return self.planner.plan(observation["observation"], observation["desired_goal"])
 
 
-class TD3PartsConfig(ModelBasedConfig):
+class TD3PartsConfig(ModelBasedConfig, TD3UpdateRule):
     """The TD3 actor-critic, its replay and its updates."""
 
-    net_arch: list[int] = Field(default=[256, 256], min_length=1)
-    learning_rate: float = Field(default=1e-3, gt=0)
-    gamma: float = Field(default=0.95, gt=0, le=1)
-    tau: float = Field(default=0.05, gt=0, le=1)
-    policy_delay: int = Field(default=2, gt=0)
-    target_policy_noise: float = Field(default=0.2, ge=0)
-    target_noise_clip: float = Field(default=0.5, ge=0)
-    action_l2: float = Field(default=0.0, ge=0, description="penalty on the actor's squared actions")
     batch_size: int = Field(default=256, gt=0)
     buffer_size: int = Field(default=1_000_000, gt=0)
     action_noise: float = Field(default=0.2, ge=0, description="std of the TD3 actor's Gaussian exploration noise")
@@ -211,12 +203,8 @@ class _WithTD3(_ModelBased):
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         c = self.config
-        learner_config = TD3LearnerConfig(
-            net_arch=c.net_arch, learning_rate=c.learning_rate, gamma=c.gamma, tau=c.tau,
-            policy_delay=c.policy_delay, target_policy_noise=c.target_policy_noise, target_noise_clip=c.target_noise_clip, action_l2=c.action_l2,
-        )
         low = -1.0 if self.task.reward == "sparse" else -2.0
-        self.td3 = TD3Learner(self.obs_dim, self.goal_dim, self.act_dim, learner_config, reward_range=(low, 0.0))
+        self.td3 = TD3Learner(self.obs_dim, self.goal_dim, self.act_dim, c.update_rule(), reward_range=(low, 0.0))
         self.replay = ReplayBuffer(self.obs_dim, self.act_dim, self.goal_dim, c.buffer_size)
         self.relabel = HindsightRelabeler(c.n_sampled_goal) if c.her else None
         self._losses: list[dict[str, float]] = []

@@ -21,8 +21,9 @@ from harness.models.normalizer import Normalizer
 _INPUT_CLIP = 5.0
 
 
-class TD3LearnerConfig(BaseModel):
-    """Network sizes and TD3's update rule (Fujimoto et al., 2018)."""
+class TD3UpdateRule(BaseModel):
+    """Network sizes and TD3's update rule (Fujimoto et al., 2018). Algorithms that own a
+    `TD3Learner` inherit these fields into their config, so they are declared once."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -34,6 +35,13 @@ class TD3LearnerConfig(BaseModel):
     target_policy_noise: float = Field(default=0.2, ge=0)
     target_noise_clip: float = Field(default=0.5, ge=0)
     action_l2: float = Field(default=0.0, ge=0, description="penalty on the actor's squared actions")
+
+    def update_rule(self) -> TD3LearnerConfig:
+        """These fields alone, as the learner's config."""
+        return TD3LearnerConfig(**self.model_dump(include=set(TD3UpdateRule.model_fields)))
+
+
+class TD3LearnerConfig(TD3UpdateRule):
     clip_target: bool = Field(default=True, description="clip TD targets to the range returns can take")
 
 
