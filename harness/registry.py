@@ -59,6 +59,20 @@ def load_algorithm(name: str) -> type[Algorithm]:
     return _check_contract(name, obj)
 
 
+def algorithm_source(name: str) -> dict[str, str]:
+    """Which entry point, distribution and version provide `name`: a plugin's results are only
+    reproducible with the plugin's own version, which the harness's versions do not tell."""
+    point = _entry_points().get(name)
+    if point is None:
+        return {}
+    dist = point.dist
+    return {
+        "entry_point": point.value,
+        "distribution": dist.metadata["Name"] if dist is not None else "unknown",
+        "version": dist.version if dist is not None else "unknown",
+    }
+
+
 def load_all() -> tuple[dict[str, type[Algorithm]], list[PluginProblem]]:
     """Every registered algorithm that loads, and a problem entry for each that does not."""
     loaded: dict[str, type[Algorithm]] = {}

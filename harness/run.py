@@ -15,7 +15,7 @@ from harness.envs import make_env, upstream_env_id
 from harness.errors import BudgetExhausted
 from harness.protocol import Evaluator, EvalResult, RealStepRecorder
 from harness.provenance import provenance
-from harness.registry import load_algorithm
+from harness.registry import algorithm_source, load_algorithm
 from harness.runlog.writer import RunLogWriter, TrainingLog
 
 
@@ -38,6 +38,7 @@ def execute_run(config: RunConfig, results_dir: Path, progress: bool = False) ->
     algo_config = algo_cls.Config.model_validate(config.params)
     meta = provenance()
     meta["env_id"] = upstream_env_id(config.env)
+    meta["algorithm_source"] = algorithm_source(config.algorithm)
     writer = RunLogWriter(results_dir, config, meta)
     evaluator: Evaluator | None = None
     recorder: RealStepRecorder | None = None

@@ -1,6 +1,7 @@
 """Plugins: the example package, a generated skeleton and broken plugins, each installed
 for real (a wheel built into a target directory put on PYTHONPATH) and run in a suite."""
 
+import json
 import os
 import shutil
 import subprocess
@@ -10,6 +11,8 @@ from pathlib import Path
 
 import pytest
 import yaml
+
+from harness.runlog.reader import read_run
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -47,6 +50,10 @@ def test_example_sac_her_plugin_runs_beside_td3_and_renders_its_figure(tmp_path)
     markdown = (report / "index.md").read_text()
     assert "SAC + HER (plugin)" in (report / "index.html").read_text()
     assert "**P1**" in markdown and "Runs: 4 of 4 done." in markdown
+    sources = {run.config["algorithm"]: json.loads(run.meta["provenance"])["algorithm_source"]
+               for run in map(read_run, results.glob("*.mcap"))}
+    assert sources["sac-her"] == {"entry_point": "reachbench_sac_her:SACHER", "distribution": "reachbench-sac-her", "version": "0.1.0"}
+    assert sources["td3"]["distribution"] == "reachbench"
 
 
 def test_generated_skeleton_passes_its_test_and_runs_in_a_suite(tmp_path):
