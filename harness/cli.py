@@ -251,8 +251,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--algo", help="algorithm name (see `reachbench algorithms`)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE[,...]", help="algorithm params, e.g. her=true")
     run.add_argument("--env", action="append", metavar="KEY=VALUE[,...]",
-                     help="env spec: sim=mujoco, reward=sparse|dense, goal=random|fixed, horizon=N")
-    run.add_argument("--seed", type=int, default=0)
+                     help="env spec: sim=mujoco|pybullet, reward=sparse|dense, goal=random|fixed, horizon=N")
+    run.add_argument("--seed", type=int, default=0, help="run seed (default 0)")
     run.add_argument("--steps", type=int, help="budget in real env steps")
     run.add_argument("--eval-every", type=int, default=500, help="real steps between evaluations (0: start and end only)")
     run.add_argument("--eval-episodes", type=int, default=20, help="evaluation goals")
