@@ -119,8 +119,8 @@ def _print_status(plan) -> None:
         budget = config.budget
         amount = f"{budget.steps} steps" if budget.steps else f"{budget.episodes} episodes"
         print(f"  {plan.status[run.run_id]:<8} {run.run_id}  {run.title:<24} {config.env.label():<28} seed={config.seed:<3} {amount}")
-    counts = {s: sum(1 for v in plan.status.values() if v == s) for s in ("done", "missing", "failed")}
-    print("  " + ", ".join(f"{n} {s}" for s, n in counts.items()))
+    counts = {s: sum(1 for v in plan.status.values() if v == s) for s in ("done", "missing", "failed", "corrupt")}
+    print("  " + ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "corrupt"))
 
 
 def cmd_status(args: argparse.Namespace) -> int:

@@ -17,7 +17,7 @@ from typing import Any, Callable, Iterable
 
 from harness.errors import ReachbenchError
 from harness.executors import RunOutcome, RunTask, execute_task
-from harness.runlog.writer import log_path, partial_path_for, publish
+from harness.runlog.writer import log_path, partial_path_for, publish, write_durably
 
 INSTALL_HINT = "pip install 'reachbench[ray]' (or `.venv/bin/pip install ray`)"
 
@@ -85,6 +85,6 @@ class RayExecutor:
         results_dir.mkdir(parents=True, exist_ok=True)
         final = log_path(results_dir, task.run_id)
         partial = partial_path_for(final)
-        partial.write_bytes(data)
+        write_durably(partial, data)
         publish(partial, final)
         return RunOutcome(outcome.run_id, outcome.label, True, outcome.seconds, log=str(final))

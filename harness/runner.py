@@ -59,7 +59,11 @@ def run_suites(
     for suite in suites:
         plan = plan_suite(suite, store)
         failed_before = plan.runs_with("failed")
-        chosen = failed_before if retry_failed else plan.runs_with("missing")
+        corrupt = plan.runs_with("corrupt")
+        for run in corrupt:
+            print(f"{suite.name}: {store.log(run.run_id)} is not a whole MCAP file; moved to "
+                  f"{store.set_aside(run.run_id)} and redoing the run", file=out)
+        chosen = failed_before if retry_failed else plan.runs_with("missing") + corrupt
         if not retry_failed:
             report.skipped_failed += [r for r in failed_before if r.run_id not in {x.run_id for x in report.skipped_failed}]
         print(

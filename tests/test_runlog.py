@@ -1,5 +1,6 @@
 import json
 import os
+import socket
 import subprocess
 import sys
 import sysconfig
@@ -86,11 +87,14 @@ def test_a_partial_of_a_killed_but_unreaped_process_is_stale(tmp_path):
     try:
         assert Path(f"/proc/{child.pid}/stat").exists(), "the exited child is still a zombie (not reaped)"
         assert not process_alive(child.pid)
-        stale = tmp_path / f"abc.{child.pid}.mcap.partial"
-        live = tmp_path / f"abc.{os.getpid()}.mcap.partial"
-        stale.touch()
-        live.touch()
+        host = socket.gethostname()
+        stale = tmp_path / f"abc.{child.pid}@{host}.mcap.partial"
+        live = tmp_path / f"abc.{os.getpid()}@{host}.mcap.partial"
+        # On a shared filesystem another host's process with that pid may well be alive.
+        elsewhere = tmp_path / f"abc.{child.pid}@another-{host}.mcap.partial"
+        for partial in (stale, live, elsewhere):
+            partial.touch()
         remove_stale_partials(tmp_path, "abc")
-        assert not stale.exists() and live.exists()
+        assert not stale.exists() and live.exists() and elsewhere.exists()
     finally:
         child.wait()

@@ -142,6 +142,26 @@ def test_a_run_that_kills_its_worker_fails_alone_and_the_runs_beside_it_finish(t
     assert len(list(out.glob("*.failed.json"))) == 1
     assert not list(out.glob("*.partial"))
 
+
+def test_a_damaged_log_is_set_aside_and_its_run_redone(tmp_path, capsys):
+    path = write_suite(tmp_path, algorithms=[{"name": "oracle"}], env={"horizon": 20}, seeds=[0, 1])
+    out = tmp_path / "r"
+    assert main(["run", str(path), "--out", str(out)]) == 0
+    logs = sorted(out.glob("*.mcap"))
+    intact = logs[1].read_bytes()
+    damaged = logs[0].read_bytes()[:-100]  # as a crash of the machine mid-copy would leave it
+    logs[0].write_bytes(damaged)
+    with pytest.raises(ReachbenchError, match="not a readable run log"):
+        read_run(logs[0])
+    capsys.readouterr()
+    assert main(["status", str(path), "--out", str(out)]) == 0
+    assert "1 done, 0 missing, 0 failed, 1 corrupt" in capsys.readouterr().out
+    assert main(["run", str(path), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "is not a whole MCAP file" in text and "1 finished, 0 failed" in text
+    assert (out / f"{logs[0].stem}.mcap.corrupt").read_bytes() == damaged
+    assert read_run(logs[0]).summary["real_steps"] == 40 and logs[1].read_bytes() == intact
+
 def _digests(directory):
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in directory.glob("*.mcap")}
 

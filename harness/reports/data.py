@@ -37,11 +37,10 @@ class SuiteData:
         self.suite = suite
         self.runs: list[LoadedRun] = []
         for run in suite.runs:
-            path = store.log(run.run_id)
-            if not path.exists():
+            if store.status(run.run_id) != "done":  # missing, or corrupt: drawn as missing
                 self.runs.append(LoadedRun(run, None, {}))
                 continue
-            log = read_run(path)
+            log = read_run(store.log(run.run_id))
             data = RunData(log.episodes, log.evaluations, run.config.budget.max_steps(run.config.env.horizon))
             self.runs.append(LoadedRun(run, data, json.loads(log.meta.get("provenance", "{}"))))
 

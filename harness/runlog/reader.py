@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import json
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable
 
 import pandas as pd
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from zstandard import ZstdError
 
 from harness.errors import ReachbenchError
 from harness.runlog.schema import RUN_METADATA, SUMMARY_METADATA
@@ -51,7 +54,7 @@ def read_run(path: str | Path) -> RunLog:
                     meta = dict(record.metadata)
                 elif record.name == SUMMARY_METADATA:
                     summary = {k: json.loads(v) for k, v in record.metadata.items()}
-    except (OSError, ValueError) as error:
+    except (OSError, ValueError, struct.error, McapError, ZstdError) as error:  # damaged or not MCAP
         raise ReachbenchError(f"{path}: not a readable run log ({error})") from None
     if not meta:
         raise ReachbenchError(f"{path}: has no '{RUN_METADATA}' metadata; not a reachbench run log")

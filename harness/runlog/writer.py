@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -22,6 +23,8 @@ if TYPE_CHECKING:
 
 FINISHED_SUFFIX = ".mcap"
 PARTIAL_SUFFIX = ".mcap.partial"
+CORRUPT_SUFFIX = ".mcap.corrupt"
+MCAP_MAGIC = b"\x89MCAP0\r\n"
 
 
 def log_path(results_dir: Path, run_id: str) -> Path:
@@ -52,11 +55,35 @@ def _process_state(pid: int) -> str | None:
 
 
 def remove_stale_partials(directory: Path, run_id: str) -> None:
-    """Partial files of this run left by processes that died (SIGKILL, OOM)."""
+    """Partial files of this run left by processes of this host that died (SIGKILL, OOM).
+    Another host's partials are left alone: on a shared filesystem its process may be alive."""
     for partial in directory.glob(f"{run_id}.*{PARTIAL_SUFFIX}"):
-        pid = partial.name[len(run_id) + 1 : -len(PARTIAL_SUFFIX)]
-        if pid.isdigit() and not process_alive(int(pid)):
+        pid, _, host = partial.name[len(run_id) + 1 : -len(PARTIAL_SUFFIX)].partition("@")
+        if pid.isdigit() and host in ("", socket.gethostname()) and not process_alive(int(pid)):
             partial.unlink(missing_ok=True)
+
+
+def is_complete_log(path: Path) -> bool:
+    """Whether `path` is a whole MCAP file (magic at both ends); a truncated or damaged file
+    left by a crash of the machine or by a copy is not."""
+    try:
+        with open(path, "rb") as stream:
+            head = stream.read(len(MCAP_MAGIC))
+            stream.seek(0, os.SEEK_END)
+            if stream.tell() < 2 * len(MCAP_MAGIC):
+                return False
+            stream.seek(-len(MCAP_MAGIC), os.SEEK_END)
+            tail = stream.read(len(MCAP_MAGIC))
+    except OSError:
+        return False
+    return head == MCAP_MAGIC and tail == MCAP_MAGIC
+
+
+def write_durably(path: Path, data: bytes) -> None:
+    with open(path, "wb") as stream:
+        stream.write(data)
+        stream.flush()
+        os.fsync(stream.fileno())
 
 
 def publish(partial: Path, final: Path) -> Path:
@@ -71,8 +98,10 @@ def publish(partial: Path, final: Path) -> Path:
 
 
 def partial_path_for(final: Path) -> Path:
-    """One partial file per process: two processes computing the same run never share one."""
-    return final.with_name(f"{final.name.removesuffix(FINISHED_SUFFIX)}.{os.getpid()}{PARTIAL_SUFFIX}")
+    """One partial file per process and host: two processes computing the same run (on one
+    machine or on several sharing a filesystem) never share one."""
+    owner = f"{os.getpid()}@{socket.gethostname()}"
+    return final.with_name(f"{final.name.removesuffix(FINISHED_SUFFIX)}.{owner}{PARTIAL_SUFFIX}")
 
 
 def _json(payload: Any) -> bytes:

@@ -94,6 +94,8 @@ def score_trial(trial: optuna.Trial, study: Study, store: ResultStore) -> float:
     for step, seed in enumerate(study.file.seeds):
         config = study.run_config(params, seed)
         path = store.log(config.run_id)
+        if store.status(config.run_id) == "corrupt":
+            store.set_aside(config.run_id)
         if not path.exists():
             path = execute_run(config, store.root)
         log = read_run(path)
