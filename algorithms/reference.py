@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 import signal
+import sys
+from typing import Literal
 
 import numpy as np
 from pydantic import Field
@@ -43,11 +45,11 @@ class Oracle(_NonLearning):
 class RandomConfig(AlgorithmConfig):
     fail_after_steps: int | None = Field(
         default=None, ge=0,
-        description="fault injection: raise after this many real steps (tests failure isolation)",
+        description="fault injection: fail after this many real steps (tests failure isolation)",
     )
-    crash_after_steps: int | None = Field(
-        default=None, ge=0,
-        description="fault injection: SIGKILL the own process after this many real steps (tests worker death)",
+    fail_how: Literal["raise", "exit", "kill"] = Field(
+        default="raise",
+        description="how the injected fault fails: raise an exception, call sys.exit, or SIGKILL the own process",
     )
 
 
@@ -64,7 +66,12 @@ class RandomAgent(_NonLearning):
     def predict(self, observation: Observation) -> np.ndarray:
         batch = observation["observation"].shape[0]
         if self.config.fail_after_steps is not None and self.env.real_steps >= self.config.fail_after_steps:
-            raise RuntimeError(f"fault injected after {self.env.real_steps} real steps (fail_after_steps)")
-        if self.config.crash_after_steps is not None and self.env.real_steps >= self.config.crash_after_steps:
-            os.kill(os.getpid(), signal.SIGKILL)
+            self._fail()
         return self._rng.uniform(-1.0, 1.0, size=(batch, 4)).astype(np.float32)
+
+    def _fail(self) -> None:
+        if self.config.fail_how == "kill":
+            os.kill(os.getpid(), signal.SIGKILL)
+        if self.config.fail_how == "exit":
+            sys.exit(f"fault injected after {self.env.real_steps} real steps (fail_after_steps, exit)")
+        raise RuntimeError(f"fault injected after {self.env.real_steps} real steps (fail_after_steps)")

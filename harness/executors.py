@@ -48,7 +48,7 @@ def execute_task(task: RunTask, results_dir: str) -> RunOutcome:
     try:
         config = RunConfig.model_validate_json(task.config_json)
         path = execute_run(config, Path(results_dir))
-    except Exception:
+    except (Exception, SystemExit):  # a plugin calling sys.exit() fails its own run, not the suite
         return RunOutcome(task.run_id, task.label, False, time.perf_counter() - started, error=traceback.format_exc())
     return RunOutcome(task.run_id, task.label, True, time.perf_counter() - started, log=str(path))
 

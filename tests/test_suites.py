@@ -124,10 +124,21 @@ def test_a_failing_run_is_isolated_and_retried_alone(tmp_path, capsys):
 
 
 
+def test_a_run_that_calls_sys_exit_fails_alone(tmp_path, capsys):
+    path = write_suite(
+        tmp_path, algorithms=[{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 10, "fail_how": "exit"}}],
+        env={"horizon": 20}, seeds=[0],
+    )
+    out = tmp_path / "r"
+    assert main(["run", str(path), "--out", str(out), "--jobs", "2"]) == 1
+    assert "1 finished, 1 failed" in capsys.readouterr().out
+    assert "SystemExit: fault injected after 10 real steps" in next(out.glob("*.failed.json")).read_text()
+
+
 def test_a_run_that_kills_its_worker_fails_alone_and_the_runs_beside_it_finish(tmp_path, capsys):
     path = write_suite(
         tmp_path,
-        algorithms=[{"name": "oracle"}, {"name": "random", "params": {"crash_after_steps": 10}}],
+        algorithms=[{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 10, "fail_how": "kill"}}],
         env={"horizon": 20}, seeds=[0], budget={"steps": 3000},
     )
     out = tmp_path / "r"
