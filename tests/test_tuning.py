@@ -55,6 +55,16 @@ def test_trials_are_scored_on_every_seed_pruned_between_seeds_and_resumed(tmp_pa
             assert len(trial.user_attrs["seed_scores"]) == 3
 
 
+def test_a_resumed_study_proposes_new_params(tmp_path):
+    study = load_study(write_study(tmp_path, enqueue=[], sampler={"type": "random", "seed": 0}, pruner={"type": "none"}))
+    results = tmp_path / "results"
+    storage = default_storage(study, results)
+    tune(study, storage, results, total_trials=2, workers=1)
+    resumed = tune(study, storage, results, total_trials=4, workers=1)
+    gains = [t.params["gain"] for t in resumed.trials]
+    assert len(gains) == 4 and len(set(gains)) == 4, gains
+
+
 def test_an_interrupted_trial_is_failed_and_retried_on_restart(tmp_path):
     study = load_study(write_study(tmp_path, enqueue=[]))
     results = tmp_path / "results"

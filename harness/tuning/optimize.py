@@ -49,11 +49,14 @@ def open_storage(url: str) -> optuna.storages.BaseStorage:
     raise AssertionError("unreachable")
 
 
-def _sampler(study: Study, shared: bool) -> optuna.samplers.BaseSampler:
-    """Seeded as the study says; when several workers share the study, each mixes its
-    process id into the seed, or they would all propose the same params."""
+def _sampler(study: Study, shared: bool, trials_before: int) -> optuna.samplers.BaseSampler:
+    """Seeded as the study says. A resumed study mixes in how many trials it has, and when
+    several workers share it each mixes in its process id: a sampler seeded as before would
+    propose the same params again (a random sampler would never explore anything new)."""
     spec = study.file.sampler
-    seed = spec.seed if not shared else (spec.seed * 1_000_003 + os.getpid()) % 2**32
+    seed = spec.seed if trials_before == 0 else (spec.seed * 1_000_003 + trials_before) % 2**32
+    if shared:
+        seed = (seed * 1_000_003 + os.getpid()) % 2**32
     if spec.type == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     return optuna.samplers.TPESampler(seed=seed, n_startup_trials=spec.n_startup_trials)
@@ -69,10 +72,12 @@ def _pruner(study: Study) -> optuna.pruners.BasePruner:
 def open_study(study: Study, storage_url: str, shared: bool = False) -> optuna.Study:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     direction = "maximize" if higher_is_better(study.file.objective) else "minimize"
-    return optuna.create_study(
-        study_name=study.name, storage=open_storage(storage_url), sampler=_sampler(study, shared),
+    optuna_study = optuna.create_study(
+        study_name=study.name, storage=open_storage(storage_url),
         pruner=_pruner(study), direction=direction, load_if_exists=True,
     )
+    optuna_study.sampler = _sampler(study, shared, len(optuna_study.get_trials(deepcopy=False)))
+    return optuna_study
 
 
 def _suggest(trial: optuna.Trial, name: str, space: ParamSpace) -> Any:
