@@ -19,6 +19,7 @@ from harness.registry import PluginError
 from harness.validation import read_yaml, validate
 
 Scalar = str | int | float | bool
+SELECTABLE = "algorithm, label, seed, env.<field>, params.<param>"
 
 
 def _non_empty_axes(axes: dict[str, Any]) -> dict[str, Any]:
@@ -57,6 +58,8 @@ class Profile(BaseModel):
     params: dict[str, Any] | None = Field(
         default=None, description="algorithm params set on every entry whose algorithm has them (e.g. learning_starts)"
     )
+
+    _check_env = field_validator("env")(classmethod(lambda cls, v: v if v is None else _non_empty_axes(v)))
 
 
 class IncludeEntry(BaseModel):
@@ -196,6 +199,7 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
     _check_profile_params(path, profile, profile_params, suite_file)
 
     runs: dict[str, SuiteRun] = {}
+    grid_selectors: list[dict[str, Any]] = []
 
     def add(
         entry: AlgorithmEntry, where: str, env: dict[str, Any], seed: int, axis_params: dict[str, Any], grid: bool
@@ -213,9 +217,17 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
             config = RunConfig(algorithm=entry.name, params=params, env=env_spec, seed=seed, budget=budget, evaluation=evaluation)
         suffix = "".join(f" {k}={v}" for k, v in axis_params.items())
         run = SuiteRun(label=entry.display, title=entry.display + suffix, config=config, broken=broken)
+        if grid:
+            grid_selectors.append(run.selectors())
         # `exclude` thins the grid; an explicit `include` always stands.
-        if not grid or not any(matches(run.selectors(), pattern) for pattern in suite_file.exclude):
-            runs.setdefault(run.run_id, run)
+        if grid and any(matches(run.selectors(), pattern) for pattern in suite_file.exclude):
+            return
+        existing = runs.setdefault(run.run_id, run)
+        if existing.label != run.label:
+            raise ReachbenchError(
+                f"{path}: {where} (label '{run.label}') defines the same run as the entry labelled "
+                f"'{existing.label}' ({config.label()}); a run has one label: drop one entry or make their params differ"
+            )
 
     env_grid = _axes_product(env_axes)
     for index, entry in enumerate(suite_file.algorithms):
@@ -227,4 +239,9 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
     for index, extra in enumerate(suite_file.include):
         for axis_params in _axes_product(extra.algorithm.axes):
             add(extra.algorithm, f"include[{index}].algorithm", {**fixed_env, **extra.env}, extra.seed, axis_params, grid=False)
+    for index, pattern in enumerate(suite_file.exclude):
+        if not any(matches(selectors, pattern) for selectors in grid_selectors):
+            unknown = [key for key in pattern if not any(key in selectors for selectors in grid_selectors)]
+            hint = f"; unknown key(s) {', '.join(unknown)} (selectable: {SELECTABLE})" if unknown else ""
+            raise ReachbenchError(f"{path}: exclude[{index}]: {dict(pattern)} matches no run of the grid{hint}")
     return Suite(path=path, file=suite_file, profile=profile, runs=list(runs.values()))

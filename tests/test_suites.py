@@ -63,6 +63,11 @@ def test_grid_expansion_with_axes_exclude_include_and_profiles(tmp_path):
         ({"env": {"reward": "shaped"}}, r"s\.yaml: env: key 'reward'"),
         ({"budget": {"stepz": 5}}, r"unknown key 'budget\.stepz' \(allowed: steps, episodes\)"),
         ({"algorithms": [{"name": "oracle", "params": {"gain": 1.0}, "axes": {"gain": []}}]}, r"key 'algorithms\[0\]\.axes': axis 'gain' is empty"),
+        ({"profiles": {"quick": {"env": {"reward": []}}}}, r"key 'profiles\.quick\.env': axis 'reward' is empty"),
+        ({"exclude": [{"env.rewrad": "dense"}]}, r"exclude\[0\]: .* matches no run of the grid; unknown key\(s\) env\.rewrad"),
+        ({"exclude": [{"label": "random", "seed": 7}]}, r"exclude\[0\]: \{'label': 'random', 'seed': 7\} matches no run of the grid$"),
+        ({"algorithms": [{"name": "oracle", "label": "a"}, {"name": "oracle", "label": "b", "params": {"gain": 10.0}}]},
+         r"algorithms\[1\] \(label 'b'\) defines the same run as the entry labelled 'a'"),
     ],
 )
 def test_malformed_suites_fail_before_any_run(tmp_path, overrides, message):

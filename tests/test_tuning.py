@@ -14,6 +14,8 @@ from optuna.trial import TrialState
 
 from harness.errors import ReachbenchError
 from harness.tuning.optimize import default_storage, open_study, tune
+from harness.suite import load_suite
+from harness.tuning.report import write_tune_report
 from harness.tuning.spec import load_study
 
 STUDY = {
@@ -76,6 +78,23 @@ def test_an_interrupted_trial_is_failed_and_retried_on_restart(tmp_path):
     states = {t.number: t.state for t in resumed.trials}
     assert states[0] == TrialState.FAIL
     assert resumed.trials[1].params == resumed.trials[0].params  # enqueued again
+
+
+@pytest.mark.parametrize("choices, entries", [([2.0, 5.0], 2), ([10.0], 1)])
+def test_tune_report_writes_plots_and_a_suite_that_loads(tmp_path, choices, entries):
+    # choices [10.0]: the "tuned" gain is the default one, so the suite holds the base entry once.
+    study = load_study(write_study(tmp_path, search={"gain": {"type": "categorical", "choices": choices}},
+                                   enqueue=[], pruner={"type": "none"}))
+    results = tmp_path / "results"
+    storage = default_storage(study, results)
+    tuned = tune(study, storage, results, total_trials=2, workers=1)
+    written = write_tune_report(study, tuned, tmp_path / "report")
+    assert all(path.stat().st_size > 0 for path in written)
+    assert {p.name for p in written} >= {"index.md", "best_suite.yaml", "history.png"}
+    suite = load_suite(tmp_path / "report/best_suite.yaml")
+    assert len(suite.file.algorithms) == entries and len(suite.runs) == entries * len(STUDY["seeds"])
+    assert suite.file.algorithms[0].params["gain"] == tuned.best_params["gain"]
+    assert "Best trial #" in (tmp_path / "report/index.md").read_text()
 
 
 def test_failed_trial_is_recorded_and_the_study_goes_on(tmp_path):

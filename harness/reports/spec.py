@@ -12,11 +12,10 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from harness.errors import ReachbenchError
 from harness.reports.metrics import MetricSpec
-from harness.suite import Suite, matches
+from harness.suite import SELECTABLE, Suite, matches
 from harness.validation import validate
 
 Selection = dict[str, str | int | float | bool | list[Any]]
-SELECTABLE = "algorithm, label, seed, env.<field>, params.<param>"
 
 
 class CurveSpec(BaseModel):
@@ -110,7 +109,7 @@ class Declarations(BaseModel):
 def _require_match(suite: Suite, selection: Selection, where: str) -> None:
     selectors = [run.selectors() for run in suite.runs]
     if not any(matches(s, selection) for s in selectors):
-        unknown = [key for key in selection if selectors and key not in selectors[0]]
+        unknown = [key for key in selection if not any(key in s for s in selectors)]
         hint = f"; unknown key(s) {', '.join(unknown)} (selectable: {SELECTABLE})" if unknown else ""
         raise ReachbenchError(f"{suite.path}: {where}: selection {dict(selection)} matches no run of the suite{hint}")
 

@@ -15,6 +15,7 @@ import yaml  # noqa: E402
 from optuna.trial import TrialState  # noqa: E402
 
 from harness.errors import ReachbenchError  # noqa: E402
+from harness.registry import load_algorithm  # noqa: E402
 from harness.tuning.spec import Study, decode_choice  # noqa: E402
 
 
@@ -24,12 +25,18 @@ def best_params(study: Study, optuna_study: optuna.Study) -> dict:
 
 
 def suite_snippet(study: Study, params: dict) -> str:
+    """The tuned params beside the base ones; the base entry alone when tuning found the base
+    config itself (a suite may not define one run under two labels)."""
     base = study.file.base
+    tuned_params = {**base.params, **params}
+    config = load_algorithm(base.algorithm).Config
+    algorithms = [{"name": base.algorithm, "label": f"{base.algorithm}-tuned", "params": tuned_params}]
+    if config.model_validate(tuned_params) != config.model_validate(dict(base.params)):
+        algorithms.append({"name": base.algorithm, "label": f"{base.algorithm}-base", "params": dict(base.params)})
     suite = {
         "name": f"{study.name}-best",
         "description": f"Best params of study {study.name} (objective {study.file.objective.describe()}).",
-        "algorithms": [{"name": base.algorithm, "label": f"{base.algorithm}-tuned", "params": {**base.params, **params}},
-                       {"name": base.algorithm, "label": f"{base.algorithm}-base", "params": dict(base.params)}],
+        "algorithms": algorithms,
         "env": dict(base.env),
         "seeds": list(study.file.seeds),
         "budget": base.budget.model_dump(exclude_none=True),
