@@ -66,11 +66,30 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+# Flags of one mode that the other would silently ignore: (flag, whether it was given).
+_SINGLE_RUN_FLAGS = {
+    "--algo": lambda a: a.algo is not None, "--set": lambda a: bool(a.set), "--env": lambda a: bool(a.env),
+    "--seed": lambda a: a.seed is not None, "--steps": lambda a: a.steps is not None,
+    "--eval-every": lambda a: a.eval_every is not None, "--eval-episodes": lambda a: a.eval_episodes is not None,
+}
+_SUITE_FLAGS = {
+    "--profile": lambda a: a.profile is not None, "--jobs": lambda a: a.jobs is not None,
+    "--retry-failed": lambda a: a.retry_failed, "--executor": lambda a: a.executor != "local",
+    "--address": lambda a: a.address is not None, "--ray-gpus-per-run": lambda a: a.ray_gpus_per_run != 0.0,
+}
+
+
+def _given(flags: dict, args: argparse.Namespace) -> list[str]:
+    return [flag for flag, given in flags.items() if given(args)]
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     if args.suites:
-        if args.algo or args.set or args.env or args.steps is not None:
-            raise ReachbenchError("run: give either suite files or --algo/--set/--env/--steps, not both")
+        if misplaced := _given(_SINGLE_RUN_FLAGS, args):
+            raise ReachbenchError(f"run: {', '.join(misplaced)} describe a single run; give either suite files or those flags, not both")
         return _run_suites(args)
+    if misplaced := _given(_SUITE_FLAGS, args):
+        raise ReachbenchError(f"run: {', '.join(misplaced)} apply to suite files only (a single run with --algo runs here, in this process)")
     return _run_single(args)
 
 
@@ -136,6 +155,7 @@ def cmd_status(args: argparse.Namespace) -> int:
 def _run_single(args: argparse.Namespace) -> int:
     from harness.config import resolve_run_config
     from harness.run import execute_run
+    from harness.store import ResultStore
 
     if args.algo is None:
         raise ReachbenchError("run: give --algo NAME (see `reachbench algorithms`)")
@@ -145,12 +165,24 @@ def _run_single(args: argparse.Namespace) -> int:
         algorithm=args.algo,
         params=_merge_assignments(args.set, "--set"),
         env=_merge_assignments(args.env, "--env"),
-        seed=args.seed,
+        seed=0 if args.seed is None else args.seed,
         budget={"steps": args.steps},
-        evaluation={"every": args.eval_every, "episodes": args.eval_episodes},
+        evaluation={"every": 500 if args.eval_every is None else args.eval_every,
+                    "episodes": 20 if args.eval_episodes is None else args.eval_episodes},
         where="run",
     )
-    path = execute_run(config, Path(args.out), progress=not args.quiet)
+    store = ResultStore(Path(args.out))
+    status = store.status(config.run_id)
+    if args.dry_run:
+        print(f"  {status:<8} {config.run_id}  {config.label()}  {args.steps} steps")
+        return 0
+    if status == "done":
+        print(f"{config.label()}: already done (run id {config.run_id}); nothing to run")
+        path = store.log(config.run_id)
+    else:
+        if status == "corrupt":
+            print(f"{store.log(config.run_id)} is not a whole MCAP file; moved to {store.set_aside(config.run_id)}")
+        path = execute_run(config, store.root, progress=not args.quiet)
     from harness.runlog.reader import read_run
 
     log = read_run(path)
@@ -252,10 +284,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", metavar="KEY=VALUE[,...]", help="algorithm params, e.g. her=true")
     run.add_argument("--env", action="append", metavar="KEY=VALUE[,...]",
                      help="env spec: sim=mujoco|pybullet, reward=sparse|dense, goal=random|fixed, horizon=N")
-    run.add_argument("--seed", type=int, default=0, help="run seed (default 0)")
+    run.add_argument("--seed", type=int, help="run seed (default 0)")
     run.add_argument("--steps", type=int, help="budget in real env steps")
-    run.add_argument("--eval-every", type=int, default=500, help="real steps between evaluations (0: start and end only)")
-    run.add_argument("--eval-episodes", type=int, default=20, help="evaluation goals")
+    run.add_argument("--eval-every", type=int, help="real steps between evaluations (default 500; 0: start and end only)")
+    run.add_argument("--eval-episodes", type=int, help="evaluation goals (default 20)")
     run.add_argument("--out", default="results", help="results directory for run logs (default: results)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=cmd_run)

@@ -22,6 +22,8 @@ def test_parse_assignments_keeps_lists_together():
         (["--algo", "td3", "--env", "sim=bullet"], r"unknown simulator 'bullet'"),
         (["--algo", "td3", "--steps", "-5"], r"--steps must be a positive"),
         (["--algo", "td3", "--set", "her"], r"expected KEY=VALUE"),
+        (["--algo", "td3", "--jobs", "2", "--profile", "quick"], r"run: --profile, --jobs apply to suite files only"),
+        (["suites/smoke.yaml", "--seed", "3", "--eval-every", "5"], r"run: --seed, --steps, --eval-every describe a single run"),
     ],
 )
 def test_bad_inputs_give_one_line_errors(capsys, argv, message, tmp_path):
@@ -50,6 +52,20 @@ def test_single_run_prints_where_the_log_went(capsys, tmp_path):
     out = capsys.readouterr().out
     assert "final evaluation success 1.00" in out
     assert f"log: {tmp_path}" in out and out.strip().endswith(".mcap")
+
+
+def test_single_run_dry_run_runs_nothing_and_a_done_run_is_not_redone(capsys, tmp_path):
+    argv = ["run", "--algo", "oracle", "--steps", "50", "--eval-every", "0", "--eval-episodes", "2", "--out", str(tmp_path), "--quiet"]
+    assert main([*argv, "--dry-run"]) == 0
+    assert "missing" in capsys.readouterr().out and not list(tmp_path.iterdir())
+    assert main(argv) == 0
+    log = next(tmp_path.glob("*.mcap"))
+    before = log.stat().st_mtime_ns
+    capsys.readouterr()
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "already done" in out and "final evaluation success 1.00" in out
+    assert log.stat().st_mtime_ns == before and len(list(tmp_path.iterdir())) == 1
 
 
 def test_algorithms_lists_fields_and_defaults(capsys):
