@@ -120,6 +120,12 @@ def test_failed_trial_is_recorded_and_the_study_goes_on(tmp_path):
         ({"base": {"algorithm": "sac", "budget": {"steps": 5}}}, r"base\.algorithm: unknown algorithm 'sac'"),
         ({"seeds": []}, r"key 'seeds'"),
         ({"enqueue": [{"gian": 1}]}, r"enqueue\[0\]: gian not in search"),
+        ({"enqueue": [{"gain": -3}]}, r"study\.yaml: enqueue\[0\]: algorithm 'oracle' params: key 'gain'"),
+        ({"search": {"gain": {"type": "categorical", "choices": [1.0, -2.0]}}}, r"search\.gain: value -2\.0: algorithm 'oracle' params: key 'gain'"),
+        ({"base": {"algorithm": "td3", "budget": {"steps": 5}}, "search": {"gamma": {"type": "float", "low": 0.9, "high": 1.5}}, "enqueue": []},
+         r"search\.gamma: value 1\.5: algorithm 'td3' params: key 'gamma'"),
+        ({"base": {"algorithm": "random", "budget": {"steps": 5}}, "search": {"fail_after_steps": {"type": "int", "low": 1, "high": 9, "step": 0.5}}, "enqueue": []},
+         r"key 'search\.fail_after_steps': int needs whole numbers; step is 0\.5"),
     ],
 )
 def test_bad_study_files_fail_before_any_trial(tmp_path, overrides, message):

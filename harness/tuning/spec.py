@@ -58,7 +58,18 @@ class ParamSpace(BaseModel):
             raise ValueError(f"log scale needs a positive low bound (got {self.low:g})")
         if self.log and self.step is not None:
             raise ValueError("log scale and step cannot be combined")
+        if self.type == "int":
+            for name, value in (("low", self.low), ("high", self.high), ("step", self.step)):
+                if value is not None and value != int(value):
+                    raise ValueError(f"int needs whole numbers; {name} is {value:g}")
         return self
+
+    def probes(self) -> list[Any]:
+        """Values the search can reach at its edges (every choice): each must make a valid run."""
+        if self.choices is not None:
+            return list(self.choices)
+        assert self.low is not None and self.high is not None
+        return [int(self.low), int(self.high)] if self.type == "int" else [self.low, self.high]
 
 
 class SamplerSpec(BaseModel):
@@ -143,12 +154,23 @@ def load_study(path: str | Path) -> Study:
                 f"(allowed: {', '.join(fields)})"
             )
     validate(EnvSpec, base.env, f"{path}: base.env")
-    # The base run with each searched param at one of its values must be valid.
-    probe = {key: space.choices[0] if space.choices else (int(space.low) if space.type == "int" else space.low)
-             for key, space in study_file.search.items()}
-    study.run_config(probe, study_file.seeds[0])
+    # Every value a trial can get (the range's ends, every choice, every enqueued set) must
+    # make a valid run: a bad one would only show as failed trials, each using up a trial.
+    first = {key: space.probes()[0] for key, space in study_file.search.items()}
+    for key, space in study_file.search.items():
+        for value in space.probes():
+            _check_params(study, {**first, key: value}, f"search.{key}: value {value!r}")
     for i, params in enumerate(study_file.enqueue):
         unknown = sorted(set(params) - set(study_file.search))
         if unknown:
             raise ReachbenchError(f"{path}: enqueue[{i}]: {', '.join(unknown)} not in search (searched: {', '.join(study_file.search)})")
+        _check_params(study, {**first, **params}, f"enqueue[{i}]")
     return study
+
+
+def _check_params(study: Study, params: dict[str, Any], where: str) -> None:
+    try:
+        study.run_config(params, study.file.seeds[0])
+    except ReachbenchError as error:
+        detail = str(error).removeprefix(f"{study.path}: trial").lstrip(": ")
+        raise ReachbenchError(f"{study.path}: {where}: {detail}") from None
