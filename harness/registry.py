@@ -26,8 +26,24 @@ class PluginProblem:
     reason: str
 
 
+def _provider(point: EntryPoint) -> str:
+    dist = point.dist.metadata["Name"] if point.dist is not None else "an unknown distribution"
+    return f"{dist} ({point.value})"
+
+
+def _registrations() -> dict[str, list[EntryPoint]]:
+    """Every entry point of the group by name; one name registered by two different
+    distributions or classes is ambiguous, and using either silently would be wrong."""
+    found: dict[str, list[EntryPoint]] = {}
+    for point in entry_points(group=ENTRY_POINT_GROUP):
+        same = found.setdefault(point.name, [])
+        if all(_provider(point) != _provider(other) for other in same):
+            same.append(point)
+    return found
+
+
 def _entry_points() -> dict[str, EntryPoint]:
-    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+    return {name: points[0] for name, points in _registrations().items()}
 
 
 def available_names() -> list[str]:
@@ -52,6 +68,10 @@ def load_algorithm(name: str) -> type[Algorithm]:
     if name not in points:
         available = ", ".join(sorted(points)) or "none"
         raise ReachbenchError(f"unknown algorithm '{name}' (available: {available})")
+    registered = _registrations()[name]
+    if len(registered) > 1:
+        providers = " and ".join(_provider(point) for point in registered)
+        raise PluginError(f"plugin '{name}': registered twice, by {providers}; uninstall or rename one")
     try:
         obj = points[name].load()
     except Exception as error:  # a broken plugin must not take the harness down

@@ -10,6 +10,7 @@ import re
 from pathlib import Path
 
 from harness.errors import ReachbenchError
+from harness.registry import available_names
 
 NAME_PATTERN = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
 
@@ -121,6 +122,8 @@ def write_plugin_skeleton(name: str, parent: Path) -> Path:
         raise ReachbenchError(
             f"new-algorithm: invalid name {name!r} (lowercase letters and digits, words joined by '-', e.g. my-algo)"
         )
+    if name in available_names():
+        raise ReachbenchError(f"new-algorithm: an algorithm named '{name}' is already registered (see `reachbench algorithms`); choose another name")
     module = "reachbench_" + name.replace("-", "_")
     cls = "".join(part.capitalize() for part in name.split("-"))
     root = Path(parent) / f"reachbench-{name}"

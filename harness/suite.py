@@ -156,23 +156,28 @@ def _axes_product(axes: dict[str, Any]) -> list[dict[str, Any]]:
     return [dict(zip(keys, combo)) for combo in itertools.product(*values)]
 
 
-def _algorithm_fields(name: str) -> set[str]:
+def _algorithm_fields(name: str) -> set[str] | None:
+    """The config fields of algorithm `name`; None when it is unknown or its plugin is broken
+    (reported where its runs are built)."""
     from harness.registry import load_algorithm
 
     try:
         return set(load_algorithm(name).Config.model_fields)
     except ReachbenchError:
-        return set()  # unknown or broken: reported where its runs are built
+        return None
 
 
 def _params_it_has(algorithm: str, params: dict[str, Any]) -> dict[str, Any]:
-    fields = _algorithm_fields(algorithm)
+    fields = _algorithm_fields(algorithm) or set()
     return {k: v for k, v in params.items() if k in fields}
 
 
 def _check_profile_params(path: Path, profile: str | None, params: dict[str, Any], suite_file: SuiteFile) -> None:
     names = {entry.name for entry in suite_file.algorithms} | {extra.algorithm.name for extra in suite_file.include}
-    known = set().union(*(_algorithm_fields(name) for name in names))
+    fields = [_algorithm_fields(name) for name in names]
+    if any(f is None for f in fields):
+        return  # a broken plugin's params are unknown: its own runs fail, the others go on
+    known = set().union(*fields)
     for key in params:
         if key not in known:
             raise ReachbenchError(

@@ -133,7 +133,11 @@ def test_broken_plugins_fail_only_their_own_runs_in_a_suite(tmp_path, broken_sit
         "name": "mixed",
         "algorithms": [{"name": n} for n in BROKEN] + [{"name": "oracle"}],
         "env": {"horizon": 20}, "seeds": [0], "budget": {"steps": 40}, "evaluation": {"every": 0, "episodes": 2},
+        # A param no loadable algorithm has may be a broken plugin's: it must not stop the suite.
+        "profiles": {"tiny": {"params": {"only_the_broken_know": 1}}},
     }))
+    dry = reachbench(["run", suite, "--profile", "tiny", "--dry-run", "--out", tmp_path / "dry"], broken_site)
+    assert dry.returncode == 0 and "4 missing" in dry.stdout, dry.stderr
     results = tmp_path / "results"
     run = reachbench(["run", suite, "--out", results, "--jobs", "2"], broken_site)
     assert run.returncode == 1
@@ -144,3 +148,24 @@ def test_broken_plugins_fail_only_their_own_runs_in_a_suite(tmp_path, broken_sit
     assert len(list(results.glob("*.mcap"))) == 1 and len(list(results.glob("*.failed.json"))) == 3
     status = reachbench(["status", suite, "--out", results], broken_site)
     assert "1 done, 0 missing, 3 failed" in status.stdout
+
+
+def test_a_name_registered_by_two_distributions_is_an_error_naming_both(tmp_path):
+    site = tmp_path / "site"
+    for dist in ("first", "second"):
+        info = site / f"{dist}_plugin-0.1.dist-info"
+        info.mkdir(parents=True)
+        (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}-plugin\nVersion: 0.1\n")
+        (info / "entry_points.txt").write_text(f"[reachbench.algorithms]\ntwice = {dist}_plugin:Algo\n")
+    listing = reachbench(["algorithms"], site)
+    assert ("twice: BROKEN: plugin 'twice': registered twice, by first-plugin (first_plugin:Algo) "
+            "and second-plugin (second_plugin:Algo)") in listing.stdout or (
+            "by second-plugin (second_plugin:Algo) and first-plugin (first_plugin:Algo)") in listing.stdout, listing.stdout
+    run = reachbench(["run", "--algo", "twice", "--steps", "10", "--out", tmp_path / "r"], site)
+    assert run.returncode == 2 and "registered twice" in run.stderr
+
+
+def test_new_algorithm_refuses_a_registered_name(tmp_path):
+    made = reachbench(["new-algorithm", "td3", "--dir", tmp_path], tmp_path)
+    assert made.returncode == 2 and "an algorithm named 'td3' is already registered" in made.stderr
+    assert not list(tmp_path.iterdir())
