@@ -99,13 +99,11 @@ def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ra
         time.sleep(0.2)
     stdout, stderr = proc.communicate(timeout=600)
     assert killed is not None, "no Ray worker was seen running a task"
-    # Ray retried the task whose worker died (or, had retries run out, it is reported failed).
-    assert proc.returncode in (0, 1), stdout + stderr
-    if proc.returncode == 0:
-        assert "3 finished, 0 failed" in stdout
-        assert len(list(out.glob("*.mcap"))) == 4
-    else:
-        assert "worker" in stdout.lower() or "Ray task failed" in stdout
+    # The worker died in the middle of a run (its process title names the task only while it
+    # executes one); Ray retried that run, so every run finished.
+    assert proc.returncode == 0, stdout + stderr
+    assert "3 finished, 0 failed" in stdout
+    assert len(list(out.glob("*.mcap"))) == 4
     assert not list(out.glob("*.partial"))
     assert {name: _digest(out / name) for name in finished} == finished
     for path in out.glob("*.mcap"):

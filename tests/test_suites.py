@@ -223,7 +223,8 @@ def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.time() + 120
-    while time.time() < deadline and not list(out.glob("*.mcap.partial")):
+    # Both workers inside a run: a worker still starting up would print its own traceback.
+    while time.time() < deadline and len(list(out.glob("*.mcap.partial"))) < 2:
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
