@@ -292,7 +292,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=cmd_run)
 
-    status = sub.add_parser("status", help="show per run of the suites: done / missing / failed; runs nothing")
+    status = sub.add_parser("status", help="show per run of the suites: done / missing / failed / corrupt; runs nothing")
     status.add_argument("suites", nargs="+", metavar="SUITE.yaml")
     status.add_argument("--profile", help="suite profile")
     status.add_argument("--out", default="results", help="results directory (default: results)")

@@ -80,8 +80,10 @@ class _WorkerDied(Exception):
 
 
 def _death_message(workers: list[multiprocessing.process.BaseProcess]) -> str:
-    """Why the worker died, from its exit code (the pool terminates the others with SIGTERM)."""
-    codes = [w.exitcode for w in workers if w.exitcode not in (None, 0, -signal.SIGTERM)]
+    """Why the worker died, from its exit code. The pool terminates the survivors with
+    SIGTERM, so another cause is the dead worker's own; SIGTERM only when all show it."""
+    codes = [w.exitcode for w in workers if w.exitcode not in (None, 0)]
+    codes = [c for c in codes if c != -signal.SIGTERM] or codes
     if codes and codes[0] < 0:
         cause = f"killed by {signal.Signals(-codes[0]).name}"
     elif codes:
@@ -128,18 +130,21 @@ class LocalProcessExecutor:
             pool = self._pool()
             pending: dict[Future[RunOutcome], RunTask] = {}
             workers: list[multiprocessing.process.BaseProcess] = []
-            alone = False
+
+            def submit(task: RunTask, put_back: list[RunTask]) -> None:
+                try:
+                    pending[pool.submit(execute_task, task, str(results_dir))] = task
+                except BrokenProcessPool:  # a worker died since the last wait
+                    put_back.insert(0, task)
+                    raise _WorkerDied(list(pending.values())) from None
+
             try:
                 while queue or suspects or pending:
                     if suspects and not pending:
-                        task = suspects.pop(0)
-                        pending[pool.submit(execute_task, task, str(results_dir))] = task
-                        alone = True
-                    elif not suspects and not (alone and pending):
-                        alone = False
+                        submit(suspects.pop(0), suspects)  # alone: nothing else is in flight
+                    elif not suspects:
                         while queue and len(pending) < self.jobs:
-                            task = queue.pop(0)
-                            pending[pool.submit(execute_task, task, str(results_dir))] = task
+                            submit(queue.pop(0), queue)
                     workers = list((pool._processes or {}).values())  # the pool keeps no public handle
                     done, _ = wait(pending, return_when=FIRST_COMPLETED)
                     died: list[RunTask] = []
@@ -152,10 +157,10 @@ class LocalProcessExecutor:
                     if died:
                         raise _WorkerDied([*died, *pending.values()])
             except _WorkerDied as death:
+                message = _death_message(workers)
                 self._stop(pool, results_dir, death.tasks)
-                if alone or len(death.tasks) == 1:
-                    for task in death.tasks:
-                        on_outcome(RunOutcome(task.run_id, task.label, False, 0.0, error=_death_message(workers)))
+                if len(death.tasks) == 1:
+                    on_outcome(RunOutcome(death.tasks[0].run_id, death.tasks[0].label, False, 0.0, error=message))
                 else:
                     suspects.extend(death.tasks)
             except BaseException:  # Ctrl-C: the workers got SIGINT too and abort their runs

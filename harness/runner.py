@@ -59,7 +59,7 @@ def run_suites(
     for suite in suites:
         plan = plan_suite(suite, store)
         failed_before = plan.runs_with("failed")
-        corrupt = plan.runs_with("corrupt")
+        corrupt = [] if retry_failed else plan.runs_with("corrupt")  # --retry-failed reruns failed runs only
         for run in corrupt:
             print(f"{suite.name}: {store.log(run.run_id)} is not a whole MCAP file; moved to "
                   f"{store.set_aside(run.run_id)} and redoing the run", file=out)

@@ -245,8 +245,14 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
         for axis_params in _axes_product(extra.algorithm.axes):
             add(extra.algorithm, f"include[{index}].algorithm", {**fixed_env, **extra.env}, extra.seed, axis_params, grid=False)
     for index, pattern in enumerate(suite_file.exclude):
-        if not any(matches(selectors, pattern) for selectors in grid_selectors):
-            unknown = [key for key in pattern if not any(key in selectors for selectors in grid_selectors)]
-            hint = f"; unknown key(s) {', '.join(unknown)} (selectable: {SELECTABLE})" if unknown else ""
-            raise ReachbenchError(f"{path}: exclude[{index}]: {dict(pattern)} matches no run of the grid{hint}")
+        if any(matches(selectors, pattern) for selectors in grid_selectors):
+            continue
+        unknown = [key for key in pattern if not any(key in selectors for selectors in grid_selectors)]
+        # A profile may narrow the grid (fewer seeds, one reward) below what an exclude
+        # addresses; so under a profile only unknown keys are errors, the file's own grid
+        # is where an exclude must match.
+        if unknown:
+            raise ReachbenchError(f"{path}: exclude[{index}]: unknown key(s) {', '.join(unknown)} in {dict(pattern)} (selectable: {SELECTABLE})")
+        if profile is None:
+            raise ReachbenchError(f"{path}: exclude[{index}]: {dict(pattern)} matches no run of the grid")
     return Suite(path=path, file=suite_file, profile=profile, runs=list(runs.values()))

@@ -92,10 +92,13 @@ def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ra
     deadline = time.time() + 180
     while killed is None and time.time() < deadline and proc.poll() is None:
         found = subprocess.run(["pgrep", "-f", "ray::run_on_node"], capture_output=True, text=True).stdout.split()
-        if found:
-            time.sleep(1.0)  # well inside the run
-            killed = int(found[0])
-            os.kill(killed, signal.SIGKILL)
+        for pid in map(int, found):
+            # Ray titles a worker with the task's name only while it executes one (else
+            # ray::IDLE); a 6,000-step run lasts many seconds, so the kill lands inside it.
+            if _title(pid).startswith("ray::run_on_node"):
+                os.kill(pid, signal.SIGKILL)
+                killed = pid
+                break
         time.sleep(0.2)
     stdout, stderr = proc.communicate(timeout=600)
     assert killed is not None, "no Ray worker was seen running a task"
@@ -108,6 +111,13 @@ def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ra
     assert {name: _digest(out / name) for name in finished} == finished
     for path in out.glob("*.mcap"):
         assert read_run(path).summary["real_steps"] in (200, 6000)
+
+
+def _title(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return ""
 
 
 def test_without_ray_the_flag_says_how_to_install_it(monkeypatch, tmp_path, capsys):

@@ -64,7 +64,7 @@ def test_grid_expansion_with_axes_exclude_include_and_profiles(tmp_path):
         ({"budget": {"stepz": 5}}, r"unknown key 'budget\.stepz' \(allowed: steps, episodes\)"),
         ({"algorithms": [{"name": "oracle", "params": {"gain": 1.0}, "axes": {"gain": []}}]}, r"key 'algorithms\[0\]\.axes': axis 'gain' is empty"),
         ({"profiles": {"quick": {"env": {"reward": []}}}}, r"key 'profiles\.quick\.env': axis 'reward' is empty"),
-        ({"exclude": [{"env.rewrad": "dense"}]}, r"exclude\[0\]: .* matches no run of the grid; unknown key\(s\) env\.rewrad"),
+        ({"exclude": [{"env.rewrad": "dense"}]}, r"exclude\[0\]: unknown key\(s\) env\.rewrad in \{'env\.rewrad': 'dense'\} \(selectable: "),
         ({"exclude": [{"label": "random", "seed": 7}]}, r"exclude\[0\]: \{'label': 'random', 'seed': 7\} matches no run of the grid$"),
         ({"algorithms": [{"name": "oracle", "label": "a"}, {"name": "oracle", "label": "b", "params": {"gain": 10.0}}]},
          r"algorithms\[1\] \(label 'b'\) defines the same run as the entry labelled 'a'"),
@@ -74,6 +74,12 @@ def test_malformed_suites_fail_before_any_run(tmp_path, overrides, message):
     path = write_suite(tmp_path, **overrides)
     with pytest.raises(ReachbenchError, match=message):
         load_suite(path)
+
+
+def test_an_exclude_may_address_runs_a_profile_leaves_out(tmp_path):
+    path = write_suite(tmp_path, exclude=[{"label": "random", "seed": 1}, {"env.reward": "dense", "seed": 1}])
+    assert len(load_suite(path).runs) == 5
+    assert len(load_suite(path, "quick").runs) == 4  # quick: seed 0 only, nothing to exclude
 
 
 def test_unknown_profile_and_yaml_syntax_errors(tmp_path):

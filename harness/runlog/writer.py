@@ -1,7 +1,7 @@
 """Writing one run's MCAP log: zstd chunks, one message per episode, schemas embedded.
 
-The file is written as `<run_id>.mcap.partial` and renamed to `<run_id>.mcap` only when
-the run finished, so a killed run never leaves a file that looks complete.
+The file is written as `<run_id>.<pid>@<host>.mcap.partial` and linked to `<run_id>.mcap`
+only when the run finished, so a killed run never leaves a file that looks complete.
 """
 
 from __future__ import annotations

@@ -4,6 +4,7 @@ seeds each trial is scored on, the sampler and the pruner. Validated before any 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any, Literal
 
@@ -69,7 +70,10 @@ class ParamSpace(BaseModel):
         if self.choices is not None:
             return list(self.choices)
         assert self.low is not None and self.high is not None
-        return [int(self.low), int(self.high)] if self.type == "int" else [self.low, self.high]
+        high = self.high
+        if self.step is not None:  # optuna's grid ends at the last step below high
+            high = self.low + math.floor((self.high - self.low) / self.step + 1e-9) * self.step
+        return [int(self.low), int(high)] if self.type == "int" else [self.low, high]
 
 
 class SamplerSpec(BaseModel):
