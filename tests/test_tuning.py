@@ -192,3 +192,11 @@ def test_shipped_study_files_load():
     for path in shipped:
         study = load_study(path)
         assert study.file.search and len(study.file.seeds) >= 2
+
+
+def test_a_stepped_range_is_checked_at_its_last_reachable_value(tmp_path):
+    # 0.9 and 1.0 are reachable, 1.05 (beyond td3's gamma <= 1) is not.
+    base = {"algorithm": "td3", "budget": {"steps": 5}}
+    load_study(write_study(tmp_path, base=base, enqueue=[], search={"gamma": {"type": "float", "low": 0.9, "high": 1.05, "step": 0.1}}))
+    with pytest.raises(ReachbenchError, match=r"search\.gamma: value 1\.1"):
+        load_study(write_study(tmp_path, base=base, enqueue=[], search={"gamma": {"type": "float", "low": 0.9, "high": 1.15, "step": 0.1}}))
