@@ -1,13 +1,17 @@
 import io
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
 from harness.cli import main
 from harness.errors import ReachbenchError
 from harness.executors import LocalProcessExecutor
+from harness.reports.data import SuiteData
 from harness.reports.spec import load_declarations
+from harness.reports.tables import summarize_figure
+from harness.runlog.reader import read_run
 from harness.runner import run_suite
 from harness.store import ResultStore
 from harness.suite import load_suite
@@ -87,6 +91,13 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
     assert "stable-baselines3 2.9.2" in markdown and "git commit" in markdown
     for claim in ("K1", "K2", "K3", "K4"):
         assert f"<b>{claim}</b>" in html
+    # The table's final return is the mean over seeds of each run's last 10 training episodes.
+    assert "final return (last 10 episodes)" in markdown
+    rows = {(r.panel, r.curve): r for r in summarize_figure(load_declarations(suite).figures[0], SuiteData(suite, store), np.random.default_rng(0))}
+    random_sparse = [r for r in suite.runs if r.config.algorithm == "random" and r.config.env.reward == "sparse"]
+    expected = np.mean([read_run(store.log(r.run_id)).episodes["return"].iloc[-10:].mean() for r in random_sparse])
+    assert rows[("sparse", "random")].final_return.estimate == pytest.approx(expected)
+    assert rows[("sparse", "random")].found == 3 and rows[("dense", "oracle")].final_return.estimate > expected
 
 
 @pytest.mark.parametrize(

@@ -1,4 +1,5 @@
-"""Summary tables per figure: final success, area under the success curve, steps to 90%."""
+"""Summary tables per figure: final success, area under the success curve, steps to 90%,
+and the final training return of the curve's episodes (its actor's, where it names one)."""
 
 from __future__ import annotations
 
@@ -16,7 +17,8 @@ FINAL = MetricSpec(name="final_eval_success")
 AUC = MetricSpec(name="eval_success_auc")
 STEPS_TO_90 = MetricSpec(name="steps_to_success", threshold=0.9)
 
-HEADER = ("panel", "curve", "seeds", "final success", "success AUC", "real steps to 90%", "reached 90%")
+HEADER = ("panel", "curve", "seeds", "final success", "success AUC", "real steps to 90%", "reached 90%",
+          "final return (last 10 episodes)")
 
 
 @dataclass(frozen=True)
@@ -29,6 +31,7 @@ class SummaryRow:
     auc: Interval | None
     steps_to_90: Interval | None
     reached: int
+    final_return: Interval | None
 
     def cells(self) -> tuple[str, ...]:
         fmt = lambda i, d=2: i.fmt(d) if i is not None else "n/a"  # noqa: E731
@@ -40,6 +43,7 @@ class SummaryRow:
             fmt(self.auc),
             fmt(self.steps_to_90, 0),
             f"{self.reached}/{self.found}",
+            fmt(self.final_return, 1),
         )
 
 
@@ -49,6 +53,7 @@ def summarize_figure(figure: FigureSpec, data: SuiteData, rng: np.random.Generat
         for curve in panel.curves:
             selected = data.select(curve.select)
             finals, aucs, steps = (metric_values(selected, m) for m in (FINAL, AUC, STEPS_TO_90))
+            returns = metric_values(selected, MetricSpec(name="final_return", last=10, actor=curve.actor))
             reached = sum(
                 1 for r in selected.found
                 if r.data is not None and (r.data.evaluations["success_rate"] >= 0.9).any()
@@ -56,6 +61,6 @@ def summarize_figure(figure: FigureSpec, data: SuiteData, rng: np.random.Generat
             interval = lambda v: mean_interval(v, rng) if len(v) else None  # noqa: E731
             rows.append(
                 SummaryRow(panel.title, curve.label, len(selected.found), selected.expected,
-                           interval(finals), interval(aucs), interval(steps), reached)
+                           interval(finals), interval(aucs), interval(steps), reached, interval(returns))
             )
     return rows
