@@ -13,7 +13,10 @@ import yaml
 from optuna.trial import TrialState
 
 from harness.errors import ReachbenchError
-from harness.tuning.optimize import default_storage, open_study, tune
+import sqlalchemy.exc
+
+from harness.tuning import optimize
+from harness.tuning.optimize import default_storage, open_storage, open_study, tune
 from harness.suite import load_suite
 from harness.tuning.report import write_tune_report
 from harness.tuning.spec import load_study
@@ -167,6 +170,54 @@ def postgres_url(tmp_path):
     finally:
         subprocess.run([*as_postgres, pg_ctl, "-D", str(data), "-m", "fast", "-w", "stop"], capture_output=True)
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+class _DriverError(Exception):
+    pass
+
+
+def _lost_race(kind: type[sqlalchemy.exc.DBAPIError], message: str) -> Exception:
+    return kind("CREATE TABLE studies (study_id SERIAL NOT NULL)", {}, _DriverError(message))
+
+
+def _wrapped_in_optuna(error: Exception) -> Exception:
+    try:
+        raise optuna.exceptions.StorageInternalError("An exception is raised during the commit.") from error
+    except optuna.exceptions.StorageInternalError as wrapped:
+        return wrapped
+
+
+@pytest.mark.parametrize("race", [
+    _lost_race(sqlalchemy.exc.ProgrammingError, 'relation "studies" already exists'),  # what CI once hit
+    _lost_race(sqlalchemy.exc.IntegrityError, 'duplicate key value violates unique constraint "pg_type_typname_nsp_index"'),
+    _wrapped_in_optuna(_lost_race(sqlalchemy.exc.IntegrityError, 'duplicate key value violates unique constraint "version_info_pkey"')),
+])
+def test_a_worker_that_loses_the_table_creation_race_retries(monkeypatch, race):
+    attempts = []
+
+    def storage(url, engine_kwargs):
+        attempts.append(url)
+        if len(attempts) < 3:
+            raise race
+        return "opened"
+
+    monkeypatch.setattr(optimize.optuna.storages, "RDBStorage", storage)
+    monkeypatch.setattr(optimize.time, "sleep", lambda seconds: None)
+    assert open_storage("postgresql://db/tune") == "opened"
+    assert len(attempts) == 3
+
+
+def test_a_storage_that_cannot_be_reached_fails_at_once_naming_the_url(monkeypatch):
+    attempts = []
+
+    def storage(url, engine_kwargs):
+        attempts.append(url)
+        raise sqlalchemy.exc.OperationalError("connect", {}, _DriverError("connection refused"))
+
+    monkeypatch.setattr(optimize.optuna.storages, "RDBStorage", storage)
+    with pytest.raises(ReachbenchError, match=r"--storage postgresql://db/tune: cannot open \(OperationalError.*connection refused"):
+        open_storage("postgresql://db/tune")
+    assert len(attempts) == 1
 
 
 def test_two_tune_processes_share_one_postgres_study_without_duplicates(tmp_path, postgres_url):

@@ -38,15 +38,28 @@ def open_storage(url: str) -> optuna.storages.BaseStorage:
         path = Path(url.removeprefix("journal:"))
         path.parent.mkdir(parents=True, exist_ok=True)
         return JournalStorage(JournalFileBackend(str(path)))
-    # Workers started together race to create optuna's tables; the loser retries.
+    # Workers started together race to create optuna's tables; the loser retries. PostgreSQL
+    # reports the lost race as a duplicate key (IntegrityError) or as "relation already
+    # exists" (ProgrammingError), depending on how far the winner got.
     for attempt in range(6):
         try:
             return optuna.storages.RDBStorage(url, engine_kwargs={"pool_pre_ping": True})
         except Exception as error:  # sqlalchemy/driver errors: say which URL and why
-            if attempt == 5 or "IntegrityError" not in type(error).__name__ + str(error)[:200]:
+            if attempt == 5 or not _lost_schema_race(error):
                 raise ReachbenchError(f"--storage {url}: cannot open ({type(error).__name__}: {error})") from None
             time.sleep(0.5 * (attempt + 1))
     raise AssertionError("unreachable")
+
+
+def _lost_schema_race(error: BaseException) -> bool:
+    """Whether `error`, or an error it wraps, says another process created the table or row first."""
+    cause: BaseException | None = error
+    while cause is not None:
+        text = f"{type(cause).__name__}: {cause}"[:2000].lower()
+        if ("integrityerror" in text or "programmingerror" in text) and ("already exists" in text or "duplicate" in text):
+            return True
+        cause = cause.__cause__ or cause.__context__
+    return False
 
 
 def _sampler(study: Study, shared: bool, trials_before: int) -> optuna.samplers.BaseSampler:
