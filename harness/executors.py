@@ -157,8 +157,10 @@ class LocalProcessExecutor:
                     if died:
                         raise _WorkerDied([*died, *pending.values()])
             except _WorkerDied as death:
-                message = _death_message(workers)
+                # After the stop, which joins the pool's manager thread: that thread reaps the
+                # workers concurrently, and an exit code read before it is done may be missing.
                 self._stop(pool, results_dir, death.tasks)
+                message = _death_message(workers)
                 if len(death.tasks) == 1:
                     on_outcome(RunOutcome(death.tasks[0].run_id, death.tasks[0].label, False, 0.0, error=message))
                 else:
