@@ -1,3 +1,4 @@
+import dataclasses
 import io
 from pathlib import Path
 
@@ -98,6 +99,12 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
     expected = np.mean([read_run(store.log(r.run_id)).episodes["return"].iloc[-10:].mean() for r in random_sparse])
     assert rows[("sparse", "random")].final_return.estimate == pytest.approx(expected)
     assert rows[("sparse", "random")].found == 3 and rows[("dense", "oracle")].final_return.estimate > expected
+    # Steps to 90%: a number where every seed got there, "never" where none did.
+    assert rows[("sparse", "random")].cells()[5] == "never" and rows[("sparse", "random")].reached == 0
+    oracle = rows[("dense", "oracle")]
+    assert oracle.reached == oracle.found and oracle.cells()[5] == oracle.steps_to_90.fmt(0)
+    partial = dataclasses.replace(oracle, found=3, reached=2)
+    assert partial.cells()[5] == f"{oracle.steps_to_90.fmt(0)} (1 censored)"
 
 
 @pytest.mark.parametrize(

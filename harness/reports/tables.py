@@ -33,6 +33,15 @@ class SummaryRow:
     reached: int
     final_return: Interval | None
 
+    def _steps_to_90_cell(self, interval: str) -> str:
+        """A run that never reached 90% enters the mean at its budget plus one evaluation
+        period, so the mean is only a lower bound where some did not, and says nothing where none did."""
+        if self.found and self.reached == 0:
+            return "never"
+        if self.reached < self.found:
+            return f"{interval} ({self.found - self.reached} censored)"
+        return interval
+
     def cells(self) -> tuple[str, ...]:
         fmt = lambda i, d=2: i.fmt(d) if i is not None else "n/a"  # noqa: E731
         return (
@@ -41,7 +50,7 @@ class SummaryRow:
             f"{self.found}/{self.expected}",
             fmt(self.final),
             fmt(self.auc),
-            fmt(self.steps_to_90, 0),
+            self._steps_to_90_cell(fmt(self.steps_to_90, 0)),
             f"{self.reached}/{self.found}",
             fmt(self.final_return, 1),
         )
