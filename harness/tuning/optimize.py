@@ -54,7 +54,9 @@ def open_storage(url: str) -> optuna.storages.BaseStorage:
 def _lost_schema_race(error: BaseException) -> bool:
     """Whether `error`, or an error it wraps, says another process created the table or row first."""
     cause: BaseException | None = error
-    while cause is not None:
+    seen: set[int] = set()
+    while cause is not None and id(cause) not in seen:  # a chain can loop back on itself
+        seen.add(id(cause))
         text = f"{type(cause).__name__}: {cause}"[:2000].lower()
         if ("integrityerror" in text or "programmingerror" in text) and ("already exists" in text or "duplicate" in text):
             return True
