@@ -31,6 +31,7 @@ class EpisodeRecord:
     length: int
     ret: float
     success: bool
+    reached: bool
     final_distance: float
     complete: bool
     grip: np.ndarray
@@ -45,6 +46,7 @@ class _Trajectory:
     goal: list[np.ndarray] = field(default_factory=list)
     ret: float = 0.0
     success: bool = False
+    reached: bool = False
 
     @property
     def length(self) -> int:
@@ -121,6 +123,7 @@ class RealStepRecorder(gym.Wrapper):
         self.real_steps += 1
         self._trajectory.ret += float(reward)
         self._trajectory.success = bool(info.get("is_success", False))
+        self._trajectory.reached = self._trajectory.reached or self._trajectory.success
         self._append(obs)
         if terminated or truncated:
             self.finish_episode(complete=True)
@@ -147,6 +150,7 @@ class RealStepRecorder(gym.Wrapper):
             length=trajectory.length,
             ret=trajectory.ret,
             success=trajectory.success,
+            reached=trajectory.reached,
             final_distance=float(goal_distance(grip[-1], goal[-1])),
             complete=complete,
             grip=grip,
@@ -169,6 +173,9 @@ class EvalResult:
     mean_return: float
     mean_final_distance: float
     successes: list[bool]
+    #: Section 4.3.4's sparse criterion: the goal was reached at some step (return > -T).
+    reached_rate: float
+    reached: list[bool]
 
 
 def evaluation_seeds(seed: int, count: int) -> list[int]:
@@ -193,6 +200,7 @@ class Evaluator:
         observations = [env.reset(seed=s)[0] for env, s in zip(self.envs, self.seeds)]
         returns = np.zeros(len(self.envs))
         successes = np.zeros(len(self.envs), dtype=bool)
+        reached = np.zeros(len(self.envs), dtype=bool)
         action_shape = self.envs[0].action_space.shape
         for _ in range(self.spec.horizon):
             actions = np.asarray(predict(stack_observations(observations)))
@@ -204,6 +212,7 @@ class Evaluator:
                 observations[i], reward, _, _, info = env.step(actions[i])
                 returns[i] += float(reward)
                 successes[i] = bool(info.get("is_success", False))
+                reached[i] |= successes[i]
         distances = [float(goal_distance(o["achieved_goal"], o["desired_goal"])) for o in observations]
         return EvalResult(
             step=step,
@@ -212,6 +221,8 @@ class Evaluator:
             mean_return=float(returns.mean()),
             mean_final_distance=float(np.mean(distances)),
             successes=[bool(s) for s in successes],
+            reached_rate=float(reached.mean()),
+            reached=[bool(r) for r in reached],
         )
 
     def close(self) -> None:

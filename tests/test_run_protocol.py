@@ -106,3 +106,30 @@ def test_wrong_action_shape_from_predict_is_reported(monkeypatch, results_dir):
     with pytest.raises(ReachbenchError, match=r"predict returned actions of shape \(1, 2\)"):
         execute_run(config, results_dir)
     assert list(results_dir.iterdir()) == []  # no partial or finished log left behind
+
+
+def test_reached_counts_a_goal_touched_at_any_step_while_success_is_the_last_steps():
+    """Section 4.3.4's sparse criterion (return > -T) against success at the final step."""
+    evaluator = Evaluator(EnvSpec(horizon=40), episodes=6, seed=0)
+    steps = {"t": 0}
+
+    def reach_then_leave(obs):
+        steps["t"] += 1
+        toward = np.clip(10.0 * (obs["desired_goal"] - obs["achieved_goal"]), -1, 1)
+        away = np.tile([0.0, 0.0, 1.0], (len(toward), 1))  # straight up, off the goal
+        actions = np.zeros((len(toward), 4), dtype=np.float32)
+        actions[:, :3] = toward if steps["t"] <= 25 else away
+        return actions
+
+    result = evaluator.evaluate(reach_then_leave, step=0, train_episodes=0)
+    assert result.reached_rate == 1.0 and all(result.reached)
+    assert result.success_rate == 0.0 and not any(result.successes)
+    stay = evaluator.evaluate(lambda obs: np.zeros((len(obs["observation"]), 4), dtype=np.float32), step=0, train_episodes=0)
+    assert stay.reached == stay.successes  # a policy that never moves reaches only what it started at
+    evaluator.close()
+
+
+def test_logged_episodes_and_evaluations_carry_reached(results_dir):
+    _, log = _run(results_dir, "oracle", steps=100, every=0, episodes=5)
+    assert log.episodes.reached.all() and (log.evaluations.reached_rate == 1.0).all()
+    assert all(len(r) == 5 for r in log.evaluations.reached)

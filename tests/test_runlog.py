@@ -62,7 +62,7 @@ def test_an_unfinished_log_never_looks_finished(results_dir):
     config = _config()
     writer = RunLogWriter(results_dir, config, {})
     grip = np.zeros((2, 3), dtype=np.float32)
-    writer.episode(EpisodeRecord(0, "x", 0, 1, 1, -1.0, False, 0.1, True, grip, grip))
+    writer.episode(EpisodeRecord(0, "x", 0, 1, 1, -1.0, False, False, 0.1, True, grip, grip))
     assert not writer.final_path.exists() and writer.partial_path.exists()
     writer.abort()
     assert list(results_dir.iterdir()) == []

@@ -22,6 +22,7 @@ EPISODE_SCHEMA: dict[str, Any] = {
         "length": {"type": "integer"},
         "return": {"type": "number"},
         "success": {"type": "boolean", "description": "is_success at the last step"},
+        "reached": {"type": "boolean", "description": "is_success at some step (the paper's sparse criterion, section 4.3.4)"},
         "final_distance": {"type": "number", "description": "grip-goal distance at the end, m"},
         "complete": {"type": "boolean", "description": "false: cut off by the end of the budget"},
         "grip": _ARRAY_3D,
@@ -39,7 +40,9 @@ EVALUATION_SCHEMA: dict[str, Any] = {
         "success_rate": {"type": "number"},
         "mean_return": {"type": "number"},
         "mean_final_distance": {"type": "number"},
-        "successes": {"type": "array", "items": {"type": "boolean"}, "description": "per evaluation goal"},
+        "successes": {"type": "array", "items": {"type": "boolean"}, "description": "per evaluation goal, at the last step"},
+        "reached_rate": {"type": "number", "description": "share of goals reached at some step (section 4.3.4)"},
+        "reached": {"type": "array", "items": {"type": "boolean"}, "description": "per evaluation goal, at some step"},
     },
     "required": ["step", "success_rate", "mean_return"],
 }

@@ -158,6 +158,7 @@ class RunLogWriter:
                 "length": record.length,
                 "return": record.ret,
                 "success": record.success,
+                "reached": record.reached,
                 "final_distance": record.final_distance,
                 "complete": record.complete,
                 "grip": record.grip.round(5).tolist(),
@@ -175,6 +176,8 @@ class RunLogWriter:
                 "mean_return": result.mean_return,
                 "mean_final_distance": result.mean_final_distance,
                 "successes": result.successes,
+                "reached_rate": result.reached_rate,
+                "reached": result.reached,
             },
         )
 
