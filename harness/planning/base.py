@@ -19,14 +19,35 @@ def rollout_costs(
 ) -> torch.Tensor:
     """Summed cost of each of the sequences (B, N, H, A) from `obs` (B, D) toward `goal`
     (B, G): every sequence of every env in one model pass per horizon step. Returns (B, N)."""
+    return _rollout(dynamics, cost, goal_slice, obs, goal, sequences, track_distance=False)[0]
+
+
+def rollout_costs_and_distances(
+    dynamics: Dynamics, cost: GoalCost, goal_slice: slice, obs: torch.Tensor, goal: torch.Tensor, sequences: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """`rollout_costs` and, from the same pass, each sequence's summed predicted distance
+    to the goal (B, N): the tie-break of `harness.planning.ties`."""
+    costs, distances = _rollout(dynamics, cost, goal_slice, obs, goal, sequences, track_distance=True)
+    assert distances is not None
+    return costs, distances
+
+
+def _rollout(
+    dynamics: Dynamics, cost: GoalCost, goal_slice: slice, obs: torch.Tensor, goal: torch.Tensor,
+    sequences: torch.Tensor, track_distance: bool,
+) -> tuple[torch.Tensor, torch.Tensor | None]:
     batch, n, horizon, action_dim = sequences.shape
     state = obs.repeat_interleave(n, dim=0)
     goals = goal.repeat_interleave(n, dim=0)
     total = torch.zeros(batch * n)
+    distance = torch.zeros(batch * n) if track_distance else None
     for h in range(horizon):
         state = dynamics(state, sequences[:, :, h].reshape(batch * n, action_dim))
-        total += cost(state[:, goal_slice], goals)
-    return total.view(batch, n)
+        achieved = state[:, goal_slice]
+        total += cost(achieved, goals)
+        if distance is not None:
+            distance += torch.linalg.vector_norm(achieved - goals, dim=-1)
+    return total.view(batch, n), None if distance is None else distance.view(batch, n)
 
 
 class Planner(ABC):

@@ -7,7 +7,10 @@ exp(-(S - min S) / temperature), and the nominal sequence becomes the weighted m
 perturbed ones (repeated `iterations` times). The first action is executed; the sequence
 is shifted by one and its last slot filled by the prior's action at the sequence's
 predicted final state (Alg. 3, line 10). At an episode's start the nominal sequence is the
-prior rolled through the model (line 4). A zero prior gives plain MPPI.
+prior rolled through the model (line 4). A zero prior gives plain MPPI. With
+`tie_break="distance"` the summed predicted distance to the goal shares out the weight of
+the sequences tied at the lowest cost (`harness.planning.ties`, the rule random shooting
+uses too); by default ties are left to the weights.
 """
 
 from __future__ import annotations
@@ -17,8 +20,9 @@ from typing import Callable
 import numpy as np
 import torch
 
-from harness.planning.base import Dynamics, Planner, rollout_costs
+from harness.planning.base import Dynamics, Planner, rollout_costs, rollout_costs_and_distances
 from harness.planning.costs import GoalCost
+from harness.planning.ties import TieBreak, check_tie_break, tie_broken_weights
 
 #: (states (B, D), goals (B, G)) -> actions (B, A), all torch.
 Prior = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
@@ -44,6 +48,7 @@ class MPPI(Planner):
     :param low: lower action bound
     :param high: upper action bound
     :param seed: seeds the perturbations
+    :param tie_break: "none" (tied sequences weigh alike) or "distance"
     """
 
     def __init__(
@@ -61,7 +66,9 @@ class MPPI(Planner):
         low: float = -1.0,
         high: float = 1.0,
         seed: int = 0,
+        tie_break: TieBreak = "none",
     ) -> None:
+        check_tie_break(tie_break)
         self.dynamics = dynamics
         self.cost = cost
         self.action_dim = action_dim
@@ -74,6 +81,7 @@ class MPPI(Planner):
         self.goal_slice = goal_slice
         self.low, self.high = low, high
         self.generator = torch.Generator().manual_seed(seed)
+        self.tie_break = tie_break
         self.nominal: torch.Tensor | None = None  # (B, H, A)
 
     def reset(self, batch_size: int = 1) -> None:
@@ -93,6 +101,14 @@ class MPPI(Planner):
             state = self.dynamics(state, sequence[:, h])
         return state
 
+    def _weights(self, obs: torch.Tensor, goal: torch.Tensor, sequences: torch.Tensor) -> torch.Tensor:
+        """exp(-(S - min S) / lambda), normalised per env; ties shared out by distance on request."""
+        if self.tie_break == "distance":
+            costs, distances = rollout_costs_and_distances(self.dynamics, self.cost, self.goal_slice, obs, goal, sequences)
+            return tie_broken_weights(costs, distances, self.temperature)
+        costs = rollout_costs(self.dynamics, self.cost, self.goal_slice, obs, goal, sequences)
+        return torch.softmax(-(costs - costs.min(dim=1, keepdim=True).values) / self.temperature, dim=1)
+
     @torch.inference_mode()
     def plan(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
         obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32))
@@ -103,8 +119,7 @@ class MPPI(Planner):
         for _ in range(self.iterations):
             noise = torch.randn((obs_t.shape[0], self.samples, self.horizon, self.action_dim), generator=self.generator)
             sequences = (nominal[:, None] + self.noise_std * noise).clamp(self.low, self.high)
-            costs = rollout_costs(self.dynamics, self.cost, self.goal_slice, obs_t, goal_t, sequences)
-            weights = torch.softmax(-(costs - costs.min(dim=1, keepdim=True).values) / self.temperature, dim=1)
+            weights = self._weights(obs_t, goal_t, sequences)
             nominal = (weights[:, :, None, None] * sequences).sum(dim=1)
         action = nominal[:, 0].clone()
         last = self.prior(self._final_state(obs_t, nominal), goal_t).clamp(self.low, self.high)

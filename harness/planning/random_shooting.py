@@ -5,15 +5,18 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from harness.planning.base import Dynamics, Planner, rollout_costs
+from harness.planning.base import Dynamics, Planner, rollout_costs, rollout_costs_and_distances
 from harness.planning.costs import GoalCost
+from harness.planning.ties import TieBreak, check_tie_break, lexicographic_argmin
 
 
 class RandomShooting(Planner):
     """Samples `candidates` action sequences uniformly in [low, high]^(H x A), rolls all of
     them (for every env of the batch at once) through `dynamics` with one forward pass per
     horizon step, sums `cost` over the predicted achieved goals and returns each env's
-    best sequence's first action.
+    best sequence's first action. With `tie_break="distance"` the summed predicted
+    distance to the goal picks among the sequences tied at the lowest cost
+    (`harness.planning.ties`).
 
     :param dynamics: batched one-step model (torch)
     :param cost: per-step goal cost
@@ -26,6 +29,7 @@ class RandomShooting(Planner):
     :param seed: seeds the candidate sampling
     :param max_rows: rows per forward pass; a large batch of envs is planned in chunks of
         whole envs so that memory stays bounded (results do not depend on it)
+    :param tie_break: "none" (the first of the tied sequences) or "distance"
     """
 
     def __init__(
@@ -40,7 +44,9 @@ class RandomShooting(Planner):
         high: float = 1.0,
         seed: int = 0,
         max_rows: int = 16_384,
+        tie_break: TieBreak = "none",
     ) -> None:
+        check_tie_break(tie_break)
         self.dynamics = dynamics
         self.cost = cost
         self.action_dim = action_dim
@@ -50,6 +56,7 @@ class RandomShooting(Planner):
         self.low, self.high = low, high
         self.generator = torch.Generator().manual_seed(seed)
         self.max_rows = max_rows
+        self.tie_break = tie_break
 
     @torch.inference_mode()
     def plan(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -65,6 +72,10 @@ class RandomShooting(Planner):
         ])
 
     def _best_first_actions(self, obs_t: torch.Tensor, goal_t: torch.Tensor, sequences: torch.Tensor) -> np.ndarray:
-        total = rollout_costs(self.dynamics, self.cost, self.goal_slice, obs_t, goal_t, sequences)
-        best = total.argmin(dim=1)
+        if self.tie_break == "distance":
+            total, distance = rollout_costs_and_distances(self.dynamics, self.cost, self.goal_slice, obs_t, goal_t, sequences)
+            best = lexicographic_argmin(total, distance)
+        else:
+            total = rollout_costs(self.dynamics, self.cost, self.goal_slice, obs_t, goal_t, sequences)
+            best = total.argmin(dim=1)
         return sequences[torch.arange(obs_t.shape[0]), best, 0].numpy()
