@@ -295,7 +295,3 @@ class BulletFetchReachEnv(GoalEnv):
 
 def build_pybullet(task: ReachTask, horizon: int) -> gym.Env:
     return gym.wrappers.TimeLimit(BulletFetchReachEnv(task), max_episode_steps=horizon)
-
-
-gym.register(id=SPARSE_ID, entry_point="harness.envs.pybullet_fetch:BulletFetchReachEnv", kwargs={"task": ReachTask(reward="sparse")}, max_episode_steps=50)
-gym.register(id=DENSE_ID, entry_point="harness.envs.pybullet_fetch:BulletFetchReachEnv", kwargs={"task": ReachTask(reward="dense")}, max_episode_steps=50)

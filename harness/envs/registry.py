@@ -6,6 +6,7 @@ from typing import Callable
 
 import gymnasium as gym
 
+from harness.envs.gym_ids import env_id
 from harness.envs.task import ReachTask
 
 Builder = Callable[[ReachTask, int], gym.Env]
@@ -28,8 +29,6 @@ SIMULATORS: dict[str, Builder] = {"mujoco": _mujoco, "pybullet": _pybullet}
 # What the log records as the env's origin, per simulator.
 UPSTREAM_ENV_IDS: dict[str, Callable[[ReachTask], str]] = {
     "mujoco": lambda task: {"sparse": "FetchReach-v4", "dense": "FetchReachDense-v4"}[task.reward],
-    "pybullet": lambda task: {
-        "sparse": "reachbench/FetchReachBullet-v0",
-        "dense": "reachbench/FetchReachBulletDense-v0",
-    }[task.reward],
+    # The port's own gymnasium id (harness.envs.gym_ids), goal mode included.
+    "pybullet": lambda task: env_id("pybullet", task.reward, task.goal),
 }
