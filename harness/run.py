@@ -5,6 +5,7 @@ from __future__ import annotations
 import random
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import torch
@@ -25,11 +26,18 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-def execute_run(config: RunConfig, results_dir: Path, progress: bool = False) -> Path:
+EvaluationHook = Callable[[list[EvalResult]], None]
+
+
+def execute_run(
+    config: RunConfig, results_dir: Path, progress: bool = False, on_evaluation: EvaluationHook | None = None
+) -> Path:
     """Run `config` to the end of its budget and return the path of its finished log.
 
-    On any exception the partial log is removed and the exception propagates; a
-    finished log is only ever created by the final rename.
+    `on_evaluation` is called with the evaluations so far after each one is logged; it may
+    raise to stop the run (a tuning pruner does). On any exception the partial log is
+    removed and the exception propagates; a finished log is only ever created by the
+    final rename.
     """
     # One torch thread per training process: the cores go to parallel runs.
     torch.set_num_threads(1)
@@ -59,6 +67,8 @@ def execute_run(config: RunConfig, results_dir: Path, progress: bool = False) ->
             evaluations.append(result)
             writer.evaluation(result)
             bar.set_postfix(success=f"{result.success_rate:.2f}")
+            if on_evaluation is not None:
+                on_evaluation(list(evaluations))
 
         recorder.on_step(lambda _: bar.update(1))
         recorder.every(config.evaluation.every, evaluate)

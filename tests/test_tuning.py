@@ -5,6 +5,8 @@ import socket
 import subprocess
 import sys
 import tempfile
+import time
+import warnings
 from pathlib import Path
 
 import optuna
@@ -17,6 +19,7 @@ import sqlalchemy.exc
 
 from harness.tuning import optimize
 from harness.tuning.optimize import default_storage, open_storage, open_study, tune
+from harness.reports.spec import load_declarations
 from harness.suite import load_suite
 from harness.tuning.report import write_tune_report
 from harness.tuning.spec import load_study
@@ -40,7 +43,7 @@ def write_study(tmp_path, **overrides):
     return path
 
 
-def test_trials_are_scored_on_every_seed_pruned_between_seeds_and_resumed(tmp_path):
+def test_a_hopeless_trial_is_pruned_inside_its_first_seed_and_the_study_resumes(tmp_path, capsys):
     study = load_study(write_study(tmp_path))
     results = tmp_path / "results"
     storage = default_storage(study, results)
@@ -48,16 +51,37 @@ def test_trials_are_scored_on_every_seed_pruned_between_seeds_and_resumed(tmp_pa
     assert [t.state for t in first.trials] == [TrialState.COMPLETE, TrialState.PRUNED]
     good, hopeless = first.trials
     assert sorted(good.user_attrs["seed_scores"]) == ["0", "1", "2"] and good.value == 1.0
-    # Pruned after its first seed: between seeds, never judged on all of them.
-    assert list(hopeless.user_attrs["seed_scores"]) == ["0"] and list(hopeless.intermediate_values) == [0]
-    # Each seed was an ordinary run log.
-    assert all((results / f"{run_id}.mcap").exists() for run_id in good.user_attrs["run_ids"].values())
+    # Budget 40 steps, an evaluation every 20: three marks per seed, optuna steps 3i + k.
+    assert optimize.marks_per_run(study.run_config({"gain": 10.0}, 0)) == 3
+    assert good.intermediate_values == {step: 1.0 for step in range(9)}
+    # The hopeless gain is pruned at the first mark after the warm-up (real step 20 of
+    # seed 0, of 40): no seed finished, and its run left no log, finished or partial.
+    assert hopeless.intermediate_values == {0: 0.0, 1: 0.0}
+    assert "seed_scores" not in hopeless.user_attrs
+    hopeless_run = study.run_config({"gain": 0.01}, 0).run_id
+    assert not list(results.glob(f"{hopeless_run}*"))
+    assert sorted(p.name for p in results.glob("*.mcap")) == sorted(f"{r}.mcap" for r in good.user_attrs["run_ids"].values())
+    assert not list(results.glob("*.partial"))
+    assert "2/2" in capsys.readouterr().err  # the progress bar over finished trials
     resumed = tune(study, storage, results, total_trials=4, workers=1)
     assert resumed._study_id == first._study_id
     assert [t.number for t in resumed.trials] == [0, 1, 2, 3]
     for trial in resumed.trials:
         if trial.state == TrialState.COMPLETE:
             assert len(trial.user_attrs["seed_scores"]) == 3
+
+
+def test_a_reused_seed_log_reports_its_marks_too(tmp_path):
+    # The second study's trial runs nothing: its seeds' logs exist. The pruner still sees
+    # every mark, read back from the logs.
+    study = load_study(write_study(tmp_path, enqueue=[{"gain": 10.0}], pruner={"type": "none"}))
+    results = tmp_path / "results"
+    fresh = tune(study, default_storage(study, results), results, total_trials=1, workers=1).trials[0]
+    logs = sorted(results.glob("*.mcap"))
+    again = load_study(write_study(tmp_path, name="again", enqueue=[{"gain": 10.0}], pruner={"type": "none"}))
+    reused = tune(again, default_storage(again, results), results, total_trials=1, workers=1).trials[0]
+    assert sorted(results.glob("*.mcap")) == logs
+    assert reused.intermediate_values == fresh.intermediate_values and len(fresh.intermediate_values) == 9
 
 
 def test_a_resumed_study_proposes_new_params(tmp_path):
@@ -97,6 +121,15 @@ def test_tune_report_writes_plots_and_a_suite_that_loads(tmp_path, choices, entr
     suite = load_suite(tmp_path / "report/best_suite.yaml")
     assert len(suite.file.algorithms) == entries and len(suite.runs) == entries * len(STUDY["seeds"])
     assert suite.file.algorithms[0].params["gain"] == tuned.best_params["gain"]
+    # Fresh seeds: the best params were picked on 0, 1, 2, so those would flatter them.
+    assert suite.file.seeds == [3, 4, 5]
+    declarations = load_declarations(suite)
+    if entries == 2:  # tuned vs base: a figure with both and a claim comparing them
+        assert [c.label for c in declarations.figures[0].panels[0].curves] == ["tuned", "base"]
+        check = declarations.claims[0].checks[0]
+        assert check.metric.name == "eval_success_auc" and check.better == {"label": "oracle-tuned"}
+    else:
+        assert not declarations.figures and not declarations.claims
     assert "Best trial #" in (tmp_path / "report/index.md").read_text()
 
 
@@ -195,7 +228,7 @@ def _wrapped_in_optuna(error: Exception) -> Exception:
 def test_a_worker_that_loses_the_table_creation_race_retries(monkeypatch, race):
     attempts = []
 
-    def storage(url, engine_kwargs):
+    def storage(url, **kwargs):
         attempts.append(url)
         if len(attempts) < 3:
             raise race
@@ -210,7 +243,7 @@ def test_a_worker_that_loses_the_table_creation_race_retries(monkeypatch, race):
 def test_a_storage_that_cannot_be_reached_fails_at_once_naming_the_url(monkeypatch):
     attempts = []
 
-    def storage(url, engine_kwargs):
+    def storage(url, **kwargs):
         attempts.append(url)
         raise sqlalchemy.exc.OperationalError("connect", {}, _DriverError("connection refused"))
 
@@ -251,3 +284,32 @@ def test_a_stepped_range_is_checked_at_its_last_reachable_value(tmp_path):
     load_study(write_study(tmp_path, base=base, enqueue=[], search={"gamma": {"type": "float", "low": 0.9, "high": 1.05, "step": 0.1}}))
     with pytest.raises(ReachbenchError, match=r"search\.gamma: value 1\.1"):
         load_study(write_study(tmp_path, base=base, enqueue=[], search={"gamma": {"type": "float", "low": 0.9, "high": 1.15, "step": 0.1}}))
+
+
+def test_a_database_study_retries_a_trial_whose_worker_stopped_beating(tmp_path, monkeypatch):
+    """A RUNNING trial of a worker on another host that stopped sending heartbeats is failed
+    after the grace period and tried again with the same params."""
+    monkeypatch.setattr(optimize, "HEARTBEAT_SECONDS", 1)
+    monkeypatch.setattr(optimize, "GRACE_SECONDS", 1)
+    study = load_study(write_study(tmp_path, enqueue=[], pruner={"type": "none"}))
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+    storage = open_storage(url)
+    assert storage.get_heartbeat_interval() == 1
+    assert isinstance(storage.get_heartbeat_stale_trial_callback(), optuna.storages.RetryHeartbeatStaleTrialCallback)
+    with warnings.catch_warnings():  # asking outside optimize, as a dead worker's trial was
+        warnings.simplefilter("ignore", UserWarning)
+        orphan = open_study(study, url).ask({"gain": optuna.distributions.FloatDistribution(0.01, 20, log=True)})
+    orphan.set_user_attr("worker", "another-host:4242")  # not this host's to judge by pid
+    storage.record_heartbeat(orphan._trial_id)
+    time.sleep(2.5)
+    resumed = tune(study, url, tmp_path / "results", total_trials=2, workers=1)
+    failed, retry = resumed.trials
+    assert failed.state == TrialState.FAIL and retry.state == TrialState.COMPLETE
+    assert retry.params == failed.params and retry.system_attrs["failed_trial"] == failed.number
+
+
+def test_shared_tpe_uses_the_constant_liar(tmp_path):
+    study = load_study(write_study(tmp_path))
+    storage = default_storage(study, tmp_path / "results")
+    assert open_study(study, storage, shared=True).sampler._constant_liar is True
+    assert open_study(study, storage, shared=False).sampler._constant_liar is False

@@ -1,31 +1,48 @@
-"""Running a study: each trial scores its params on every listed seed, reporting after
-each seed so the pruner can stop a bad trial between seeds. Every seed is an ordinary run
-with an ordinary log, reused when it already exists."""
+"""Running a study: each trial scores its params on every listed seed in turn. At each
+evaluation mark of a seed the objective of that seed so far is reported to optuna, so the
+pruner can stop a bad trial inside its first seed. Every seed is an ordinary run with an
+ordinary log, reused when it already exists."""
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import multiprocessing
 import os
 import socket
+import threading
 import time
+import warnings
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 import optuna
-from optuna.storages import JournalStorage
+import pandas as pd
+from optuna.storages import JournalStorage, RetryHeartbeatStaleTrialCallback
 from optuna.storages.journal import JournalFileBackend
 from optuna.trial import TrialState
+from tqdm import tqdm
 
+from harness.config import RunConfig
 from harness.errors import ReachbenchError
+from harness.protocol import EvalResult
 from harness.reports.metrics import RunData, compute_metric, higher_is_better
 from harness.run import execute_run
-from harness.runlog.reader import read_run
+from harness.runlog.reader import RunLog, read_run
 from harness.runlog.writer import process_alive
 from harness.store import ResultStore
 from harness.tuning.spec import ParamSpace, Study, decode_choice, encode_choice, load_study
 
 FINISHED = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
+
+# Database storages: a worker records a heartbeat this often while its trial runs; a
+# RUNNING trial silent for the grace period (its worker died, on any host) is failed by the
+# next worker and retried with the same params, at most RETRIES times. (Optuna 4.9 renamed
+# RetryFailedTrialCallback, now a deprecated alias, to RetryHeartbeatStaleTrialCallback.)
+HEARTBEAT_SECONDS = 60
+GRACE_SECONDS = 180
+RETRIES = 2
 
 
 def default_storage(study: Study, results: Path) -> str:
@@ -43,7 +60,13 @@ def open_storage(url: str) -> optuna.storages.BaseStorage:
     # exists" (ProgrammingError), depending on how far the winner got.
     for attempt in range(6):
         try:
-            return optuna.storages.RDBStorage(url, engine_kwargs={"pool_pre_ping": True})
+            with warnings.catch_warnings():  # optuna marks the heartbeat experimental
+                warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+                return optuna.storages.RDBStorage(
+                    url, engine_kwargs={"pool_pre_ping": True},
+                    heartbeat_interval=HEARTBEAT_SECONDS, grace_period=GRACE_SECONDS,
+                    heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=RETRIES),
+                )
         except Exception as error:  # sqlalchemy/driver errors: say which URL and why
             if attempt == 5 or not _lost_schema_race(error):
                 raise ReachbenchError(f"--storage {url}: cannot open ({type(error).__name__}: {error})") from None
@@ -67,21 +90,25 @@ def _lost_schema_race(error: BaseException) -> bool:
 def _sampler(study: Study, shared: bool, trials_before: int) -> optuna.samplers.BaseSampler:
     """Seeded as the study says. A resumed study mixes in how many trials it has, and when
     several workers share it each mixes in its process id: a sampler seeded as before would
-    propose the same params again (a random sampler would never explore anything new)."""
+    propose the same params again (a random sampler would never explore anything new, and
+    TPE's first `n_startup_trials` are random). Shared TPE also uses the constant liar:
+    trials still running count as bad results, so concurrent workers spread out instead of
+    all proposing next to the same best trial."""
     spec = study.file.sampler
     seed = spec.seed if trials_before == 0 else (spec.seed * 1_000_003 + trials_before) % 2**32
     if shared:
         seed = (seed * 1_000_003 + os.getpid()) % 2**32
     if spec.type == "random":
         return optuna.samplers.RandomSampler(seed=seed)
-    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=spec.n_startup_trials)
+    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=spec.n_startup_trials, constant_liar=shared)
 
 
 def _pruner(study: Study) -> optuna.pruners.BasePruner:
     spec = study.file.pruner
     if spec.type == "none":
         return optuna.pruners.NopPruner()
-    return optuna.pruners.MedianPruner(n_startup_trials=spec.n_startup_trials, n_warmup_steps=0)
+    # The warm-up skips the first seed's first marks: at step 0 every trial is an untrained policy.
+    return optuna.pruners.MedianPruner(n_startup_trials=spec.n_startup_trials, n_warmup_steps=spec.warmup_marks)
 
 
 def open_study(study: Study, storage_url: str, shared: bool = False) -> optuna.Study:
@@ -105,27 +132,79 @@ def _suggest(trial: optuna.Trial, name: str, space: ParamSpace) -> Any:
     return trial.suggest_float(name, space.low, space.high, log=space.log, step=space.step)
 
 
+def marks_per_run(config: RunConfig) -> int:
+    """The most evaluations one run makes: at step 0, after each full period, and at the end."""
+    max_steps = config.budget.max_steps(config.env.horizon)
+    every = config.evaluation.every
+    if every <= 0:
+        return 2
+    return 1 + max_steps // every + (1 if max_steps % every else 0)
+
+
+class SeedReporter:
+    """Reports one seed's objective so far at each of its evaluation marks and asks the
+    pruner; raises `optuna.TrialPruned` to stop the trial there. The optuna step of mark k
+    of the i-th seed is i * marks_per_run + k, so steps keep increasing across seeds and a
+    pruner compares trials at the same seed and mark."""
+
+    def __init__(self, trial: optuna.Trial, study: Study, config: RunConfig, seed_index: int) -> None:
+        self.trial, self.study, self.config = trial, study, config
+        self.marks = marks_per_run(config)
+        self.first_step = seed_index * self.marks
+        self.reported: set[int] = set()
+
+    def _score(self, evaluations: pd.DataFrame, episodes: pd.DataFrame) -> float:
+        budget = self.config.budget.max_steps(self.config.env.horizon)
+        return compute_metric(RunData(episodes, evaluations, budget), self.study.file.objective)
+
+    def _report(self, value: float, mark: int) -> None:
+        if np.isnan(value):  # an episode metric cannot be told from evaluations alone
+            return
+        self.trial.report(value, self.first_step + mark)
+        self.reported.add(mark)
+        if self.trial.should_prune():
+            raise optuna.TrialPruned(
+                f"pruned at evaluation {mark} of seed {self.config.seed} with {value:.4g}"
+            )
+
+    def during_run(self, evaluations: list[EvalResult]) -> None:
+        """The evaluation hook of a running seed; its last mark is reported by `finish`."""
+        mark = len(evaluations) - 1
+        if mark < self.marks - 1:
+            frame = pd.DataFrame([dataclasses.asdict(e) for e in evaluations])
+            self._report(self._score(frame, pd.DataFrame()), mark)
+
+    def finish(self, log: RunLog) -> float:
+        """Report the finished seed's marks (all of them when its log was reused) and return its score."""
+        evaluations = log.evaluations.reset_index(drop=True)
+        for mark in range(min(len(evaluations), self.marks) - 1):
+            if mark not in self.reported:
+                self._report(self._score(evaluations.iloc[: mark + 1], pd.DataFrame()), mark)
+        score = self._score(evaluations, log.episodes)
+        self._report(score, self.marks - 1)
+        return score
+
+
 def score_trial(trial: optuna.Trial, study: Study, store: ResultStore) -> float:
-    """Mean of the objective over the study's seeds, reported after each seed."""
+    """Mean of the objective over the study's seeds; see `SeedReporter` for what the
+    pruner sees along the way."""
     params = {name: _suggest(trial, name, space) for name, space in study.file.search.items()}
     trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
     scores: dict[str, float] = {}
     runs: dict[str, str] = {}
-    for step, seed in enumerate(study.file.seeds):
+    for index, seed in enumerate(study.file.seeds):
         config = study.run_config(params, seed)
+        reporter = SeedReporter(trial, study, config, index)
         path = store.log(config.run_id)
         if store.status(config.run_id) == "corrupt":
             store.set_aside(config.run_id)
         if not path.exists():
-            path = execute_run(config, store.root)
-        log = read_run(path)
-        score = compute_metric(RunData(log.episodes, log.evaluations, config.budget.max_steps(config.env.horizon)), study.file.objective)
-        scores[str(seed)], runs[str(seed)] = score, config.run_id
+            # A prune inside the run raises from its evaluation hook: the run removes its
+            # partial log, so no unfinished seed is ever published or reused.
+            path = execute_run(config, store.root, on_evaluation=reporter.during_run)
+        scores[str(seed)], runs[str(seed)] = reporter.finish(read_run(path)), config.run_id
         trial.set_user_attr("seed_scores", scores)
         trial.set_user_attr("run_ids", runs)
-        trial.report(float(np.mean(list(scores.values()))), step)
-        if trial.should_prune():
-            raise optuna.TrialPruned(f"pruned after {len(scores)} of {len(study.file.seeds)} seeds")
     return float(np.mean(list(scores.values())))
 
 
@@ -167,6 +246,43 @@ def run_worker(study_path: str, storage_url: str, results: str, total_trials: in
     )
 
 
+def _best(trials: list[optuna.trial.FrozenTrial], maximize: bool) -> float | None:
+    values = [t.value for t in trials if t.state == TrialState.COMPLETE and t.value is not None]
+    return (max(values) if maximize else min(values)) if values else None
+
+
+@contextlib.contextmanager
+def _progress_bar(optuna_study: optuna.Study, total_trials: int) -> Iterator[None]:
+    """One bar over the study's finished trials, whichever worker process (or host) finishes
+    them: a thread reads the storage each second."""
+    bar = tqdm(total=total_trials, desc=optuna_study.study_name, unit="trial", dynamic_ncols=True)
+    maximize = optuna_study.direction == optuna.study.StudyDirection.MAXIMIZE
+    stop = threading.Event()
+
+    def update() -> None:
+        finished = optuna_study.get_trials(deepcopy=False, states=FINISHED)
+        bar.n = min(len(finished), total_trials)
+        best = _best(finished, maximize)
+        pruned = sum(t.state == TrialState.PRUNED for t in finished)
+        bar.set_postfix_str(("" if best is None else f"best={best:.4g} ") + f"pruned={pruned}", refresh=False)
+        bar.refresh()
+
+    def poll() -> None:
+        while not stop.wait(1.0):
+            update()
+
+    update()
+    thread = threading.Thread(target=poll, name="tune-progress", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+        update()
+        bar.close()
+
+
 def tune(study: Study, storage_url: str, results: Path, total_trials: int, workers: int) -> optuna.Study:
     """Run (or resume) `study` until it holds `total_trials` finished trials."""
     optuna_study = open_study(study, storage_url)
@@ -177,13 +293,14 @@ def tune(study: Study, storage_url: str, results: Path, total_trials: int, worke
     # A database may be shared with `tune` processes on other machines.
     shared = workers > 1 or not storage_url.startswith("journal:")
     args = (str(study.path), storage_url, str(results), total_trials, shared)
-    if workers == 1:
-        run_worker(*args)
-    else:
-        context = multiprocessing.get_context("spawn")
-        processes = [context.Process(target=run_worker, args=args) for _ in range(workers)]
-        for process in processes:
-            process.start()
-        for process in processes:
-            process.join()
+    with _progress_bar(optuna_study, total_trials):
+        if workers == 1:
+            run_worker(*args)
+        else:
+            context = multiprocessing.get_context("spawn")
+            processes = [context.Process(target=run_worker, args=args) for _ in range(workers)]
+            for process in processes:
+                process.start()
+            for process in processes:
+                process.join()
     return open_study(study, storage_url)

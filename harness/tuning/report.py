@@ -24,24 +24,57 @@ def best_params(study: Study, optuna_study: optuna.Study) -> dict:
     return {name: decode_choice(study.file.search[name], value) for name, value in trial.params.items()}
 
 
+def fresh_seeds(tuning_seeds: list[int]) -> list[int]:
+    """As many seeds as tuning used, none of them: the best params were selected on the
+    tuning seeds, so their scores there are biased upwards (the winner's curse)."""
+    start = max(tuning_seeds) + 1
+    return list(range(start, start + len(tuning_seeds)))
+
+
 def suite_snippet(study: Study, params: dict) -> str:
-    """The tuned params beside the base ones; the base entry alone when tuning found the base
+    """A suite comparing the tuned params with the base ones on fresh seeds, with a figure
+    and a claim for `reachbench report`; the tuned entry alone when tuning found the base
     config itself (a suite may not define one run under two labels)."""
     base = study.file.base
     tuned_params = {**base.params, **params}
     config = load_algorithm(base.algorithm).Config
-    algorithms = [{"name": base.algorithm, "label": f"{base.algorithm}-tuned", "params": tuned_params}]
-    if config.model_validate(tuned_params) != config.model_validate(dict(base.params)):
-        algorithms.append({"name": base.algorithm, "label": f"{base.algorithm}-base", "params": dict(base.params)})
-    suite = {
+    tuned_label, base_label = f"{base.algorithm}-tuned", f"{base.algorithm}-base"
+    algorithms = [{"name": base.algorithm, "label": tuned_label, "params": tuned_params}]
+    seeds = fresh_seeds(list(study.file.seeds))
+    suite: dict = {
         "name": f"{study.name}-best",
-        "description": f"Best params of study {study.name} (objective {study.file.objective.describe()}).",
+        "description": f"Best params of study {study.name} (objective {study.file.objective.describe()}) "
+        f"against the base params, on seeds {seeds}, which tuning did not see.",
         "algorithms": algorithms,
         "env": dict(base.env),
-        "seeds": list(study.file.seeds),
+        "seeds": seeds,
         "budget": base.budget.model_dump(exclude_none=True),
         "evaluation": base.evaluation.model_dump(),
     }
+    if config.model_validate(tuned_params) != config.model_validate(dict(base.params)):
+        algorithms.append({"name": base.algorithm, "label": base_label, "params": dict(base.params)})
+        figure_id = f"{study.name}-best"
+        suite["figures"] = [{
+            "id": figure_id,
+            "title": f"{study.name}: tuned vs base params on fresh seeds",
+            "x": "steps",
+            "y": "eval_success",
+            "panels": [{"curves": [
+                {"label": "tuned", "select": {"label": tuned_label}},
+                {"label": "base", "select": {"label": base_label}},
+            ]}],
+        }]
+        suite["claims"] = [{
+            "id": "tuned-beats-base",
+            "section": f"study {study.name}",
+            "text": f"The tuned params beat the base params on {study.file.objective.describe()} on fresh seeds.",
+            "figure": figure_id,
+            "checks": [{
+                "metric": study.file.objective.model_dump(exclude_defaults=True) | {"name": study.file.objective.name},
+                "better": {"label": tuned_label},
+                "worse": {"label": base_label},
+            }],
+        }]
     return yaml.safe_dump(suite, sort_keys=False)
 
 

@@ -89,6 +89,10 @@ class PrunerSpec(BaseModel):
 
     type: Literal["median", "none"] = "median"
     n_startup_trials: int = Field(default=3, ge=0, description="trials that are never pruned")
+    warmup_marks: int = Field(
+        default=1, ge=0,
+        description="evaluation marks (optuna steps) at the start of the first seed that are never pruned at",
+    )
 
 
 class StudyFile(BaseModel):
