@@ -101,7 +101,7 @@ def _run_suites(args: argparse.Namespace) -> int:
     if args.jobs is not None and args.jobs <= 0:
         raise ReachbenchError(f"run: --jobs must be a positive number of worker processes (got {args.jobs})")
     suites = _load_suites(args)  # every file is validated before any run starts
-    store = ResultStore(Path(args.out))
+    store = ResultStore(Path(args.results))
     if args.dry_run:
         for suite in suites:
             _print_status(plan_suite(suite, store))
@@ -146,7 +146,7 @@ def cmd_status(args: argparse.Namespace) -> int:
     from harness.runner import plan_suite
     from harness.store import ResultStore
 
-    store = ResultStore(Path(args.out))
+    store = ResultStore(Path(args.results))
     for suite in _load_suites(args):
         _print_status(plan_suite(suite, store))
     return 0
@@ -171,7 +171,7 @@ def _run_single(args: argparse.Namespace) -> int:
                     "episodes": 20 if args.eval_episodes is None else args.eval_episodes},
         where="run",
     )
-    store = ResultStore(Path(args.out))
+    store = ResultStore(Path(args.results))
     status = store.status(config.run_id)
     if args.dry_run:
         print(f"  {status:<8} {config.run_id}  {config.label()}  {args.steps} steps")
@@ -257,12 +257,57 @@ def cmd_tune_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def version_text() -> str:
+    """The installed package version and the git commit of the code (when it is a checkout)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    from harness.provenance import git_commit
+
+    try:
+        installed = version("reachbench")
+    except PackageNotFoundError:
+        installed = "(not installed)"
+    commit = git_commit()
+    return f"reachbench {installed}" + ("" if commit == "unknown" else f" (commit {commit})")
+
+
+class _VersionAction(argparse.Action):
+    """`--version`, computed only when asked for: finding the commit runs git."""
+
+    def __init__(self, option_strings: list[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any) -> None:
+        print(version_text())
+        parser.exit()
+
+
+class _DeprecatedResultsAlias(argparse.Action):
+    """The old `--out` of `run` and `status`: still sets the results directory, with a
+    warning; `--out` now names outputs only (report directories)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any, *args: Any) -> None:
+        print(f"reachbench: warning: {parser.prog} --out is deprecated; use --results", file=sys.stderr)
+        setattr(namespace, self.dest, values)
+
+
+RESULTS_HELP = "results directory holding the run logs (default: results)"
+
+
+def _add_results_flag(parser: argparse.ArgumentParser, deprecated_out: bool = False) -> None:
+    parser.add_argument("--results", default="results", help=RESULTS_HELP)
+    if deprecated_out:
+        parser.add_argument("--out", dest="results", action=_DeprecatedResultsAlias, help=argparse.SUPPRESS)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="reachbench",
         description="Benchmark harness for goal-conditioned reaching (FetchReach), replicating "
-        "'Model-based RL with DDPG for Arbitrarily Positional Reaching'.",
+        "'Model-based RL with DDPG for Arbitrarily Positional Reaching'. Every command that "
+        "reads or writes run logs takes --results DIR; --out names outputs only.",
     )
+    parser.add_argument("--version", action=_VersionAction, help="print the version and git commit, and exit")
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser(
@@ -288,46 +333,69 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--steps", type=int, help="budget in real env steps")
     run.add_argument("--eval-every", type=int, help="real steps between evaluations (default 500; 0: start and end only)")
     run.add_argument("--eval-episodes", type=int, help="evaluation goals (default 20)")
-    run.add_argument("--out", default="results", help="results directory for run logs (default: results)")
+    _add_results_flag(run, deprecated_out=True)
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=cmd_run)
 
-    status = sub.add_parser("status", help="show per run of the suites: done / missing / failed / corrupt; runs nothing")
+    status = sub.add_parser(
+        "status", help="show per run of the suites: done / missing / failed / corrupt; runs nothing",
+        description="Expand the suites and show each run's status in the results directory: done (a finished "
+        "log), missing, failed (a failure record) or corrupt (a log that is not a whole MCAP file). Runs nothing.",
+    )
     status.add_argument("suites", nargs="+", metavar="SUITE.yaml")
     status.add_argument("--profile", help="suite profile")
-    status.add_argument("--out", default="results", help="results directory (default: results)")
+    _add_results_flag(status, deprecated_out=True)
     status.set_defaults(handler=cmd_status)
 
     report = sub.add_parser(
-        "report", help="render every declared figure, table and claim verdict of the suites from their run logs"
+        "report", help="render every declared figure, table and claim verdict of the suites from their run logs",
+        description="Read the suites' run logs and write index.html and index.md with every declared figure, "
+        "its table and the verdict of each claim; missing runs are counted and named, never dropped.",
     )
     report.add_argument("suites", nargs="+", metavar="SUITE.yaml")
     report.add_argument("--profile", help="suite profile the runs were made with")
-    report.add_argument("--results", default="results", help="results directory with the run logs (default: results)")
+    _add_results_flag(report)
     report.add_argument("--out", default="reports/latest", help="output directory (default: reports/latest)")
     report.set_defaults(handler=cmd_report)
 
-    tune_parser = sub.add_parser("tune", help="run or resume an optuna study declared in a study file")
+    tune_parser = sub.add_parser(
+        "tune", help="run or resume an optuna study declared in a study file",
+        description="Run (or resume) the optuna study of STUDY.yaml until it holds --trials finished trials. "
+        "Each trial runs its params on every seed of the study (ordinary runs, logs reused); the pruner may "
+        "stop it at any evaluation mark.",
+    )
     tune_parser.add_argument("study", metavar="STUDY.yaml")
     tune_parser.add_argument("--trials", type=int, default=20, help="finished trials the study should hold (default 20)")
     tune_parser.add_argument("--storage", help="optuna storage URL, e.g. postgresql://user@host/db (default: a journal file in results/tune/)")
     tune_parser.add_argument("--workers", type=int, default=1, help="parallel trial worker processes (default 1)")
-    tune_parser.add_argument("--results", default="results", help="results directory for the trials' run logs")
+    _add_results_flag(tune_parser)
     tune_parser.set_defaults(handler=cmd_tune)
 
-    tune_report = sub.add_parser("tune-report", help="best params, history, importances, slices and a suite snippet of a study")
+    tune_report = sub.add_parser(
+        "tune-report", help="best params, history, importances, slices and a suite snippet of a study",
+        description="Write the study's best params with their per-seed scores, its optimization history, "
+        "parameter importances and slices, and best_suite.yaml comparing best and base params on fresh seeds.",
+    )
     tune_report.add_argument("study", metavar="STUDY.yaml")
     tune_report.add_argument("--storage", help="optuna storage URL (default: the study's journal file in results/tune/)")
-    tune_report.add_argument("--results", default="results", help="results directory (default: results)")
+    _add_results_flag(tune_report)
     tune_report.add_argument("--out", help="output directory (default: reports/tune/<study>)")
     tune_report.set_defaults(handler=cmd_tune_report)
 
-    new = sub.add_parser("new-algorithm", help="write a ready-to-install plugin package skeleton for a new algorithm")
+    new = sub.add_parser(
+        "new-algorithm", help="write a ready-to-install plugin package skeleton for a new algorithm",
+        description="Write a plugin package for algorithm NAME: a pyproject with the reachbench.algorithms "
+        "entry point, the algorithm class with a typed config, and a test (see docs/plugins.md).",
+    )
     new.add_argument("name", help="algorithm name as used in suites, e.g. my-algo")
     new.add_argument("--dir", default=".", help="parent directory of the new package (default: .)")
     new.set_defaults(handler=cmd_new_algorithm)
 
-    algos = sub.add_parser("algorithms", help="list registered algorithms with their config fields and defaults")
+    algos = sub.add_parser(
+        "algorithms", help="list registered algorithms with their config fields and defaults",
+        description="List every algorithm registered through the reachbench.algorithms entry points, with "
+        "each config field's type and default; a plugin that fails to load is listed as BROKEN with the reason.",
+    )
     algos.set_defaults(handler=cmd_algorithms)
     return parser
 

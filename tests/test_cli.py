@@ -1,5 +1,8 @@
+import argparse
+import re
 import subprocess
 import sys
+from importlib.metadata import version
 
 import pytest
 
@@ -15,7 +18,7 @@ def test_parse_assignments_keeps_lists_together():
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--algo", "sac"], r"unknown algorithm 'sac' \(available: ddpg, .*oracle, random, td3"),
+        (["--algo", "sac"], r"unknown algorithm 'sac' \(available: ddpg, .*oracle, .*random, td3"),
         (["--algo", "td3", "--set", "colour=red"], r"unknown key 'colour' \(allowed: "),
         (["--algo", "td3", "--set", "batch_size=big"], r"key 'batch_size'.*got 'big'"),
         (["--algo", "td3", "--env", "reward=shaped"], r"env: key 'reward'.*'sparse' or 'dense'"),
@@ -27,14 +30,12 @@ def test_parse_assignments_keeps_lists_together():
     ],
 )
 def test_bad_inputs_give_one_line_errors(capsys, argv, message, tmp_path):
-    args = ["run", *argv, "--out", str(tmp_path)]
+    args = ["run", *argv, "--results", str(tmp_path)]
     if "--steps" not in argv:
         args += ["--steps", "10"]
     assert main(args) == 2
     err = capsys.readouterr().err
     assert err.startswith("reachbench: error: ") and err.count("\n") == 1
-    import re
-
     assert re.search(message, err), err
 
 
@@ -48,14 +49,14 @@ def test_cli_error_has_no_traceback_and_exits_nonzero():
 
 
 def test_single_run_prints_where_the_log_went(capsys, tmp_path):
-    assert main(["run", "--algo", "oracle", "--steps", "50", "--eval-every", "0", "--eval-episodes", "2", "--out", str(tmp_path), "--quiet"]) == 0
+    assert main(["run", "--algo", "oracle", "--steps", "50", "--eval-every", "0", "--eval-episodes", "2", "--results", str(tmp_path), "--quiet"]) == 0
     out = capsys.readouterr().out
     assert "final evaluation success 1.00" in out
     assert f"log: {tmp_path}" in out and out.strip().endswith(".mcap")
 
 
 def test_single_run_dry_run_runs_nothing_and_a_done_run_is_not_redone(capsys, tmp_path):
-    argv = ["run", "--algo", "oracle", "--steps", "50", "--eval-every", "0", "--eval-episodes", "2", "--out", str(tmp_path), "--quiet"]
+    argv = ["run", "--algo", "oracle", "--steps", "50", "--eval-every", "0", "--eval-episodes", "2", "--results", str(tmp_path), "--quiet"]
     assert main([*argv, "--dry-run"]) == 0
     assert "missing" in capsys.readouterr().out and not list(tmp_path.iterdir())
     assert main(argv) == 0
@@ -72,3 +73,53 @@ def test_algorithms_lists_fields_and_defaults(capsys):
     assert main(["algorithms"]) == 0
     out = capsys.readouterr().out
     assert "td3:" in out and "her: bool = False" in out and "gain: float = 10.0" in out
+
+
+def _subcommands():
+    from harness.cli import build_parser
+
+    parser = build_parser()
+    (choices,) = [a.choices for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return choices
+
+
+def test_version_names_the_package_version_and_the_commit():
+    proc = subprocess.run([sys.executable, "-m", "harness.cli", "--version"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    expected = rf"^reachbench {re.escape(version('reachbench'))} \(commit [0-9a-f]{{40}}(\+dirty)?\)$"
+    assert re.match(expected, proc.stdout.strip()), proc.stdout
+
+
+def test_every_subcommand_has_a_description_in_its_help(capsys):
+    subcommands = _subcommands()
+    assert set(subcommands) >= {"run", "status", "report", "tune", "tune-report", "new-algorithm", "algorithms"}
+    for name, subparser in subcommands.items():
+        assert subparser.description and len(subparser.description) > 40, name
+        with pytest.raises(SystemExit) as exit_info:
+            main([name, "--help"])
+        assert exit_info.value.code == 0
+        help_text = " ".join(capsys.readouterr().out.split())
+        assert " ".join(subparser.description.split()) in help_text, name
+
+
+@pytest.mark.parametrize("command", ["run", "status", "report", "tune", "tune-report"])
+def test_every_command_on_run_logs_takes_results_and_out_is_for_outputs_only(command, capsys):
+    subparser = _subcommands()[command]
+    flags = {flag: action for action in subparser._actions for flag in action.option_strings}
+    assert flags["--results"].default == "results"
+    if "--out" in flags and flags["--out"].dest == "results":  # run, status: the old spelling, hidden
+        assert flags["--out"].help == argparse.SUPPRESS
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    help_text = capsys.readouterr().out
+    assert "--results" in help_text
+    assert ("--out" in help_text) == (command in ("report", "tune-report"))
+
+
+def test_the_old_out_flag_of_run_and_status_still_works_with_a_warning(capsys, tmp_path):
+    argv = ["--algo", "oracle", "--steps", "20", "--eval-every", "0", "--eval-episodes", "1", "--quiet"]
+    assert main(["run", *argv, "--out", str(tmp_path)]) == 0
+    assert "reachbench run --out is deprecated; use --results" in capsys.readouterr().err
+    assert len(list(tmp_path.glob("*.mcap"))) == 1
+    assert main(["status", "suites/smoke.yaml", "--out", str(tmp_path)]) == 0
+    assert "reachbench status --out is deprecated" in capsys.readouterr().err
