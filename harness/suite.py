@@ -10,6 +10,7 @@ import itertools
 from pathlib import Path
 from typing import Any
 
+import yaml
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from harness.config import Budget, EvalProtocol, RunConfig, resolve_run_config
@@ -145,7 +146,48 @@ def matches(selectors: dict[str, Any], pattern: dict[str, Any]) -> bool:
     return all(key in selectors and selectors[key] == value for key, value in pattern.items())
 
 
+def _line_and_column(before: str) -> tuple[int, int]:
+    """Line and column (1-based) of the character right after the text `before`."""
+    return before.count("\n") + 1, len(before) - (before.rfind("\n") + 1) + 1
+
+
+def check_utf8_text(path: str | Path, what: str) -> None:
+    """Suite and study files are UTF-8 YAML text. Other bytes (a binary file, Latin-1 or
+    UTF-16 text) are a one-line error naming the file and the first bad byte, instead of
+    a UnicodeDecodeError traceback. An unreadable file is left to `read_yaml` to report."""
+    try:
+        data = Path(path).read_bytes()
+    except OSError:
+        return
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise ReachbenchError(f"{path}: UTF-16 text; save the {what} as UTF-8")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        line, column = _line_and_column(data[: error.start].decode("latin-1"))  # columns count bytes
+        byte = data[error.start]
+        # Latin-1 decodes any bytes; text in it shows no control characters, binary data does.
+        if b"\x00" in data or yaml.reader.Reader.NON_PRINTABLE.search(data.decode("latin-1")):
+            raise ReachbenchError(
+                f"{path}:{line}: not a text file: byte 0x{byte:02x} at column {column} is not UTF-8; "
+                f"a {what} must be UTF-8 YAML text"
+            ) from None
+        as_latin1 = bytes([byte]).decode("latin-1")
+        raise ReachbenchError(
+            f"{path}:{line}: not UTF-8 text: byte 0x{byte:02x} at column {column} ({as_latin1!r} in Latin-1); "
+            f"save the {what} as UTF-8"
+        ) from None
+    bad = yaml.reader.Reader.NON_PRINTABLE.search(text)
+    if bad is not None:
+        line, column = _line_and_column(text[: bad.start()])
+        raise ReachbenchError(
+            f"{path}:{line}: not a text file: control character U+{ord(bad.group()):04X} at column {column}; "
+            f"a {what} must be UTF-8 YAML text"
+        )
+
+
 def read_suite_file(path: Path) -> SuiteFile:
+    check_utf8_text(path, "suite file")
     return validate(SuiteFile, read_yaml(path, "suite file"), str(path))
 
 

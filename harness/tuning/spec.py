@@ -15,6 +15,7 @@ from harness.envs import EnvSpec
 from harness.errors import ReachbenchError
 from harness.registry import load_algorithm
 from harness.reports.metrics import MetricSpec
+from harness.suite import check_utf8_text
 from harness.validation import read_yaml, validate
 
 
@@ -148,6 +149,7 @@ def decode_choice(space: ParamSpace, value: Any) -> Any:
 def load_study(path: str | Path) -> Study:
     """Read and validate a study file; every check happens here, before any trial."""
     path = Path(path)
+    check_utf8_text(path, "study file")
     study_file = validate(StudyFile, read_yaml(path, "study file"), str(path))
     study = Study(path=path, file=study_file)
     base = study_file.base
