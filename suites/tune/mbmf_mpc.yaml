@@ -17,6 +17,7 @@ search:
 objective: {name: steps_to_success, threshold: 0.9}    # minimised
 seeds: [0, 1, 2]
 sampler: {type: tpe, seed: 0, n_startup_trials: 5}
-pruner: {type: median, n_startup_trials: 3}
+# Marks 0 and 250 never prune: the first 200 real steps are random warm-up before T_phi is fit.
+pruner: {type: median, n_startup_trials: 3, warmup_marks: 2}
 enqueue:
   - {candidates: 1000, plan_horizon: 10, virtual_updates: 2, updates_per_step: 2, model_steps: 500}

@@ -18,6 +18,8 @@ search:
 objective: eval_success_auc        # area under the evaluation success curve
 seeds: [0, 1, 2]
 sampler: {type: tpe, seed: 0, n_startup_trials: 5}
-pruner: {type: median, n_startup_trials: 3}
+# No pruning before step 1000 (marks 0, 500, 1000): up to then a trial may still be in its
+# random warm-up (learning_starts reaches 1000), and pruning it would only punish the wait.
+pruner: {type: median, n_startup_trials: 3, warmup_marks: 3}
 enqueue:
   - {learning_rate: 0.001, batch_size: 256, net_arch: [256, 256, 256], learning_starts: 1000, n_sampled_goal: 4, action_noise: 0.1}
