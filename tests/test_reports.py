@@ -92,6 +92,13 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
     assert "stable-baselines3 2.9.2" in markdown and "git commit" in markdown
     for claim in ("K1", "K2", "K3", "K4"):
         assert f"<b>{claim}</b>" in html
+    # rliable's aggregates: the IQM column, a performance profile per figure, and a
+    # probability-of-improvement plot for each claim with a comparison (K1, K2), none for thresholds.
+    assert "final success IQM" in markdown
+    for name in ("ret-profile.png", "succ-profile.png", "claim-K1-poi.png", "claim-K2-poi.png"):
+        assert (out / "figures" / name).stat().st_size > 1000
+        assert f"figures/{name}" in markdown and f"figures/{name}" in html
+    assert not (out / "figures" / "claim-K3-poi.png").exists()
     # The table's final return is the mean over seeds of each run's last 10 training episodes.
     assert "final return (last 10 episodes)" in markdown
     rows = {(r.panel, r.curve): r for r in summarize_figure(load_declarations(suite).figures[0], SuiteData(suite, store), np.random.default_rng(0))}
@@ -100,11 +107,11 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
     assert rows[("sparse", "random")].final_return.estimate == pytest.approx(expected)
     assert rows[("sparse", "random")].found == 3 and rows[("dense", "oracle")].final_return.estimate > expected
     # Steps to 90%: a number where every seed got there, "never" where none did.
-    assert rows[("sparse", "random")].cells()[5] == "never" and rows[("sparse", "random")].reached == 0
+    assert rows[("sparse", "random")].cells()[7] == "never" and rows[("sparse", "random")].reached == 0
     oracle = rows[("dense", "oracle")]
-    assert oracle.reached == oracle.found and oracle.cells()[5] == oracle.steps_to_90.fmt(0)
+    assert oracle.reached == oracle.found and oracle.cells()[7] == oracle.steps_to_90.fmt(0)
     partial = dataclasses.replace(oracle, found=3, reached=2)
-    assert partial.cells()[5] == f"{oracle.steps_to_90.fmt(0)} (1 censored)"
+    assert partial.cells()[7] == f"{oracle.steps_to_90.fmt(0)} (1 censored)"
 
 
 @pytest.mark.parametrize(

@@ -1,19 +1,47 @@
-"""Evaluating a paper claim against the runs: holds, fails or inconclusive, with intervals."""
+"""Evaluating a paper claim against the runs: holds, fails or inconclusive, with intervals.
+
+Each check draws its bootstrap resamples from a generator seeded by its claim id and
+index alone, so a verdict is the same whichever other suites a report renders, and in
+whatever order.
+"""
 
 from __future__ import annotations
 
+from collections import defaultdict
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
 
-from harness.reports.data import Selected, SuiteData
-from harness.reports.metrics import MetricSpec, compute_metric, higher_is_better
+from harness.reports.data import LoadedRun, Selected, SuiteData
+from harness.reports.metrics import MetricSpec, compute_metric, higher_is_better, is_censored
 from harness.reports.spec import CheckSpec, ClaimSpec
-from harness.reports.stats import Interval, difference_ci, mean_interval, probability_of_improvement_ci
+from harness.reports.stats import (
+    Interval,
+    difference_ci,
+    mean_interval,
+    probability_of_improvement_ci,
+    ratio_ci,
+    seeded_rng,
+)
 
 Verdict = Literal["holds", "fails", "inconclusive"]
 MIN_SEEDS = 2
+
+
+@dataclass(frozen=True)
+class Sample:
+    """A metric over a selection: one value per seed that has one."""
+
+    values: np.ndarray
+    censored: int = 0  # values that are a bound, not a measurement (never reached the level)
+    without_value: int = 0  # runs (or seeds, for a sweep metric) whose log gives no value
+
+    def notes(self, side: str) -> list[str]:
+        notes = [f"{side}: {self.censored} of {len(self.values)} censored"] if self.censored else []
+        if self.without_value:
+            notes.append(f"{side}: {self.without_value} without a value (too short, or a log that predates the metric)")
+        return notes
 
 
 @dataclass(frozen=True)
@@ -25,6 +53,8 @@ class CheckResult:
     probability_of_improvement: Interval | None = None
     difference: Interval | None = None
     mean: Interval | None = None
+    ratio: Interval | None = None
+    comparison: bool = False
 
 
 @dataclass(frozen=True)
@@ -35,9 +65,49 @@ class ClaimResult:
     missing_runs: list[str] = field(default_factory=list)
 
 
+def check_rng(claim_id: str, index: int) -> np.random.Generator:
+    return seeded_rng(f"claim/{claim_id}/{index}")
+
+
+def _per_run_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
+    pairs = [(compute_metric(r.data, metric), is_censored(r.data, metric)) for r in runs if r.data is not None]
+    kept = [(v, c) for v, c in pairs if not np.isnan(v)]
+    return Sample(
+        values=np.array([v for v, _ in kept], dtype=float),
+        censored=sum(1 for _, c in kept if c),
+        without_value=len(pairs) - len(kept),
+    )
+
+
+def param_to_reach_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
+    """Per seed, the smallest `params.<param>` among its runs whose `of` metric reaches
+    `level`; a seed that never does is censored at twice the largest value tried."""
+    assert metric.param is not None and metric.of is not None and metric.level is not None
+    by_seed: dict[int, list[tuple[float, float]]] = defaultdict(list)
+    for run in runs:
+        if run.data is not None:
+            value = compute_metric(run.data, metric.of)
+            if not np.isnan(value):
+                by_seed[run.run.config.seed].append((float(run.run.config.params[metric.param]), value))
+    tried = [param for pairs in by_seed.values() for param, _ in pairs]
+    ceiling = 2.0 * max(tried) if tried else float("nan")
+    values, censored = [], 0
+    for seed in sorted(by_seed):
+        reaching = [param for param, value in by_seed[seed] if value >= metric.level]
+        values.append(min(reaching) if reaching else ceiling)
+        censored += 0 if reaching else 1
+    seeds = {r.run.config.seed for r in runs if r.data is not None}
+    return Sample(np.array(values, dtype=float), censored, without_value=len(seeds) - len(by_seed))
+
+
+def metric_sample(selected: Selected, metric: MetricSpec) -> Sample:
+    if metric.name == "param_to_reach":
+        return param_to_reach_sample(selected.found, metric)
+    return _per_run_sample(selected.found, metric)
+
+
 def metric_values(selected: Selected, metric: MetricSpec) -> np.ndarray:
-    values = np.array([compute_metric(r.data, metric) for r in selected.found if r.data is not None], dtype=float)
-    return values[~np.isnan(values)]
+    return metric_sample(selected, metric).values
 
 
 def _describe(selection: dict) -> str:
@@ -49,56 +119,110 @@ def _too_few(values: dict[str, np.ndarray]) -> str | None:
     return f"needs >= {MIN_SEEDS} seeds per side ({'; '.join(short)})" if short else None
 
 
-def evaluate_check(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
-    metric = check.metric
-    if check.select is not None:
-        values = metric_values(data.select(check.select), metric)
-        bound = check.at_least if check.at_least is not None else check.at_most
-        relation = ">=" if check.at_least is not None else "<="
-        description = f"{metric.describe()} of [{_describe(check.select)}] {relation} {bound:g}"
-        seeds = {"select": len(values)}
-        too_few = _too_few({"select": values})
-        if too_few:
-            mean = mean_interval(values, rng) if len(values) else None
-            return CheckResult(description, "inconclusive", too_few, seeds, mean=mean)
-        mean = mean_interval(values, rng)
-        if check.at_least is not None:
-            verdict: Verdict = "holds" if mean.low >= bound else "fails" if mean.high < bound else "inconclusive"
-        else:
-            verdict = "holds" if mean.high <= bound else "fails" if mean.low > bound else "inconclusive"
-        return CheckResult(description, verdict, f"mean {mean.fmt()} (95% CI over seeds)", seeds, mean=mean)
+def _with_notes(reason: str, notes: list[str]) -> str:
+    return f"{reason} ({'; '.join(notes)})" if notes else reason
 
+
+def _threshold(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
+    assert check.select is not None
+    metric = check.metric
+    sample = metric_sample(data.select(check.select), metric)
+    values = sample.values
+    bound = check.at_least if check.at_least is not None else check.at_most
+    assert bound is not None
+    relation = ">=" if check.at_least is not None else "<="
+    description = f"{metric.describe()} of [{_describe(check.select)}] {relation} {bound:g}"
+    seeds = {"select": len(values)}
+    too_few = _too_few({"select": values})
+    if too_few:
+        mean = mean_interval(values, rng) if len(values) else None
+        return CheckResult(description, "inconclusive", _with_notes(too_few, sample.notes("select")), seeds, mean=mean)
+    mean = mean_interval(values, rng)
+    if check.at_least is not None:
+        verdict: Verdict = "holds" if mean.low >= bound else "fails" if mean.high < bound else "inconclusive"
+    else:
+        verdict = "holds" if mean.high <= bound else "fails" if mean.low > bound else "inconclusive"
+    reason = _with_notes(f"mean {mean.fmt()} (95% CI over seeds)", sample.notes("select"))
+    return CheckResult(description, verdict, reason, seeds, mean=mean)
+
+
+def margin_in_units(check: CheckSpec, data: SuiteData, worse: np.ndarray) -> float:
+    """The check's margin in the metric's units, as its `margin_scale` defines."""
+    if check.margin_scale == "absolute" or check.margin == 0:
+        return check.margin
+    if check.margin_scale == "horizon":
+        assert check.better is not None
+        horizon = data.select(check.better).found[0].run.config.env.horizon
+        return check.margin * horizon
+    return check.margin * abs(float(np.mean(worse)))
+
+
+def _ratio_verdict(check: CheckSpec, better: np.ndarray, worse: np.ndarray, rng: np.random.Generator) -> tuple[Verdict, str, Interval | None]:
+    if (better <= 0).any() or (worse <= 0).any():
+        return "inconclusive", "a ratio needs positive values on both sides", None
+    ratio = ratio_ci(better, worse, rng)
+    if check.max_ratio is not None:
+        bound, word = check.max_ratio, "<="
+        verdict: Verdict = "holds" if ratio.high <= bound else "fails" if ratio.low > bound else "inconclusive"
+    else:
+        assert check.min_ratio is not None
+        bound, word = check.min_ratio, ">="
+        verdict = "holds" if ratio.low >= bound else "fails" if ratio.high < bound else "inconclusive"
+    return verdict, f"ratio of means {ratio.fmt(3)} (needs {word} {bound:g})", ratio
+
+
+def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
     assert check.better is not None and check.worse is not None
+    metric = check.metric
     worse_metric = check.worse_metric or metric
-    better = metric_values(data.select(check.better), metric)
-    worse = metric_values(data.select(check.worse), worse_metric)
-    word = "not worse than" if check.relation == "not_worse" else "better than"
+    better_sample = metric_sample(data.select(check.better), metric)
+    worse_sample = metric_sample(data.select(check.worse), worse_metric)
+    better, worse = better_sample.values, worse_sample.values
+    word = {"not_worse": "not worse than", "better": "better than"}.get(check.relation, "")
+    if check.relation == "ratio":
+        word = f"at most {check.max_ratio:g} x" if check.max_ratio is not None else f"at least {check.min_ratio:g} x"
     description = f"{metric.describe()}: [{_describe(check.better)}] {word} [{_describe(check.worse)}]"
     if worse_metric != metric:
         description = f"{metric.describe()} of [{_describe(check.better)}] {word} {worse_metric.describe()} of [{_describe(check.worse)}]"
     seeds = {"better": len(better), "worse": len(worse)}
+    notes = better_sample.notes("better") + worse_sample.notes("worse")
     too_few = _too_few({"better": better, "worse": worse})
     if too_few:
-        return CheckResult(description, "inconclusive", too_few, seeds)
+        return CheckResult(description, "inconclusive", _with_notes(too_few, notes), seeds, comparison=True)
     # Orient so that larger always means better, whatever the metric's direction.
     sign = 1.0 if higher_is_better(metric) else -1.0
     improvement = probability_of_improvement_ci(sign * better, sign * worse, rng)
     difference = difference_ci(sign * better, sign * worse, rng)
-    if check.relation == "better":
-        if improvement.low > 0.5 and difference.estimate > check.margin:
-            verdict = "holds"
-        elif improvement.high < 0.5:
-            verdict = "fails"
-        else:
-            verdict = "inconclusive"
-    else:
-        verdict = "holds" if difference.low >= -check.margin else "fails" if difference.high < -check.margin else "inconclusive"
     reason = f"P(improvement) {improvement.fmt()}, oriented difference {difference.fmt(3)}"
-    return CheckResult(description, verdict, reason, seeds, improvement, difference)
+    ratio = None
+    if check.relation == "ratio":
+        verdict, ratio_reason, ratio = _ratio_verdict(check, better, worse, rng)
+        reason = f"{ratio_reason}; {reason}"
+    else:
+        margin = margin_in_units(check, data, worse)
+        if check.margin_scale != "absolute" and check.margin:
+            reason += f", margin {check.margin:g} x {check.margin_scale} = {margin:.3g}"
+        if check.relation == "better":
+            # A margin is part of the claim ("a great deal"): an improvement surely smaller fails it.
+            if improvement.low > 0.5 and difference.estimate > margin:
+                verdict = "holds"
+            elif improvement.high < 0.5 or (margin > 0 and difference.high < margin):
+                verdict = "fails"
+            else:
+                verdict = "inconclusive"
+        else:
+            verdict = "holds" if difference.low >= -margin else "fails" if difference.high < -margin else "inconclusive"
+    return CheckResult(description, verdict, _with_notes(reason, notes), seeds, improvement, difference, ratio=ratio, comparison=True)
 
 
-def evaluate_claim(claim: ClaimSpec, data: SuiteData, rng: np.random.Generator) -> ClaimResult:
-    checks = [evaluate_check(check, data, rng) for check in claim.checks]
+def evaluate_check(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
+    if check.select is not None:
+        return _threshold(check, data, rng)
+    return _comparison(check, data, rng)
+
+
+def evaluate_claim(claim: ClaimSpec, data: SuiteData) -> ClaimResult:
+    checks = [evaluate_check(check, data, check_rng(claim.id, k)) for k, check in enumerate(claim.checks)]
     verdicts = {c.verdict for c in checks}
     verdict: Verdict = "fails" if "fails" in verdicts else "holds" if verdicts == {"holds"} else "inconclusive"
     missing = sorted(

@@ -1,40 +1,143 @@
-"""Per-run scalar metrics: what tables and claims compare across seeds."""
+"""Per-run scalar metrics: what tables and claims compare across seeds.
+
+A metric that a run's log cannot give (a window the run never reached, a reachability
+column that older logs lack) is NaN: missing, never 0.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Literal
+from typing import Any, Callable, Literal
 
 import numpy as np
 import pandas as pd
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+EpisodeQuantity = Literal["return", "success", "reached", "normalised_return", "return_per_goal"]
+
+# Metrics over a window of an actor's own training episodes, and the quantities each may take.
+WINDOW_METRICS: dict[str, tuple[EpisodeQuantity, ...]] = {
+    "return_variability": ("return",),
+    "success_variability": ("success", "reached"),
+    "normalised_return_variability": ("normalised_return",),
+    "episode_spread": ("return", "success", "reached", "normalised_return", "return_per_goal"),
+    "episode_success_rate": ("success",),
+    "episode_reached_rate": ("reached",),
+    "return_per_goal": ("return_per_goal",),
+}
+
+MetricName = Literal[
+    "final_eval_success",
+    "eval_success_auc",
+    "steps_to_success",
+    "eval_success_at_episode",
+    "final_eval_return",
+    "final_eval_reached",
+    "eval_reached_auc",
+    "eval_reached_at_episode",
+    "final_return",
+    "return_variability",
+    "success_variability",
+    "normalised_return_variability",
+    "episode_spread",
+    "episode_success_rate",
+    "episode_reached_rate",
+    "return_per_goal",
+    "param_to_reach",
+]
 
 
 class MetricSpec(BaseModel):
-    """A metric by name with its parameters; e.g. `{name: steps_to_success, threshold: 0.9}`."""
+    """A metric by name with its parameters; e.g. `{name: steps_to_success, threshold: 0.9}`.
+
+    Evaluation metrics (`final_eval_*`, `eval_*`, `steps_to_success`) read the run's
+    deterministic evaluations; `*_reached*` is section 4.3.4's reachability (the goal
+    reached at some step of the episode, not only at its last), NaN for logs written before
+    it was recorded. Episode-window metrics read the run's complete training episodes (of
+    `actor` where given), numbered 1..n within that selection as the figures number them,
+    over `window`. `param_to_reach` is a metric of a sweep of runs, not of one run.
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    name: Literal[
-        "final_eval_success",
-        "eval_success_auc",
-        "steps_to_success",
-        "eval_success_at_episode",
-        "final_eval_return",
-        "final_return",
-        "return_variability",
-    ]
+    name: MetricName
     threshold: float = Field(default=0.9, ge=0, le=1, description="steps_to_success: success rate to reach")
-    episode: int = Field(default=200, gt=0, description="eval_success_at_episode: training episodes")
+    episode: int = Field(default=200, gt=0, description="eval_*_at_episode: training episodes")
     last: int = Field(default=10, gt=0, description="final_return: mean over the last N episodes")
     actor: str | None = Field(default=None, description="episode metrics: only this actor's episodes")
+    window: tuple[int, int] | None = Field(
+        default=None,
+        description=(
+            "episode-window metrics: [first, last] of the actor's own episodes, 1-based and inclusive; "
+            "a run with fewer episodes has no value. Default: the second half of its episodes"
+        ),
+    )
+    quantity: EpisodeQuantity | None = Field(
+        default=None,
+        description=(
+            "episode-window metrics: the per-episode quantity. return; success (final step); reached "
+            "(at some step); normalised_return (return / distance from grip to goal at the episode's "
+            "start, so it does not scale with how far the goal was); return_per_goal (return / goals "
+            "reached, where goals reached = goal changes within the episode + final success, and an "
+            "episode that reached none counts its return against one goal). Each metric allows only "
+            "some: return_variability return; success_variability success (default) or reached; "
+            "normalised_return_variability normalised_return; episode_spread any (default return); "
+            "episode_success_rate success; episode_reached_rate reached; return_per_goal return_per_goal"
+        ),
+    )
+    param: str | None = Field(default=None, description="param_to_reach: the swept param (without 'params.')")
+    of: MetricSpec | None = Field(default=None, description="param_to_reach: the per-run metric that must reach `level`")
+    level: float | None = Field(default=None, description="param_to_reach: the value `of` must reach (>=)")
+
+    @field_validator("of", mode="before")
+    @classmethod
+    def _of_by_name(cls, value: Any) -> Any:
+        return {"name": value} if isinstance(value, str) else value
+
+    @model_validator(mode="after")
+    def _fields_fit_the_metric(self) -> "MetricSpec":
+        if self.window is not None:
+            if self.name not in WINDOW_METRICS:
+                raise ValueError(f"window belongs to an episode-window metric ({', '.join(WINDOW_METRICS)})")
+            first, last = self.window
+            if first < 1 or last < first:
+                raise ValueError(f"window {list(self.window)}: needs 1 <= first <= last")
+        if self.quantity is not None:
+            allowed = WINDOW_METRICS.get(self.name)
+            if allowed is None or self.quantity not in allowed:
+                raise ValueError(f"quantity '{self.quantity}' is not allowed for {self.name} (allowed: {', '.join(allowed or ()) or 'none'})")
+        sweep = (self.param, self.of, self.level)
+        if self.name == "param_to_reach":
+            if None in sweep:
+                raise ValueError("param_to_reach needs param, of and level")
+            if self.of is not None and self.of.name == "param_to_reach":
+                raise ValueError("param_to_reach: `of` must be a metric of one run")
+        elif any(v is not None for v in sweep):
+            raise ValueError("param, of and level belong to param_to_reach")
+        return self
+
+    @property
+    def per_run(self) -> bool:
+        """Whether one run's log gives the value (param_to_reach needs a sweep of runs)."""
+        return self.name != "param_to_reach"
+
+    def episode_quantity(self) -> EpisodeQuantity:
+        defaults = {"success_variability": "success", "episode_spread": "return"}
+        return self.quantity or defaults.get(self.name) or WINDOW_METRICS[self.name][0]
 
     def describe(self) -> str:
         extra = {
             "steps_to_success": f"(>= {self.threshold:g})",
             "eval_success_at_episode": f"(episode {self.episode})",
+            "eval_reached_at_episode": f"(episode {self.episode})",
             "final_return": f"(last {self.last})",
         }.get(self.name, "")
+        if self.name in WINDOW_METRICS:
+            window = f"episodes {self.window[0]}-{self.window[1]}" if self.window else "second half"
+            quantity = f"{self.episode_quantity()}, " if len(WINDOW_METRICS[self.name]) > 1 else ""
+            extra = f"({quantity}{window})"
+        if self.name == "param_to_reach" and self.of is not None:
+            extra = f"({self.param} for {self.of.describe()} >= {self.level:g})"
         actor = f" [{self.actor}]" if self.actor else ""
         return f"{self.name}{extra}{actor}"
 
@@ -48,6 +151,13 @@ class RunData:
     budget_steps: int
 
 
+def column(frame: pd.DataFrame, name: str) -> np.ndarray:
+    """A column as floats; all NaN when the log predates it (never zeros)."""
+    if name not in frame:
+        return np.full(len(frame), np.nan)
+    return frame[name].to_numpy(dtype=float, na_value=np.nan)
+
+
 def _episodes(run: RunData, spec: MetricSpec) -> pd.DataFrame:
     frame = run.episodes
     if frame.empty:
@@ -58,34 +168,94 @@ def _episodes(run: RunData, spec: MetricSpec) -> pd.DataFrame:
     return frame
 
 
-def _final_eval_success(run: RunData, spec: MetricSpec) -> float:
-    return float(run.evaluations["success_rate"].iloc[-1])
+def goals_reached(goal: np.ndarray, final_success: bool) -> int:
+    """Goals reached in one episode: each change of the desired goal within the episode
+    (reach-next draws a new goal when one is reached) plus the final goal if reached."""
+    goal = np.asarray(goal, dtype=float)
+    changes = int(np.any(np.abs(np.diff(goal, axis=0)) > 1e-9, axis=1).sum()) if len(goal) > 1 else 0
+    return changes + int(bool(final_success))
 
 
-def _eval_success_auc(run: RunData, spec: MetricSpec) -> float:
-    """Mean success over evaluations at equally spaced marks: the normalised area."""
-    return float(run.evaluations["success_rate"].mean())
+def initial_distance(grip: np.ndarray, goal: np.ndarray) -> float:
+    return float(np.linalg.norm(np.asarray(grip, dtype=float)[0] - np.asarray(goal, dtype=float)[0]))
+
+
+def episode_quantity(frame: pd.DataFrame, quantity: EpisodeQuantity) -> np.ndarray:
+    """One value per episode row of `frame`."""
+    if quantity in ("return", "success", "reached"):
+        return column(frame, quantity)
+    returns = column(frame, "return")
+    if quantity == "normalised_return":
+        distances = np.array([initial_distance(g, q) for g, q in zip(frame["grip"], frame["goal"])], dtype=float)
+        # A goal that starts under the grip has no scale to normalise by.
+        return np.where(distances > 1e-6, returns / np.maximum(distances, 1e-6), np.nan)
+    goals = np.array([goals_reached(q, s) for q, s in zip(frame["goal"], frame["success"])], dtype=float)
+    return returns / np.maximum(goals, 1.0)
+
+
+def _window_values(run: RunData, spec: MetricSpec) -> np.ndarray:
+    """The metric's per-episode quantity over its window; empty when the run is too short."""
+    frame = _episodes(run, spec)
+    if frame.empty:
+        return np.zeros(0)
+    if spec.window is None:
+        frame = frame.iloc[len(frame) // 2 :]
+    else:
+        first, last = spec.window
+        if len(frame) < last:
+            return np.zeros(0)
+        frame = frame.iloc[first - 1 : last]
+    return episode_quantity(frame, spec.episode_quantity())
+
+
+def _std_of_changes(run: RunData, spec: MetricSpec) -> float:
+    """Std of episode-to-episode changes over the window: the paper's 'unstable,
+    fluctuating ups and downs'."""
+    values = _window_values(run, spec)
+    return float(np.std(np.diff(values))) if len(values) > 2 else float("nan")
+
+
+def _spread(run: RunData, spec: MetricSpec) -> float:
+    values = _window_values(run, spec)
+    return float(np.std(values)) if len(values) > 1 else float("nan")
+
+
+def _window_mean(run: RunData, spec: MetricSpec) -> float:
+    values = _window_values(run, spec)
+    return float(np.mean(values)) if len(values) else float("nan")
+
+
+def _final(name: str) -> Callable[[RunData, MetricSpec], float]:
+    return lambda run, spec: float(column(run.evaluations, name)[-1])
+
+
+def _area(name: str) -> Callable[[RunData, MetricSpec], float]:
+    """Mean over evaluations at equally spaced marks: the normalised area under the curve."""
+    return lambda run, spec: float(np.mean(column(run.evaluations, name)))
+
+
+def _at_episode(name: str) -> Callable[[RunData, MetricSpec], float]:
+    def value(run: RunData, spec: MetricSpec) -> float:
+        frame = run.evaluations
+        before = column(frame, name)[frame["episodes"].to_numpy() <= spec.episode]
+        return float(before[-1]) if len(before) else float("nan")
+
+    return value
+
+
+def reached_threshold(run: RunData, spec: MetricSpec) -> bool:
+    return bool((column(run.evaluations, "success_rate") >= spec.threshold).any())
 
 
 def _steps_to_success(run: RunData, spec: MetricSpec) -> float:
     """First evaluated real step with success >= threshold; a run that never gets there
     counts as its budget plus one evaluation period (censored), not as missing."""
     frame = run.evaluations
-    reached = frame[frame["success_rate"] >= spec.threshold]
+    reached = frame[column(frame, "success_rate") >= spec.threshold]
     if len(reached):
         return float(reached["step"].iloc[0])
     period = float(np.diff(frame["step"]).max()) if len(frame) > 1 else 0.0
     return float(run.budget_steps + period)
-
-
-def _eval_success_at_episode(run: RunData, spec: MetricSpec) -> float:
-    frame = run.evaluations
-    before = frame[frame["episodes"] <= spec.episode]
-    return float(before["success_rate"].iloc[-1]) if len(before) else float("nan")
-
-
-def _final_eval_return(run: RunData, spec: MetricSpec) -> float:
-    return float(run.evaluations["mean_return"].iloc[-1])
 
 
 def _final_return(run: RunData, spec: MetricSpec) -> float:
@@ -93,32 +263,45 @@ def _final_return(run: RunData, spec: MetricSpec) -> float:
     return float(frame["return"].iloc[-spec.last :].mean()) if len(frame) else float("nan")
 
 
-def _return_variability(run: RunData, spec: MetricSpec) -> float:
-    """Std of episode-to-episode changes of the return over the second half of training:
-    the paper's 'unstable, fluctuating ups and downs'."""
-    frame = _episodes(run, spec)
-    returns = frame["return"].to_numpy(dtype=float)
-    half = returns[len(returns) // 2 :]
-    return float(np.std(np.diff(half))) if len(half) > 2 else float("nan")
+def _not_per_run(run: RunData, spec: MetricSpec) -> float:
+    raise ValueError(f"{spec.name} is a metric of a sweep of runs, not of one run")
 
 
 METRICS: dict[str, tuple[Callable[[RunData, MetricSpec], float], bool]] = {
     # name: (function, higher is better)
-    "final_eval_success": (_final_eval_success, True),
-    "eval_success_auc": (_eval_success_auc, True),
+    "final_eval_success": (_final("success_rate"), True),
+    "eval_success_auc": (_area("success_rate"), True),
     "steps_to_success": (_steps_to_success, False),
-    "eval_success_at_episode": (_eval_success_at_episode, True),
-    "final_eval_return": (_final_eval_return, True),
+    "eval_success_at_episode": (_at_episode("success_rate"), True),
+    "final_eval_return": (_final("mean_return"), True),
+    "final_eval_reached": (_final("reached_rate"), True),
+    "eval_reached_auc": (_area("reached_rate"), True),
+    "eval_reached_at_episode": (_at_episode("reached_rate"), True),
     "final_return": (_final_return, True),
-    "return_variability": (_return_variability, False),
+    "return_variability": (_std_of_changes, False),
+    "success_variability": (_std_of_changes, False),
+    "normalised_return_variability": (_std_of_changes, False),
+    "episode_spread": (_spread, False),
+    "episode_success_rate": (_window_mean, True),
+    "episode_reached_rate": (_window_mean, True),
+    "return_per_goal": (_window_mean, True),
+    "param_to_reach": (_not_per_run, False),
 }
+
+EPISODE_METRICS = {"final_return", *WINDOW_METRICS}
 
 
 def compute_metric(run: RunData, spec: MetricSpec) -> float:
     function, _ = METRICS[spec.name]
-    if run.evaluations.empty and spec.name not in ("final_return", "return_variability"):
+    if run.evaluations.empty and spec.name not in EPISODE_METRICS:
         return float("nan")
     return function(run, spec)
+
+
+def is_censored(run: RunData, spec: MetricSpec) -> bool:
+    """Whether the run's value is a bound rather than a measurement (steps_to_success of a
+    run that never got there)."""
+    return spec.name == "steps_to_success" and not run.evaluations.empty and not reached_threshold(run, spec)
 
 
 def higher_is_better(spec: MetricSpec) -> bool:

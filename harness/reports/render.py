@@ -1,4 +1,6 @@
-"""Drawing a declared figure with matplotlib: one subplot per panel, mean +- 95% band per curve."""
+"""Drawing with matplotlib: a declared figure (one subplot per panel: mean +- 95% band per
+curve, or a sweep's mean and interval per param value), its performance profile, and a
+claim's probability-of-improvement intervals."""
 
 from __future__ import annotations
 
@@ -10,10 +12,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
-from harness.reports.curves import aggregate, run_curve  # noqa: E402
-from harness.reports.data import SuiteData  # noqa: E402
-from harness.reports.spec import FigureSpec  # noqa: E402
+from harness.reports.claims import ClaimResult, metric_values  # noqa: E402
+from harness.reports.curves import aggregate, run_curve, sweep_curve  # noqa: E402
+from harness.reports.data import Selected, SuiteData  # noqa: E402
+from harness.reports.spec import CurveSpec, FigureSpec  # noqa: E402
+from harness.reports.stats import performance_profile_ci  # noqa: E402
+from harness.reports.tables import FINAL  # noqa: E402
 
 X_LABELS = {"episodes": "training episodes", "steps": "real env steps"}
 Y_LABELS = {
@@ -21,39 +28,140 @@ Y_LABELS = {
     "success": "episode success",
     "eval_success": "evaluation success rate",
     "eval_return": "evaluation return",
+    "eval_reached": "evaluation reachability (goal reached at some step)",
 }
+RATE_Y = ("success", "eval_success", "eval_reached")
+RAGGED_NOTE = "Dashed: fewer than all seeds remain there (mean of the survivors, no band)."
+PROFILE_TAUS = np.linspace(0.0, 1.0, 101)
 
 
-def render_figure(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.random.Generator) -> list[Path]:
-    """Write `<id>.png` and `<id>.pdf`; curves with missing runs say so in the legend."""
-    panels = len(figure.panels)
-    fig, axes = plt.subplots(1, panels, figsize=(5.2 * panels, 4.0), squeeze=False, sharey=True)
-    for axis, panel in zip(axes[0], figure.panels):
-        for curve in panel.curves:
-            selected = data.select(curve.select)
-            series = [run_curve(r.data, figure, curve) for r in selected.found if r.data is not None]
-            result = aggregate(series, rng)
-            note = f" (n={len(selected.found)})"
-            if selected.missing:
-                note = f" (missing {len(selected.missing)}/{selected.expected} runs)"
-            if result is None:
-                axis.plot([], [], linestyle="--", label=f"{curve.label} — no runs yet")
-                continue
-            (line,) = axis.plot(result.x, result.mean, label=curve.label + note, linewidth=1.6)
-            axis.fill_between(result.x, result.low, result.high, color=line.get_color(), alpha=0.2, linewidth=0)
-        axis.set_title(panel.title, fontsize=11)
-        axis.set_xlabel(X_LABELS[figure.x])
-        axis.grid(alpha=0.3)
-        axis.legend(fontsize=8, loc="best")
-    axes[0][0].set_ylabel(Y_LABELS[figure.y])
-    if figure.y in ("success", "eval_success"):
-        axes[0][0].set_ylim(-0.03, 1.03)
-    # A one-panel figure is narrow: wrap the title rather than cut it off.
-    fig.suptitle(textwrap.fill(figure.title, width=58 * panels), fontsize=12)
+def _legend_note(selected: Selected, drawn: int) -> str:
+    if selected.missing:
+        return f" (missing {len(selected.missing)}/{selected.expected} runs)"
+    if drawn < len(selected.found):
+        return f" (n={drawn}; {len(selected.found) - drawn} without this quantity)"
+    return f" (n={drawn})"
+
+
+def _draw_curve(axis: Axes, figure: FigureSpec, curve: CurveSpec, data: SuiteData, rng: np.random.Generator) -> bool:
+    """Draw one curve; returns whether part of it is ragged (drawn dashed)."""
+    selected = data.select(curve.select)
+    series = [run_curve(r.data, figure, curve) for r in selected.found if r.data is not None]
+    result = aggregate(series, rng)
+    if result is None:
+        axis.plot([], [], linestyle="--", label=f"{curve.label} — no runs yet")
+        return False
+    label = curve.label + _legend_note(selected, result.seeds)
+    solid = np.where(result.complete, result.mean, np.nan)
+    (line,) = axis.plot(result.x, solid, label=label, linewidth=1.6)
+    axis.fill_between(result.x, result.low, result.high, color=line.get_color(), alpha=0.2, linewidth=0)
+    if result.ragged:
+        # Overlap one point on each side so the dashed stretch joins the solid line.
+        partial = ~result.complete
+        dashed = partial | np.concatenate([partial[1:], [False]]) | np.concatenate([[False], partial[:-1]])
+        axis.plot(result.x, np.where(dashed, result.mean, np.nan), linestyle="--", linewidth=1.0, color=line.get_color())
+    return result.ragged
+
+
+def _draw_sweep(axis: Axes, figure: FigureSpec, curve: CurveSpec, data: SuiteData, rng: np.random.Generator) -> None:
+    selected = data.select(curve.select)
+    result = sweep_curve(selected.found, figure, rng)
+    if result is None:
+        axis.plot([], [], linestyle="--", label=f"{curve.label} — no runs yet")
+        return
+    note = f" (missing {len(selected.missing)}/{selected.expected} runs)" if selected.missing else f" (n={int(result.seeds.max())})"
+    errors = np.vstack([result.mean - result.low, result.high - result.mean])
+    axis.errorbar(result.x, result.mean, yerr=errors, marker="o", markersize=4, capsize=3, linewidth=1.4, label=curve.label + note)
+
+
+def _save(fig: Figure, out_dir: Path, name: str, formats: tuple[str, ...] = ("png", "pdf")) -> list[Path]:
     fig.tight_layout()
     out_dir.mkdir(parents=True, exist_ok=True)
-    paths = [out_dir / f"{figure.id}.png", out_dir / f"{figure.id}.pdf"]
+    paths = [out_dir / f"{name}.{suffix}" for suffix in formats]
     for path in paths:
         fig.savefig(path, dpi=120)
     plt.close(fig)
     return paths
+
+
+def _panels(figure: FigureSpec) -> tuple[Figure, list[Axes]]:
+    panels = len(figure.panels)
+    fig, axes = plt.subplots(1, panels, figsize=(5.2 * panels, 4.0), squeeze=False, sharey=True)
+    # A one-panel figure is narrow: wrap the title rather than cut it off.
+    fig.suptitle(textwrap.fill(figure.title, width=58 * panels), fontsize=12)
+    return fig, list(axes[0])
+
+
+def render_figure(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.random.Generator) -> tuple[list[Path], bool]:
+    """Write `<id>.png` and `<id>.pdf`; curves with missing runs say so in the legend.
+    Returns the paths and whether some curve has a ragged stretch (for the caption)."""
+    fig, axes = _panels(figure)
+    ragged = False
+    for axis, panel in zip(axes, figure.panels):
+        for curve in panel.curves:
+            if figure.sweep_param is not None:
+                _draw_sweep(axis, figure, curve, data, rng)
+            else:
+                ragged = _draw_curve(axis, figure, curve, data, rng) or ragged
+        axis.set_title(panel.title, fontsize=11)
+        axis.set_xlabel(figure.x if figure.sweep_param is not None else X_LABELS[figure.x])
+        axis.set_xscale(figure.xscale)
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8, loc="best")
+    if figure.sweep_param is not None:
+        axes[0].set_ylabel(figure.metric.describe())
+    else:
+        axes[0].set_ylabel(Y_LABELS[str(figure.y)])
+        if figure.y in RATE_Y:
+            axes[0].set_ylim(-0.03, 1.03)
+    return _save(fig, out_dir, figure.id), ragged
+
+
+def render_profile(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.random.Generator) -> list[Path]:
+    """`<id>-profile.png`: per panel and curve, the fraction of runs whose final
+    evaluation success is above each level tau (rliable's performance profile), with a
+    95% bootstrap band over runs."""
+    fig, axes = _panels(figure)
+    fig.suptitle(textwrap.fill(f"Performance profile: {figure.title}", width=58 * len(figure.panels)), fontsize=11)
+    for axis, panel in zip(axes, figure.panels):
+        for curve in panel.curves:
+            finals = metric_values(data.select(curve.select), FINAL)
+            if not len(finals):
+                axis.plot([], [], linestyle="--", label=f"{curve.label} — no runs yet")
+                continue
+            profile, low, high = performance_profile_ci(finals, PROFILE_TAUS, rng)
+            (line,) = axis.step(PROFILE_TAUS, profile, where="post", label=f"{curve.label} (n={len(finals)})")
+            axis.fill_between(PROFILE_TAUS, low, high, step="post", color=line.get_color(), alpha=0.15, linewidth=0)
+        axis.set_title(panel.title, fontsize=11)
+        axis.set_xlabel("final evaluation success level tau")
+        axis.set_ylim(-0.03, 1.03)
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8, loc="best")
+    axes[0].set_ylabel("fraction of runs with final success > tau")
+    return _save(fig, out_dir, f"{figure.id}-profile", formats=("png",))
+
+
+def render_improvement(result: ClaimResult, out_dir: Path) -> list[Path]:
+    """`claim-<id>-poi.png`: one row per comparison check, P(improvement) with its 95%
+    interval against the 0.5 line; nothing when the claim has no comparison."""
+    rows = [(k, check) for k, check in enumerate(result.checks) if check.comparison]
+    if not rows:
+        return []
+    fig, axis = plt.subplots(figsize=(7.5, 0.9 + 0.55 * len(rows)))
+    for position, (k, check) in enumerate(rows):
+        interval = check.probability_of_improvement
+        label = f"check {k + 1}: {check.verdict}"
+        if interval is None:
+            axis.text(0.5, position, "n/a (too few seeds)", ha="center", va="center", fontsize=8, color="#777")
+        else:
+            axis.errorbar([interval.estimate], [position], xerr=[[interval.estimate - interval.low], [interval.high - interval.estimate]],
+                          marker="o", capsize=4, color={"holds": "#1a7f37", "fails": "#c62828"}.get(check.verdict, "#9a6700"))
+        axis.annotate(label, (0.0, position), xytext=(4, 6), textcoords="offset points", fontsize=8)
+    axis.axvline(0.5, color="#555", linestyle=":", linewidth=1)
+    axis.set_xlim(-0.02, 1.02)
+    axis.set_ylim(-0.7, len(rows) - 0.3)
+    axis.set_yticks([])
+    axis.invert_yaxis()
+    axis.set_xlabel("P(a random seed of `better` beats one of `worse`), 95% CI")
+    axis.set_title(f"{result.claim.id}: probability of improvement per comparison", fontsize=10)
+    return _save(fig, out_dir, f"claim-{result.claim.id}-poi", formats=("png",))

@@ -1,5 +1,10 @@
 """Building a report: every declared figure, its table and claim verdicts, plus provenance,
-written as `index.html` and `index.md`."""
+written as `index.html` and `index.md`.
+
+Every interval is drawn from a generator seeded by what it belongs to (a claim check by its
+claim id and index, a figure's curves, table and profile by the figure id), so the same
+logs give the same numbers whichever suites are rendered together, in whatever order.
+"""
 
 from __future__ import annotations
 
@@ -13,14 +18,12 @@ import numpy as np
 from harness.provenance import provenance
 from harness.reports.claims import ClaimResult, evaluate_claim
 from harness.reports.data import SuiteData
-from harness.reports.render import render_figure
+from harness.reports.render import RAGGED_NOTE, render_figure, render_improvement, render_profile
 from harness.reports.spec import FigureSpec, load_declarations
-from harness.reports.tables import HEADER, SummaryRow, summarize_figure
+from harness.reports.stats import seeded_rng
+from harness.reports.tables import figure_table
 from harness.store import ResultStore
 from harness.suite import Suite
-
-# Fixed so that the same logs always give the same intervals.
-REPORT_SEED = 20260101
 
 
 @dataclass
@@ -28,8 +31,15 @@ class FigureSection:
     suite: Suite
     figure: FigureSpec
     images: list[Path]
-    rows: list[SummaryRow]
+    header: tuple[str, ...]
+    rows: list[tuple[str, ...]]
     claims: list[ClaimResult]
+    profile: list[Path]
+    ragged: bool = False
+
+    @property
+    def caption(self) -> str:
+        return " ".join(part for part in (self.figure.caption.strip(), RAGGED_NOTE if self.ragged else "") if part)
 
 
 @dataclass
@@ -38,24 +48,38 @@ class SuiteSection:
     data: SuiteData
     figures: list[FigureSection]
     other_claims: list[ClaimResult]
+    improvement_plots: dict[str, Path]  # claim id -> its probability-of-improvement plot (png)
 
 
-def build_report(suites: list[Suite], store: ResultStore, out_dir: Path) -> Path:
-    """Render everything into `out_dir`; returns the path of `index.html`."""
-    rng = np.random.default_rng(REPORT_SEED)
-    out_dir.mkdir(parents=True, exist_ok=True)
+def figure_rng(figure: FigureSpec, purpose: str) -> np.random.Generator:
+    return seeded_rng(f"figure/{figure.id}/{purpose}")
+
+
+def build_sections(suites: list[Suite], store: ResultStore, out_dir: Path) -> list[SuiteSection]:
+    """Evaluate and draw everything of `suites`, writing images under `out_dir/figures`."""
+    images_dir = out_dir / "figures"
     sections = []
     for suite in suites:
         declarations = load_declarations(suite)
         data = SuiteData(suite, store)
-        claims = [evaluate_claim(claim, data, rng) for claim in declarations.claims]
+        claims = [evaluate_claim(claim, data) for claim in declarations.claims]
+        plots = {c.claim.id: paths[0] for c in claims if (paths := render_improvement(c, images_dir))}
         figures = []
         for figure in declarations.figures:
-            images = render_figure(figure, data, out_dir / "figures", rng)
-            rows = summarize_figure(figure, data, rng)
-            figures.append(FigureSection(suite, figure, images, rows, [c for c in claims if c.claim.figure == figure.id]))
-        attached = {id(c) for f in figures for c in f.claims}
-        sections.append(SuiteSection(suite, data, figures, [c for c in claims if id(c) not in attached]))
+            images, ragged = render_figure(figure, data, images_dir, figure_rng(figure, "curves"))
+            header, rows = figure_table(figure, data, figure_rng(figure, "table"))
+            profile = [] if figure.sweep_param is not None else render_profile(figure, data, images_dir, figure_rng(figure, "profile"))
+            attached = [c for c in claims if c.claim.figure == figure.id]
+            figures.append(FigureSection(suite, figure, images, header, rows, attached, profile, ragged))
+        attached_ids = {id(c) for f in figures for c in f.claims}
+        sections.append(SuiteSection(suite, data, figures, [c for c in claims if id(c) not in attached_ids], plots))
+    return sections
+
+
+def build_report(suites: list[Suite], store: ResultStore, out_dir: Path) -> Path:
+    """Render everything into `out_dir`; returns the path of `index.html`."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    sections = build_sections(suites, store, out_dir)
     (out_dir / "index.md").write_text(_markdown(sections, out_dir))
     index = out_dir / "index.html"
     index.write_text(_html(sections, out_dir))
@@ -102,11 +126,13 @@ def _md_table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
     return "\n".join(lines)
 
 
-def _md_claims(claims: list[ClaimResult]) -> list[str]:
+def _md_claims(claims: list[ClaimResult], plots: dict[str, Path], out_dir: Path) -> list[str]:
     out = []
     for result in claims:
         c = result.claim
         out.append(f"- **{c.id}** ({c.section}) — *{c.text}* → **{result.verdict.upper()}**")
+        if c.id in plots:
+            out.append(f"  - ![{c.id} probability of improvement]({plots[c.id].relative_to(out_dir)})")
         for check in result.checks:
             seeds = ", ".join(f"{k} {v}" for k, v in check.seeds.items())
             out.append(f"  - {check.description}: {check.verdict}; {check.reason}; seeds: {seeds}")
@@ -125,12 +151,14 @@ def _markdown(sections: list[SuiteSection], out_dir: Path) -> str:
             lines += [suite.file.description, ""]
         for f in section.figures:
             lines += [f"### {f.figure.title}", "", f"![{f.figure.id}]({f.images[0].relative_to(out_dir)})", ""]
-            if f.figure.caption:
-                lines += [f.figure.caption, ""]
-            lines += [_md_table(HEADER, [r.cells() for r in f.rows]), ""]
-            lines += _md_claims(f.claims) + [""]
+            if f.caption:
+                lines += [f.caption, ""]
+            lines += [_md_table(f.header, f.rows), ""]
+            if f.profile:
+                lines += [f"![{f.figure.id} performance profile]({f.profile[0].relative_to(out_dir)})", ""]
+            lines += _md_claims(f.claims, section.improvement_plots, out_dir) + [""]
         if section.other_claims:
-            lines += ["### Other claims", ""] + _md_claims(section.other_claims) + [""]
+            lines += ["### Other claims", ""] + _md_claims(section.other_claims, section.improvement_plots, out_dir) + [""]
         missing = [r for r in _runs_table(section) if r[-1] == "MISSING"]
         lines += [f"Runs: {len(section.data.runs) - len(missing)} of {len(section.data.runs)} done."]
         if missing:
@@ -163,7 +191,7 @@ def _html_table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
-def _html_claims(claims: list[ClaimResult]) -> str:
+def _html_claims(claims: list[ClaimResult], plots: dict[str, Path], out_dir: Path) -> str:
     if not claims:
         return ""
     items = []
@@ -175,9 +203,10 @@ def _html_claims(claims: list[ClaimResult]) -> str:
             for k in result.checks
         )
         missing = f"<li class='missing'>missing runs: {_h(', '.join(result.missing_runs))}</li>" if result.missing_runs else ""
+        plot = f"<br><img src='{_h(plots[c.id].relative_to(out_dir))}' alt='{_h(c.id)} probability of improvement'>" if c.id in plots else ""
         items.append(
             f"<li><b>{_h(c.id)}</b> <small>({_h(c.section)})</small> <i>{_h(c.text)}</i> → "
-            f"<span class='{result.verdict}'>{result.verdict.upper()}</span><ul>{checks}{missing}</ul></li>"
+            f"<span class='{result.verdict}'>{result.verdict.upper()}</span><ul>{checks}{missing}</ul>{plot}</li>"
         )
     return "<h4>Claims</h4><ul>" + "".join(items) + "</ul>"
 
@@ -195,12 +224,14 @@ def _html(sections: list[SuiteSection], out_dir: Path) -> str:
         for f in section.figures:
             parts.append(f"<h3>{_h(f.figure.title)}</h3>")
             parts.append(f"<img src='{_h(f.images[0].relative_to(out_dir))}' alt='{_h(f.figure.id)}'>")
-            if f.figure.caption:
-                parts.append(f"<p><small>{_h(f.figure.caption)}</small></p>")
-            parts.append(_html_table(HEADER, [r.cells() for r in f.rows]))
-            parts.append(_html_claims(f.claims))
+            if f.caption:
+                parts.append(f"<p><small>{_h(f.caption)}</small></p>")
+            parts.append(_html_table(f.header, f.rows))
+            if f.profile:
+                parts.append(f"<details><summary>Performance profile</summary><img src='{_h(f.profile[0].relative_to(out_dir))}' alt='{_h(f.figure.id)} performance profile'></details>")
+            parts.append(_html_claims(f.claims, section.improvement_plots, out_dir))
         if section.other_claims:
-            parts.append(_html_claims(section.other_claims))
+            parts.append(_html_claims(section.other_claims, section.improvement_plots, out_dir))
         parts.append("<details><summary>Runs</summary>")
         parts.append(_html_table(("run id", "label", "env", "seed", "status"), _runs_table(section)))
         parts.append("</details>")

@@ -6,13 +6,13 @@ whose selection matches no run is an error naming the file and the key path.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator, model_validator
 
 from harness.errors import ReachbenchError
-from harness.reports.metrics import MetricSpec
-from harness.suite import SELECTABLE, Suite, matches
+from harness.reports.metrics import MetricSpec, higher_is_better
+from harness.suite import SELECTABLE, Suite, SuiteRun, matches
 from harness.validation import validate
 
 Selection = dict[str, str | int | float | bool | list[Any]]
@@ -33,16 +33,75 @@ class PanelSpec(BaseModel):
     curves: list[CurveSpec] = Field(min_length=1)
 
 
+CurveY = Literal["return", "success", "eval_success", "eval_return", "eval_reached"]
+SWEEP_PREFIX = "params."
+
+
 class FigureSpec(BaseModel):
+    """A curve figure (`x: episodes|steps`, `y` a curve quantity) or a sweep figure
+    (`x: params.<name>`, `y` a per-run metric: the mean over seeds at each value of the param)."""
+
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     id: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     title: str
     caption: str = ""
-    x: Literal["episodes", "steps"] = Field(default="episodes", description="training episodes (as the paper) or real env steps")
-    y: Literal["return", "success", "eval_success", "eval_return"] = "return"
+    x: str = Field(
+        default="episodes",
+        pattern=r"^(episodes|steps|params\.[A-Za-z0-9_]+)$",
+        description="training episodes (as the paper), real env steps, or params.<name>: a sweep figure",
+    )
+    y: CurveY | MetricSpec = Field(
+        default="return",
+        description=(
+            "curve figures: return | success (training episodes) | eval_success | eval_return | eval_reached "
+            "(evaluation reachability, section 4.3.4); sweep figures: a per-run metric, by name or as a dict"
+        ),
+    )
+    xscale: Literal["linear", "log"] = "linear"
     smooth: int = Field(default=1, ge=1, description="moving-average window over episodes")
     panels: list[PanelSpec] = Field(min_length=1)
+
+    @field_validator("y", mode="before")
+    @classmethod
+    def _y_by_kind(cls, value: Any, info: ValidationInfo) -> Any:
+        """A sweep figure names its metric by name or dict; a curve figure names a curve quantity."""
+        sweep = str(info.data.get("x", "")).startswith(SWEEP_PREFIX)
+        if sweep:
+            raw = {"name": value} if isinstance(value, str) else value
+            # Validated here, so an error names the metric's key rather than every union member.
+            try:
+                return MetricSpec.model_validate(raw)
+            except ValidationError as error:
+                problems = "; ".join(f"{'.'.join(map(str, e['loc'])) or 'metric'}: {e['msg']}" for e in error.errors())
+                raise ValueError(f"a sweep figure's y is a per-run metric ({problems})") from None
+        if value not in get_args(CurveY):
+            raise ValueError(
+                f"{value!r} is not a curve quantity (allowed: {', '.join(get_args(CurveY))}; "
+                "a per-run metric needs a sweep figure, x: params.<name>)"
+            )
+        return value
+
+    @model_validator(mode="after")
+    def _y_fits_x(self) -> "FigureSpec":
+        if self.sweep_param is None and isinstance(self.y, MetricSpec):
+            raise ValueError("y: a metric belongs to a sweep figure (x: params.<name>); curve figures take return, success, eval_success, eval_return or eval_reached")
+        if self.sweep_param is not None:
+            if not isinstance(self.y, MetricSpec):
+                raise ValueError("y: a sweep figure's y is a per-run metric")
+            if not self.y.per_run:
+                raise ValueError(f"y: {self.y.name} is not a metric of one run")
+        return self
+
+    @property
+    def sweep_param(self) -> str | None:
+        """The swept param's name for a sweep figure, else None."""
+        return self.x[len(SWEEP_PREFIX) :] if self.x.startswith(SWEEP_PREFIX) else None
+
+    @property
+    def metric(self) -> MetricSpec:
+        assert isinstance(self.y, MetricSpec), "only sweep figures have a metric"
+        return self.y
 
 
 def _metric_from_name(value: Any) -> Any:
@@ -60,8 +119,27 @@ class CheckSpec(BaseModel):
     )
     better: Selection | None = None
     worse: Selection | None = None
-    relation: Literal["better", "not_worse"] = Field(default="better", description="not_worse: within `margin`")
-    margin: float = Field(default=0.0, ge=0)
+    relation: Literal["better", "not_worse", "ratio"] = Field(
+        default="better",
+        description=(
+            "better: P(improvement) above 0.5 and the oriented mean difference above the margin; "
+            "not_worse: the difference's interval above -margin; ratio: the interval of "
+            "mean(better) / mean(worse) at most `max_ratio` (lower-is-better metrics: 'much faster' "
+            "is max_ratio 0.667) or at least `min_ratio` (higher-is-better metrics)"
+        ),
+    )
+    margin: float = Field(default=0.0, ge=0, description="better / not_worse: in the metric's units, scaled by margin_scale")
+    margin_scale: Literal["absolute", "horizon", "worse_mean"] = Field(
+        default="absolute",
+        description=(
+            "absolute: margin in the metric's units; horizon: margin x the runs' episode length (a sparse "
+            "return ranges from -horizon to 0, so margin is a fraction of that whole range); worse_mean: "
+            "margin x |mean of the worse side| (a relative margin: FetchReach returns are best at 0, so for a "
+            "dense return, which has no fixed floor, it is a fraction of the reference's distance from the best)"
+        ),
+    )
+    max_ratio: float | None = Field(default=None, gt=0, description="ratio: mean(better) <= max_ratio x mean(worse)")
+    min_ratio: float | None = Field(default=None, gt=0, description="ratio: mean(better) >= min_ratio x mean(worse)")
     select: Selection | None = None
     at_least: float | None = None
     at_most: float | None = None
@@ -82,7 +160,25 @@ class CheckSpec(BaseModel):
             raise ValueError("worse_metric must be the same metric as metric (other parameters only)")
         if threshold and (self.select is None or (self.at_least is None) == (self.at_most is None)):
             raise ValueError("a threshold needs select and exactly one of at_least, at_most")
+        if threshold and (self.relation != "better" or self.margin or self.margin_scale != "absolute"):
+            raise ValueError("relation, margin and margin_scale belong to a comparison")
+        ratios = (self.max_ratio, self.min_ratio)
+        if self.relation != "ratio" and ratios != (None, None):
+            raise ValueError("max_ratio and min_ratio need relation: ratio")
+        if self.relation == "ratio":
+            self._check_ratio()
         return self
+
+    def _check_ratio(self) -> None:
+        if (self.max_ratio is None) == (self.min_ratio is None):
+            raise ValueError("relation ratio needs exactly one of max_ratio, min_ratio")
+        if self.margin or self.margin_scale != "absolute":
+            raise ValueError("relation ratio takes max_ratio or min_ratio, not margin")
+        lower_is_better = not higher_is_better(self.metric)
+        if lower_is_better and self.max_ratio is None:
+            raise ValueError(f"{self.metric.name} is lower-is-better: its ratio bound is max_ratio")
+        if not lower_is_better and self.min_ratio is None:
+            raise ValueError(f"{self.metric.name} is higher-is-better: its ratio bound is min_ratio")
 
     def selections(self) -> dict[str, Selection]:
         pairs = {"better": self.better, "worse": self.worse, "select": self.select}
@@ -114,6 +210,36 @@ def _require_match(suite: Suite, selection: Selection, where: str) -> None:
         raise ReachbenchError(f"{suite.path}: {where}: selection {dict(selection)} matches no run of the suite{hint}")
 
 
+def _selected(suite: Suite, selection: Selection) -> list[SuiteRun]:
+    return [run for run in suite.runs if matches(run.selectors(), selection)]
+
+
+def _require_axis(suite: Suite, selection: Selection, param: str, where: str) -> None:
+    """A sweep's selection must take its runs at two or more values of `params.<param>`."""
+    runs = _selected(suite, selection)
+    values = {repr(run.config.params[param]) for run in runs if param in run.config.params}
+    if len(values) < 2 or any(param not in run.config.params for run in runs):
+        found = f"values found: {', '.join(sorted(values))}" if values else "no run has that param"
+        raise ReachbenchError(
+            f"{suite.path}: {where}: 'params.{param}' is not an axis of the runs selected by {dict(selection)} "
+            f"({found}); a sweep needs its selection to match runs at two or more values of it"
+        )
+
+
+def _check_sweeps(suite: Suite, check: CheckSpec, where: str) -> None:
+    for side, metric in (("better", check.metric), ("worse", check.worse_metric or check.metric), ("select", check.metric)):
+        selection = check.selections().get(side)
+        if selection is not None and metric.param is not None:
+            _require_axis(suite, selection, metric.param, f"{where}.metric.param")
+    if check.margin_scale == "horizon":
+        horizons = {run.config.env.horizon for s in check.selections().values() for run in _selected(suite, s)}
+        if len(horizons) > 1:
+            raise ReachbenchError(
+                f"{suite.path}: {where}.margin_scale: horizon needs one episode length on both sides "
+                f"(found {', '.join(map(str, sorted(horizons)))})"
+            )
+
+
 def load_declarations(suite: Suite) -> Declarations:
     """Validate the suite's `figures:` and `claims:` and check every selection matches runs."""
     figures = [validate(FigureSpec, raw, f"{suite.path}: figures[{i}]") for i, raw in enumerate(suite.file.figures)]
@@ -123,6 +249,8 @@ def load_declarations(suite: Suite) -> Declarations:
         for p, panel in enumerate(figure.panels):
             for c, curve in enumerate(panel.curves):
                 _require_match(suite, curve.select, f"figures[{i}].panels[{p}].curves[{c}].select")
+                if figure.sweep_param is not None:
+                    _require_axis(suite, curve.select, figure.sweep_param, f"figures[{i}].x (panels[{p}].curves[{c}])")
     for i, claim in enumerate(claims):
         if claim.figure is not None and claim.figure not in figure_ids:
             raise ReachbenchError(
@@ -131,4 +259,5 @@ def load_declarations(suite: Suite) -> Declarations:
         for k, check in enumerate(claim.checks):
             for key, selection in check.selections().items():
                 _require_match(suite, selection, f"claims[{i}].checks[{k}].{key}")
+            _check_sweeps(suite, check, f"claims[{i}].checks[{k}]")
     return Declarations(figures=figures, claims=claims)

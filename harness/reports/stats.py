@@ -6,8 +6,10 @@ results are reproducible and nothing depends on hidden state.
 
 from __future__ import annotations
 
+import hashlib
 import warnings
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -101,3 +103,89 @@ def moving_average(values: np.ndarray, window: int) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         result = (cumulative - shifted) / (counts - shifted_counts)
     return np.where(np.isnan(values), np.nan, result)
+
+
+def seeded_rng(key: str) -> np.random.Generator:
+    """A generator that depends only on `key` (a claim check's or a figure's id), so an
+    interval never depends on which other figures or claims were computed before it."""
+    digest = hashlib.sha256(key.encode()).digest()
+    return np.random.default_rng(np.random.SeedSequence(list(np.frombuffer(digest, dtype=np.uint32))))
+
+
+def interquartile_mean(values: np.ndarray) -> float:
+    """Mean of the middle 50% of the values: the lowest and the highest floor(n/4) are
+    dropped (scipy's trim_mean(values, 0.25), which rliable's IQM uses)."""
+    ordered = np.sort(np.asarray(values, dtype=float).reshape(-1))
+    if len(ordered) == 0:
+        return float("nan")
+    cut = len(ordered) // 4
+    return float(ordered[cut : len(ordered) - cut].mean())
+
+
+def stratified_bootstrap_ci(
+    scores: np.ndarray,
+    statistic: Callable[[np.ndarray], float],
+    rng: np.random.Generator,
+    confidence: float = 0.95,
+    resamples: int = DEFAULT_RESAMPLES,
+) -> Interval:
+    """`statistic` of a (runs, tasks) score matrix with rliable's stratified bootstrap: the
+    runs of each task (column) are resampled independently, so every resample keeps every
+    task. A 1-d array is one task."""
+    scores = np.asarray(scores, dtype=float)
+    scores = scores[:, None] if scores.ndim == 1 else scores
+    runs, tasks = scores.shape
+    if runs == 0:
+        return Interval(float("nan"), float("nan"), float("nan"))
+    rows = rng.integers(0, runs, size=(resamples, runs, tasks))
+    boot = np.array([statistic(scores[rows[b], np.arange(tasks)]) for b in range(resamples)])
+    tail = (1.0 - confidence) / 2.0 * 100.0
+    low, high = np.percentile(boot, [tail, 100.0 - tail])
+    return Interval(statistic(scores), float(low), float(high))
+
+
+def iqm_interval(values: np.ndarray, rng: np.random.Generator, confidence: float = 0.95) -> Interval:
+    """IQM over seeds with a stratified-bootstrap interval (one task: the seeds are resampled)."""
+    return stratified_bootstrap_ci(np.asarray(values, dtype=float).reshape(-1), interquartile_mean, rng, confidence)
+
+
+def performance_profile(scores: np.ndarray, taus: np.ndarray) -> np.ndarray:
+    """rliable's run-score distribution: for each tau, the fraction of runs whose score is
+    strictly above tau."""
+    scores = np.asarray(scores, dtype=float).reshape(-1)
+    taus = np.asarray(taus, dtype=float)
+    if len(scores) == 0:
+        return np.full(taus.shape, np.nan)
+    return (scores[None, :] > taus[:, None]).mean(axis=1)
+
+
+def performance_profile_ci(
+    scores: np.ndarray, taus: np.ndarray, rng: np.random.Generator, confidence: float = 0.95,
+    resamples: int = DEFAULT_RESAMPLES,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The profile with a pointwise bootstrap band over runs: (profile, low, high)."""
+    scores = np.asarray(scores, dtype=float).reshape(-1)
+    profile = performance_profile(scores, taus)
+    if len(scores) == 0:
+        return profile, profile.copy(), profile.copy()
+    resampled = scores[rng.integers(0, len(scores), size=(resamples, len(scores)))]
+    boot = (resampled[:, None, :] > np.asarray(taus, dtype=float)[None, :, None]).mean(axis=2)
+    tail = (1.0 - confidence) / 2.0 * 100.0
+    low, high = np.percentile(boot, [tail, 100.0 - tail], axis=0)
+    return profile, low, high
+
+
+def ratio_ci(
+    x: np.ndarray, y: np.ndarray, rng: np.random.Generator, confidence: float = 0.95, resamples: int = DEFAULT_RESAMPLES
+) -> Interval:
+    """mean(X) / mean(Y) with a bootstrap interval over the seeds of each group; both
+    groups must be positive (a ratio of a sign-changing mean means nothing)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if (x <= 0).any() or (y <= 0).any():
+        raise ValueError("ratio_ci needs positive values on both sides")
+    xi = rng.integers(0, len(x), size=(resamples, len(x)))
+    yi = rng.integers(0, len(y), size=(resamples, len(y)))
+    boot = x[xi].mean(axis=1) / y[yi].mean(axis=1)
+    tail = (1.0 - confidence) / 2.0 * 100.0
+    low, high = np.percentile(boot, [tail, 100.0 - tail])
+    return Interval(float(x.mean() / y.mean()), float(low), float(high))
