@@ -14,16 +14,15 @@ and `gym.make(env_id, goal="fixed")` works as it does for upstream's `reward_typ
 
 from __future__ import annotations
 
-from typing import Any
-
 import gymnasium as gym
 
-from harness.envs.task import GoalMode, ReachTask, RewardType
+from harness.envs.task import GoalMode, RewardType
 
 NAMESPACE = "reachbench"
 DEFAULT_EPISODE_STEPS = 50
 _SIM_INFIX = {"mujoco": "", "pybullet": "Bullet"}
-_ENTRY_POINTS = {"mujoco": f"{__name__}:make_mujoco", "pybullet": f"{__name__}:make_pybullet"}
+# Strings: gymnasium imports the simulator only when an id is made.
+_ENTRY_POINTS = {"mujoco": "harness.envs.gym_envs:make_mujoco", "pybullet": "harness.envs.gym_envs:make_pybullet"}
 
 
 def env_id(sim: str, reward: RewardType, goal: GoalMode) -> str:
@@ -42,28 +41,6 @@ def variants() -> list[tuple[str, RewardType, GoalMode]]:
 
 def registered_ids() -> list[str]:
     return [env_id(*variant) for variant in variants()]
-
-
-def make_mujoco(reward: RewardType = "sparse", goal: GoalMode = "random", **kwargs: Any) -> gym.Env:
-    """Entry point of the MuJoCo ids: FetchReach-v4's physics with the ReachTask's goals."""
-    from harness.envs.mujoco_fetch import TaskFetchReachEnv
-
-    class FloatRewardFetchReachEnv(TaskFetchReachEnv):
-        """Steps return a Python float reward, as gymnasium's API (and SB3's env checker)
-        asks; FetchReach-v4 returns the vectorised reward's numpy float32 scalar."""
-
-        def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-            observation, reward, terminated, truncated, info = super().step(action)
-            return observation, float(reward), terminated, truncated, info
-
-    return FloatRewardFetchReachEnv(ReachTask(reward=reward, goal=goal), **kwargs)
-
-
-def make_pybullet(reward: RewardType = "sparse", goal: GoalMode = "random", **kwargs: Any) -> gym.Env:
-    """Entry point of the PyBullet ids: the headless port."""
-    from harness.envs.pybullet_fetch import BulletFetchReachEnv
-
-    return BulletFetchReachEnv(ReachTask(reward=reward, goal=goal), **kwargs)
 
 
 def register_all() -> None:
