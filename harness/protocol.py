@@ -166,6 +166,21 @@ class RealStepRecorder(gym.Wrapper):
 
 
 @dataclass(frozen=True)
+class EvalEpisode:
+    """One evaluation goal's episode: where the grip went and where the goal was."""
+
+    goal_index: int
+    ret: float
+    success: bool
+    reached: bool
+    final_distance: float
+    #: (horizon + 1, 3): the grip after reset, then after every step.
+    grip: np.ndarray
+    #: (3,): the goal, fixed for the episode.
+    goal: np.ndarray
+
+
+@dataclass(frozen=True)
 class EvalResult:
     step: int
     episodes: int
@@ -176,6 +191,8 @@ class EvalResult:
     #: Section 4.3.4's sparse criterion: the goal was reached at some step (return > -T).
     reached_rate: float
     reached: list[bool]
+    #: One per evaluation goal, in goal order.
+    trajectories: list[EvalEpisode]
 
 
 def evaluation_seeds(seed: int, count: int) -> list[int]:
@@ -189,7 +206,8 @@ def stack_observations(observations: list[dict[str, np.ndarray]]) -> Observation
 
 
 class Evaluator:
-    """Runs `predict` on one full-horizon episode per evaluation goal, all in lockstep."""
+    """Runs `predict` on one full-horizon episode per evaluation goal, all in lockstep, and
+    keeps each goal's grip path (what the log's `/evaluation_episodes` and the renderer use)."""
 
     def __init__(self, spec: EnvSpec, episodes: int, seed: int) -> None:
         self.spec = spec
@@ -201,8 +219,12 @@ class Evaluator:
         returns = np.zeros(len(self.envs))
         successes = np.zeros(len(self.envs), dtype=bool)
         reached = np.zeros(len(self.envs), dtype=bool)
+        goals = np.array([o["desired_goal"] for o in observations], dtype=np.float64)
+        # grips[t, i]: goal i's grip after t steps; the trajectories the log and the renderer replay.
+        grips = np.empty((self.spec.horizon + 1, len(self.envs), 3))
+        grips[0] = [o["achieved_goal"] for o in observations]
         action_shape = self.envs[0].action_space.shape
-        for _ in range(self.spec.horizon):
+        for t in range(1, self.spec.horizon + 1):
             actions = np.asarray(predict(stack_observations(observations)))
             if actions.shape != (len(self.envs), *action_shape):
                 raise ReachbenchError(
@@ -213,7 +235,15 @@ class Evaluator:
                 returns[i] += float(reward)
                 successes[i] = bool(info.get("is_success", False))
                 reached[i] |= successes[i]
+                grips[t, i] = observations[i]["achieved_goal"]
         distances = [float(goal_distance(o["achieved_goal"], o["desired_goal"])) for o in observations]
+        trajectories = [
+            EvalEpisode(
+                goal_index=i, ret=float(returns[i]), success=bool(successes[i]), reached=bool(reached[i]),
+                final_distance=distances[i], grip=grips[:, i].copy(), goal=goals[i],
+            )
+            for i in range(len(self.envs))
+        ]
         return EvalResult(
             step=step,
             episodes=train_episodes,
@@ -223,6 +253,7 @@ class Evaluator:
             successes=[bool(s) for s in successes],
             reached_rate=float(reached.mean()),
             reached=[bool(r) for r in reached],
+            trajectories=trajectories,
         )
 
     def close(self) -> None:

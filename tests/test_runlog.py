@@ -8,12 +8,15 @@ import textwrap
 import time
 from pathlib import Path
 
+import jsonschema
 import numpy as np
+import pytest
+from mcap.reader import make_reader
 
 from harness.config import resolve_run_config
 from harness.protocol import EpisodeRecord
 from harness.run import execute_run
-from harness.runlog.reader import load_results, read_run
+from harness.runlog.reader import load_results, read_evaluation_episodes, read_run
 from harness.runlog.writer import RunLogWriter, process_alive, remove_stale_partials
 
 
@@ -45,9 +48,14 @@ def test_stock_mcap_reader_opens_the_log_without_project_code(results_dir):
     # -S: no site-packages .pth files, so the editable install of the project is invisible.
     out = subprocess.run([sys.executable, "-S", "-c", script], capture_output=True, text=True, check=True, cwd="/")
     found = json.loads(out.stdout)
-    assert found["schemas"] == ["reachbench.Episode", "reachbench.Evaluation", "reachbench.Record"]
+    assert found["schemas"] == [
+        "foxglove.SceneUpdate", "reachbench.Episode", "reachbench.Evaluation",
+        "reachbench.EvaluationEpisode", "reachbench.Record",
+    ]
     assert found["counts"]["/episodes"] == 3
     assert found["counts"]["/evaluations"] == 4
+    assert found["counts"]["/evaluation_episodes"] == 4 * 3  # every goal of every evaluation
+    assert found["counts"]["/foxglove/evaluation"] == 4
     assert found["compression"] == "zstd"
     run = found["meta"]["run"]
     config = json.loads(run["config"])
@@ -56,6 +64,40 @@ def test_stock_mcap_reader_opens_the_log_without_project_code(results_dir):
     assert {"gymnasium-robotics", "mujoco", "pybullet", "torch", "stable-baselines3"} <= set(versions)
     assert "git_commit" in json.loads(run["provenance"])
     assert len(found["first"]["grip"]) == 21
+
+
+def test_every_message_validates_against_the_schema_its_log_embeds(results_dir):
+    path = execute_run(_config(), results_dir)
+    seen = set()
+    with open(path, "rb") as stream:
+        for schema, channel, message in make_reader(stream).iter_messages():
+            jsonschema.validate(json.loads(message.data), json.loads(schema.data))
+            seen.add(channel.topic)
+    assert seen == {"/episodes", "/evaluations", "/evaluation_episodes", "/foxglove/evaluation"}
+
+
+def test_evaluation_episodes_record_each_goals_grip_path(results_dir):
+    path = execute_run(_config(), results_dir)
+    log, episodes = read_run(path), read_evaluation_episodes(path)
+    assert len(log.evaluations) == 4 and "grip" not in log.evaluations.columns  # read_run leaves the paths out
+    assert sorted(episodes.step.unique()) == [0, 20, 40, 60] and len(episodes) == 12
+    for evaluation in log.evaluations.itertuples():
+        rows = episodes[episodes.step == evaluation.step].sort_values("goal_index")
+        assert rows.goal_index.tolist() == [0, 1, 2]
+        assert rows.success.tolist() == evaluation.successes and rows.reached.tolist() == evaluation.reached
+        assert rows.final_distance.mean() == pytest.approx(evaluation.mean_final_distance)
+        assert rows["return"].mean() == pytest.approx(evaluation.mean_return)
+    for row in episodes.itertuples():
+        grip = np.asarray(row.grip)
+        assert grip.shape == (21, 3)  # reset, then the 20 steps of the horizon
+        assert np.linalg.norm(grip[-1] - np.asarray(row.goal)) == pytest.approx(row.final_distance, abs=2e-4)
+    # Every evaluation starts from the same reset, and the same seeded goals.
+    first = episodes[episodes.step == 0].sort_values("goal_index")
+    last = episodes[episodes.step == 60].sort_values("goal_index")
+    np.testing.assert_array_equal(np.stack(first.goal), np.stack(last.goal))
+    assert len({tuple(g) for g in first.goal}) == 3
+    # The oracle moves the grip from its start to within the success radius of each goal.
+    assert all(np.linalg.norm(np.asarray(g)[-1] - np.asarray(g)[0]) > 0.01 for g in last.grip) and all(last.success)
 
 
 def test_an_unfinished_log_never_looks_finished(results_dir):

@@ -14,7 +14,7 @@ from mcap.reader import make_reader
 from zstandard import ZstdError
 
 from harness.errors import ReachbenchError
-from harness.runlog.schema import RUN_METADATA, SUMMARY_METADATA
+from harness.runlog.schema import EVALUATION_EPISODES, RUN_METADATA, SUMMARY_METADATA
 from harness.runlog.writer import FINISHED_SUFFIX
 
 
@@ -40,6 +40,9 @@ def _records_frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
 
 
 def read_run(path: str | Path) -> RunLog:
+    """The run's metadata and its per-episode, per-evaluation and training records. The
+    evaluation trajectories (`read_evaluation_episodes`) and the Foxglove scenes are not
+    parsed here: reports never need them."""
     path = Path(path)
     rows: dict[str, list[dict[str, Any]]] = {"/episodes": [], "/evaluations": [], "/losses": [], "/model": []}
     meta: dict[str, Any] = {}
@@ -47,8 +50,8 @@ def read_run(path: str | Path) -> RunLog:
     try:
         with open(path, "rb") as stream:
             reader = make_reader(stream)
-            for _, channel, message in reader.iter_messages():
-                rows.setdefault(channel.topic, []).append(json.loads(message.data))
+            for _, channel, message in reader.iter_messages(topics=list(rows)):
+                rows[channel.topic].append(json.loads(message.data))
             for record in reader.iter_metadata():
                 if record.name == RUN_METADATA:
                     meta = dict(record.metadata)
@@ -68,6 +71,18 @@ def read_run(path: str | Path) -> RunLog:
         losses=_records_frame(rows["/losses"]),
         model=_records_frame(rows["/model"]),
     )
+
+
+def read_evaluation_episodes(path: str | Path) -> pd.DataFrame:
+    """Every evaluation goal's episode of a run, one row each: step, goal_index, return,
+    success, reached, final_distance, grip ((horizon + 1) x 3 list) and goal."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as stream:
+            rows = [json.loads(m.data) for _, _, m in make_reader(stream).iter_messages(topics=[EVALUATION_EPISODES])]
+    except (OSError, ValueError, struct.error, McapError, ZstdError) as error:
+        raise ReachbenchError(f"{path}: not a readable run log ({error})") from None
+    return pd.DataFrame(rows)
 
 
 def run_columns(config: dict[str, Any]) -> dict[str, Any]:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from harness.runlog.foxglove_schema import SCENE_UPDATE_SCHEMA
+
 _ARRAY_3D = {
     "type": "array",
     "description": "one [x, y, z] per recorded state, the reset state first",
@@ -47,6 +49,23 @@ EVALUATION_SCHEMA: dict[str, Any] = {
     "required": ["step", "success_rate", "mean_return"],
 }
 
+EVALUATION_EPISODE_SCHEMA: dict[str, Any] = {
+    "title": "reachbench.EvaluationEpisode",
+    "type": "object",
+    "description": "one evaluation goal's episode, written right after its /evaluations message",
+    "properties": {
+        "step": {"type": "integer", "description": "real steps when evaluated (the /evaluations message's step)"},
+        "goal_index": {"type": "integer", "description": "which evaluation goal, from 0 (the same goals at every evaluation)"},
+        "return": {"type": "number"},
+        "success": {"type": "boolean", "description": "is_success at the last step"},
+        "reached": {"type": "boolean", "description": "is_success at some step (section 4.3.4)"},
+        "final_distance": {"type": "number", "description": "grip-goal distance at the end, m"},
+        "grip": _ARRAY_3D,
+        "goal": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3, "description": "[x, y, z], fixed for the episode"},
+    },
+    "required": ["step", "goal_index", "return", "success", "reached", "final_distance", "grip", "goal"],
+}
+
 RECORD_SCHEMA: dict[str, Any] = {
     "title": "reachbench.Record",
     "type": "object",
@@ -59,11 +78,17 @@ RECORD_SCHEMA: dict[str, Any] = {
     "required": ["step", "values"],
 }
 
+EVALUATION_EPISODES = "/evaluation_episodes"
+# Foxglove's well-known schema, JSON-encoded: its 3D panel draws these (see harness.runlog.foxglove).
+FOXGLOVE_EVALUATION = "/foxglove/evaluation"
+
 CHANNELS: dict[str, dict[str, Any]] = {
     "/episodes": EPISODE_SCHEMA,
     "/evaluations": EVALUATION_SCHEMA,
+    EVALUATION_EPISODES: EVALUATION_EPISODE_SCHEMA,
     "/losses": RECORD_SCHEMA,
     "/model": RECORD_SCHEMA,
+    FOXGLOVE_EVALUATION: SCENE_UPDATE_SCHEMA,
 }
 
 RUN_METADATA = "run"

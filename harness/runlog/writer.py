@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING, Any
 
 from mcap.writer import CompressionType, Writer
 
-from harness.runlog.schema import CHANNELS, RUN_METADATA, SUMMARY_METADATA
+from harness.runlog.foxglove import evaluation_scene
+from harness.runlog.schema import CHANNELS, EVALUATION_EPISODES, FOXGLOVE_EVALUATION, RUN_METADATA, SUMMARY_METADATA
 
 if TYPE_CHECKING:
     from harness.config import RunConfig
@@ -119,10 +120,13 @@ class RunLogWriter:
         self._writer.start(profile="reachbench", library="reachbench")
         self._channels: dict[str, int] = {}
         self._sequence = 0
+        schema_ids: dict[str, int] = {}  # one schema record per schema, however many channels use it
         for topic, schema in CHANNELS.items():
-            schema_id = self._writer.register_schema(
-                name=schema["title"], encoding="jsonschema", data=_json(schema)
-            )
+            if schema["title"] not in schema_ids:
+                schema_ids[schema["title"]] = self._writer.register_schema(
+                    name=schema["title"], encoding="jsonschema", data=_json(schema)
+                )
+            schema_id = schema_ids[schema["title"]]
             self._channels[topic] = self._writer.register_channel(
                 topic=topic, message_encoding="json", schema_id=schema_id
             )
@@ -139,8 +143,8 @@ class RunLogWriter:
             },
         )
 
-    def _add(self, topic: str, payload: dict[str, Any]) -> None:
-        now = time.time_ns()
+    def _add(self, topic: str, payload: dict[str, Any], log_time: int | None = None) -> None:
+        now = time.time_ns() if log_time is None else log_time
         self._writer.add_message(
             channel_id=self._channels[topic], log_time=now, publish_time=now,
             data=_json(payload), sequence=self._sequence,
@@ -167,6 +171,9 @@ class RunLogWriter:
         )
 
     def evaluation(self, result: EvalResult) -> None:
+        """The evaluation's summary, then each goal's episode, then the Foxglove scene, all
+        at one log time."""
+        now = time.time_ns()
         self._add(
             "/evaluations",
             {
@@ -179,7 +186,25 @@ class RunLogWriter:
                 "reached_rate": result.reached_rate,
                 "reached": result.reached,
             },
+            now,
         )
+        for episode in result.trajectories:
+            self._add(
+                EVALUATION_EPISODES,
+                {
+                    "step": result.step,
+                    "goal_index": episode.goal_index,
+                    "return": episode.ret,
+                    "success": episode.success,
+                    "reached": episode.reached,
+                    "final_distance": episode.final_distance,
+                    # 0.1 mm (the success radius is 50 mm); 5 digits would make these ~20% larger.
+                    "grip": episode.grip.round(4).tolist(),
+                    "goal": episode.goal.round(4).tolist(),
+                },
+                now,
+            )
+        self._add(FOXGLOVE_EVALUATION, evaluation_scene(result, now), now)
 
     def record(self, topic: str, step: int, virtual_steps: int, values: dict[str, float]) -> None:
         self._add(topic, {"step": step, "virtual_steps": virtual_steps, "values": values})

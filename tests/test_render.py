@@ -1,0 +1,67 @@
+"""Rendered frames of a run's final evaluation: the recorded grip paths replayed in each
+simulator, written as an animated GIF and a PNG filmstrip."""
+
+import numpy as np
+import pytest
+from PIL import Image, ImageSequence
+
+from harness.config import resolve_run_config
+from harness.errors import ReachbenchError
+from harness.render import render_run
+from harness.render.frames import frame_steps
+from harness.render.media import filmstrip_columns
+from harness.run import execute_run
+
+WIDTH, HEIGHT, HORIZON, STRIDE, GOALS, COLUMNS = 80, 60, 10, 2, 2, 3
+
+
+def _frames(path):
+    with Image.open(path) as gif:
+        return [np.asarray(frame.convert("RGB"), dtype=np.int16) for frame in ImageSequence.Iterator(gif)]
+
+
+def _red_pixels(frame):
+    """Pixels of the goal marker (a red ball in both simulators)."""
+    r, g, b = frame[..., 0], frame[..., 1], frame[..., 2]
+    return int(np.sum((r > 120) & (r > 2 * g) & (r > 2 * b)))
+
+
+@pytest.mark.parametrize("sim", ["mujoco", "pybullet"])
+def test_a_short_oracle_run_renders_its_final_evaluation(sim, tmp_path):
+    config = resolve_run_config(
+        "oracle", {}, {"sim": sim, "horizon": HORIZON}, 0, {"steps": 2 * HORIZON}, {"every": 0, "episodes": GOALS}
+    )
+    log = execute_run(config, tmp_path / "results")
+    rendering = render_run(log, tmp_path / "render", episodes=GOALS, stride=STRIDE, width=WIDTH, height=HEIGHT, columns=COLUMNS)
+
+    per_episode = len(frame_steps(HORIZON, STRIDE))  # steps 0, 2, ..., 10
+    assert per_episode == 6 and rendering.frames == GOALS * per_episode
+    assert rendering.sim == sim and rendering.goals == [0, 1] and rendering.reached == [True, True]
+    # The arm was put where the log says the grip was (MuJoCo settles to 1 mm; IK is exact).
+    assert rendering.replay_error < 2e-3
+    frames = _frames(rendering.animation)
+    assert len(frames) == rendering.frames and all(f.shape == (HEIGHT, WIDTH, 3) for f in frames)
+    for episode in range(GOALS):
+        shown = frames[episode * per_episode : (episode + 1) * per_episode]
+        changes = [np.abs(b - a).mean() for a, b in zip(shown, shown[1:])]
+        assert sum(c > 0 for c in changes) >= 3  # the picture changes over the episode...
+        assert np.abs(shown[-1] - shown[0]).mean() > 1.0  # ...and the arm ends elsewhere than it started
+        assert _red_pixels(shown[0]) >= 4  # the goal marker is drawn (the grip has not reached it yet)
+    with Image.open(rendering.filmstrip) as strip:
+        assert strip.format == "PNG"
+        assert strip.size == rendering.filmstrip_size == (COLUMNS * (WIDTH + 2) - 2, GOALS * (HEIGHT + 2) - 2)
+        sheet = np.asarray(strip.convert("RGB"), dtype=np.int16)
+    for row in range(GOALS):  # each row starts with the reset frame of its episode
+        first_tile = sheet[row * (HEIGHT + 2) : row * (HEIGHT + 2) + HEIGHT, :WIDTH]
+        assert _red_pixels(first_tile) >= 4
+
+
+def test_filmstrip_columns_spread_over_the_episode():
+    assert filmstrip_columns(6, 3) == [0, 2, 5]
+    assert filmstrip_columns(2, 6) == [0, 1]
+    assert frame_steps(10, 3) == [0, 3, 6, 9, 10]
+
+
+def test_a_missing_log_is_named(tmp_path):
+    with pytest.raises(ReachbenchError, match="nope.mcap: no such run log"):
+        render_run(tmp_path / "nope.mcap", tmp_path)
