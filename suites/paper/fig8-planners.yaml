@@ -1,0 +1,95 @@
+# The planner benchmark of issue 14 (claims C15 and C16a, section 3.3): each planner alone on a
+# frozen learned model. Per seed, every run collects the same 2000 real random-action steps,
+# fits the same T_phi once on them (and, for the TD3 prior, trains a TD3 + HER actor offline
+# on the same data), freezes everything and is evaluated with the planner as the policy.
+# The end-of-run evaluation is the benchmark's number (the start one is the arm standing still).
+# Sparse-cost ties are broken by the summed predicted distance in both planners (tie_break).
+name: fig8-planners
+description: >
+  MPPI (zero prior), random shooting and MPPI seeded by an offline TD3 + HER actor, on a
+  frozen T_phi fit on the same random real data per seed; sparse reward, random goals,
+  50-step episodes; success against the number of sampled sequences (MPPI's K, random
+  shooting's N) from 16 to 4096.
+# Every entry spells out the same data and T_phi settings (data_steps, model_hidden,
+# model_steps), so the runs of a seed share one T_phi.
+algorithms:
+  - name: planner-bench
+    label: mppi-zero-prior
+    params: {planner: mppi, prior: zero, data_steps: 2000, model_hidden: [128, 128], model_steps: 2000}
+    axes: {samples: [16, 64, 256, 1024, 4096]}
+  - name: planner-bench
+    label: random-shooting
+    params: {planner: random-shooting, data_steps: 2000, model_hidden: [128, 128], model_steps: 2000}
+    axes: {samples: [16, 64, 256, 1024, 4096]}
+  - name: planner-bench
+    label: mppi-td3-prior
+    params: {planner: mppi, prior: td3, data_steps: 2000, model_hidden: [128, 128], model_steps: 2000,
+             td3_updates: 2000, net_arch: [64, 64], batch_size: 128}
+    axes: {samples: [16, 64, 256, 1024, 4096]}
+env: {reward: sparse, goal: random, horizon: 50}
+seeds: [0, 1, 2]
+# budget.steps must equal data_steps: the run's only real steps are the random data.
+budget: {steps: 2000}
+evaluation: {every: 0, episodes: 20}
+profiles:
+  # About a minute for all 15 runs: one seed, a tiny T_phi and TD3, a 5-step plan, 5 goals.
+  # (Profiles cannot narrow a param axis, so every sample count runs, cheaply.)
+  quick:
+    seeds: [0]
+    budget: {steps: 500}
+    evaluation: {every: 0, episodes: 5}
+    params: {data_steps: 500, model_hidden: [32, 32], model_steps: 300, plan_horizon: 5, td3_updates: 300, net_arch: [32, 32]}
+  paper:
+    seeds: [0, 1, 2]
+figures:
+  - id: fig8-planners
+    title: "Planners alone on a frozen T_phi: final-step success against the number of sampled sequences"
+    caption: >
+      Sparse reward, random goals, 50-step episodes. Each run: 2000 real random-action steps,
+      T_phi (an MLP, 128x128) fit once on them, the planner (H=10) then evaluated on 20 goals
+      per seed; mean over 3 seeds with a 95% bootstrap interval. MPPI: K perturbed sequences,
+      lambda 0.1, sigma 0.5, one update per step; random shooting: N uniform sequences; the TD3
+      prior is a TD3 + HER actor trained offline on the same data. Both planners break
+      sparse-cost ties by the summed predicted distance to the goal.
+    x: params.samples
+    xscale: log
+    y: final_eval_success
+    panels:
+      - title: "final-step success"
+        curves:
+          - {label: "MPPI, zero prior", select: {label: mppi-zero-prior}}
+          - {label: "random shooting", select: {label: random-shooting}}
+          - {label: "MPPI, TD3 prior", select: {label: mppi-td3-prior}}
+  - id: fig8-planners-reached
+    title: "Planners alone on a frozen T_phi: goal reached at some step (section 4.3.4)"
+    caption: As fig8-planners, with the reachability of section 4.3.4 (the goal reached at any step of the episode).
+    x: params.samples
+    xscale: log
+    y: final_eval_reached
+    panels:
+      - title: "reached"
+        curves:
+          - {label: "MPPI, zero prior", select: {label: mppi-zero-prior}}
+          - {label: "random shooting", select: {label: random-shooting}}
+          - {label: "MPPI, TD3 prior", select: {label: mppi-td3-prior}}
+claims:
+  - id: C15
+    section: "3.3, Alg. 3 (never run in the paper); planner benchmark of issue 14"
+    text: >
+      MPPI needs fewer samples than random shooting for the same success: on the same frozen
+      T_phi, MPPI with a zero prior reaches 90% final-step success with fewer sampled sequences
+      (per seed, the smallest K or N of 16-4096 whose run reaches 90%; censored at 2x 4096).
+    figure: fig8-planners
+    checks:
+      - metric: {name: param_to_reach, param: samples, of: final_eval_success, level: 0.9}
+        better: {label: mppi-zero-prior}
+        worse: {label: random-shooting}
+  - id: C16a
+    section: "3.3, Alg. 3 (never run in the paper); planner benchmark of issue 14"
+    text: >
+      MPPI seeded by the TD3 actor beats MPPI with a zero prior at equal K (final-step success
+      on the same frozen T_phi, K = 16 and K = 64).
+    figure: fig8-planners
+    checks:
+      - {metric: final_eval_success, better: {label: mppi-td3-prior, params.samples: 16}, worse: {label: mppi-zero-prior, params.samples: 16}}
+      - {metric: final_eval_success, better: {label: mppi-td3-prior, params.samples: 64}, worse: {label: mppi-zero-prior, params.samples: 64}}
