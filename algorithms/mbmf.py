@@ -4,7 +4,14 @@ and virtual training (section 4.3.4).
 They compose separate pieces: a learned dynamics model and its trainer
 (`harness.models`), a planner (`harness.planning`), a learned-model env
 (`harness.envs.learned`), a replay buffer and hindsight relabelling (`algorithms.replay`)
-and a TD3 learner (`algorithms.td3_learner`).
+and the project's TD3 agent (`algorithms.td3_agent`, the same one the model-free row
+`mf-td3` uses).
+
+Where the paper's pseudo-code is explicit, the defaults follow it literally: virtual
+transitions are `(s_t||g, a_t, r_t, T_phi(s_t, a_t)||g)` with the replayed action and
+reward (Alg. 2 line 13), and T_phi is refit once per while-iteration (line 3). The other
+choices (`virtual_action: actor`, `refit: episode`, `virtual_start: any`) are named
+variants beyond the paper.
 """
 
 from __future__ import annotations
@@ -15,8 +22,10 @@ import gymnasium as gym
 import numpy as np
 from pydantic import Field
 
-from algorithms.replay import HindsightRelabeler, ReplayBuffer
-from algorithms.td3_learner import TD3Learner, TD3UpdateRule
+from algorithms.env_info import episode_limit
+from algorithms.replay import ReplayBuffer
+from algorithms.td3_agent import GoalTD3Agent, TD3AgentConfig, explore_episode
+from algorithms.td3_learner import TD3Learner
 from harness.algorithm import Algorithm, AlgorithmConfig, Observation
 from harness.envs.learned import LearnedModelEnv
 from harness.envs.task import ReachTask
@@ -45,7 +54,7 @@ class ModelBasedConfig(AlgorithmConfig):
     plan_horizon: int = Field(default=10, gt=0, description="random shooting: H steps")
     cost_shaping: float = Field(default=0.0, ge=0, description="sparse reward: weight of the distance added to the planning cost")
     warmup_steps: int = Field(default=200, gt=0, description="random-action real steps before T_phi is first fit")
-    task: TaskSetting = Field(default="reach-stop", description="what an MPC episode does on reaching the goal (section 4.3.1)")
+    task: TaskSetting = Field(default="reach-next", description="what an MPC episode does on reaching the goal (section 4.3.1; reach-next was the paper's best)")
 
 
 class _ModelBased(Algorithm):
@@ -60,7 +69,7 @@ class _ModelBased(Algorithm):
         env = self.env.unwrapped
         self.task: ReachTask = env.task
         self.initial_grip = np.asarray(env.initial_gripper_xpos[:3], dtype=np.float64)
-        self.horizon = self._horizon()
+        self.horizon = episode_limit(self.env)
         self.obs_dim = self.env.observation_space["observation"].shape[0]
         self.goal_dim = self.env.observation_space["desired_goal"].shape[0]
         self.act_dim = self.env.action_space.shape[0]
@@ -78,18 +87,17 @@ class _ModelBased(Algorithm):
         )
         self.model_accurate = False
         self.fits = 0
+        self._reset_states: list[np.ndarray] = []
 
-    def _horizon(self) -> int:
-        spec = getattr(self.env, "spec", None) or getattr(self.env.unwrapped, "spec", None)
-        steps = getattr(spec, "max_episode_steps", None)
-        # The harness builds every env with a TimeLimit; find it if `spec` does not say.
-        env = self.env
-        while steps is None and hasattr(env, "env"):
-            steps = getattr(env, "_max_episode_steps", None)
-            env = env.env
-        if steps is None:
-            raise ValueError("the real env has no step limit (TimeLimit)")
-        return int(steps)
+    def reset_real(self) -> Obs:
+        """Reset the real env; its initial observation joins the reset states."""
+        obs, _ = self.env.reset()
+        self._reset_states.append(np.asarray(obs["observation"], dtype=np.float32).copy())
+        return obs
+
+    def reset_states(self) -> np.ndarray:
+        """Every initial observation the real env has given: samples of its reset distribution."""
+        return np.stack(self._reset_states) if self._reset_states else np.zeros((0, self.obs_dim), dtype=np.float32)
 
     # ---- real data and T_phi ------------------------------------------------------
     def observe(self, obs: Obs, action: np.ndarray, next_obs: Obs, actor: str) -> None:
@@ -109,7 +117,7 @@ class _ModelBased(Algorithm):
         """Random actions until `warmup_steps` real steps are in D (Alg. 2 needs a first D)."""
         while len(self.data) < self.config.warmup_steps:
             self.env.actor = "random"
-            obs, _ = self.env.reset()
+            obs = self.reset_real()
             for _ in range(self.horizon):
                 action = self.rng.uniform(-1.0, 1.0, size=self.act_dim).astype(np.float32)
                 next_obs, _, terminated, truncated, _ = self.env.step(action)
@@ -141,7 +149,7 @@ class _ModelBased(Algorithm):
         """
         setting = self.config.task
         self.env.actor = "mpc"
-        obs, _ = self.env.reset()
+        obs = self.reset_real()
         self.planner.reset(1)
         reached = False
         for _ in range(self.horizon):
@@ -183,77 +191,59 @@ class MPC(_ModelBased):
         return self.planner.plan(observation["observation"], observation["desired_goal"])
 
 
-class TD3PartsConfig(ModelBasedConfig, TD3UpdateRule):
-    """The TD3 actor-critic, its replay and its updates."""
-
-    batch_size: int = Field(default=256, gt=0)
-    buffer_size: int = Field(default=1_000_000, gt=0)
-    action_noise: float = Field(default=0.2, ge=0, description="std of the TD3 actor's Gaussian exploration noise")
-    updates_per_step: int = Field(default=2, ge=0, description="TD3 updates on real (or, for virtual, model) transitions per step")
-    learning_starts: int = Field(default=256, ge=0, description="transitions in TD3's replay before it updates")
-    her: bool = Field(default=False, description="hindsight relabelling (future strategy) of replayed transitions")
-    n_sampled_goal: int = Field(default=4, gt=0, description="HER: relabelled goals per transition")
+class TD3PartsConfig(ModelBasedConfig, TD3AgentConfig):
+    """T_phi and the MPC actor, plus the TD3 agent (update rule, replay, exploration)."""
 
 
 class _WithTD3(_ModelBased):
-    """Adds the TD3 learner and its replay; `predict` is the TD3 actor."""
+    """Adds the TD3 agent; `predict` is the TD3 actor."""
 
     Config: ClassVar[type[AlgorithmConfig]] = TD3PartsConfig
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
-        c = self.config
-        low = -1.0 if self.task.reward == "sparse" else -2.0
-        self.td3 = TD3Learner(self.obs_dim, self.goal_dim, self.act_dim, c.update_rule(), reward_range=(low, 0.0))
-        self.replay = ReplayBuffer(self.obs_dim, self.act_dim, self.goal_dim, c.buffer_size)
-        self.relabel = HindsightRelabeler(c.n_sampled_goal) if c.her else None
-        self._losses: list[dict[str, float]] = []
+        self.agent = GoalTD3Agent(self.obs_dim, self.goal_dim, self.act_dim, self.task, self.config, self.rng)
+
+    @property
+    def td3(self) -> TD3Learner:
+        return self.agent.td3
+
+    @property
+    def replay(self) -> ReplayBuffer:
+        return self.agent.replay
 
     def predict(self, observation: Observation) -> np.ndarray:
-        return self.td3.act(observation["observation"], observation["desired_goal"])
-
-    def explore(self, obs: Obs) -> np.ndarray:
-        action = self.td3.act(obs["observation"][None], obs["desired_goal"][None])[0]
-        action = action + self.config.action_noise * self.rng.standard_normal(self.act_dim)
-        return np.clip(action, -1.0, 1.0).astype(np.float32)
-
-    def store(self, buffer: ReplayBuffer, obs: Obs, action: np.ndarray, next_obs: Obs) -> None:
-        buffer.add(obs["observation"], action, next_obs["observation"], obs["desired_goal"], obs["achieved_goal"], next_obs["achieved_goal"])
-
-    def refresh_normalizer(self) -> None:
-        if len(self.replay):
-            sample = self.replay.gather(np.arange(len(self.replay)))
-            self.td3.fit_normalizer(sample["obs"], sample["goal"])
-
-    def sample(self) -> dict[str, np.ndarray]:
-        return self.replay.sample(self.config.batch_size, self.rng, self.task.compute_reward, self.relabel)
-
-    def td3_update(self, batch: dict[str, np.ndarray]) -> None:
-        self._losses.append(self.td3.update(batch))
+        return self.agent.act(observation["observation"], observation["desired_goal"])
 
     def flush_losses(self) -> None:
-        if self._losses:
-            keys = {k for losses in self._losses for k in losses}
-            self.log.losses(**{k: float(np.mean([l[k] for l in self._losses if k in l])) for k in keys}, updates=float(self.td3.updates))
-            self._losses = []
+        self.agent.flush_losses(self.log.losses)
 
 
 class MBMFConfig(TD3PartsConfig):
-    """Alg. 2: which actors' real transitions TD3 learns from, and its virtual updates."""
+    """Alg. 2: which actors' real transitions TD3 learns from, its virtual updates, and when T_phi is refit."""
 
-    task: TaskSetting = Field(default="reach-next", description="what an MPC episode does on reaching the goal (section 4.3.1; reach-next was the paper's best)")
-    experience: Literal["mpc", "td3", "both"] = Field(default="both", description="actors whose real transitions feed TD3 (section 4.3.2)")
+    experience: Literal["mpc", "td3", "both"] = Field(default="both", description="actors whose real transitions feed TD3 (section 4.3.2); T_phi learns from every real transition either way")
     virtual_updates: int = Field(default=0, ge=0, description="P: extra TD3 updates on model-predicted transitions per real update, while T_phi is accurate")
-    virtual_action: Literal["real", "actor", "random"] = Field(
-        default="actor",
-        description="action of a virtual transition from a replayed state: the replayed one (Alg. 2 literally: s, a, r, s-hat), the TD3 actor's plus exploration noise, or uniform",
+    virtual_action: Literal["literal", "real", "actor", "random"] = Field(
+        default="literal",
+        description=(
+            "a virtual transition from a replayed (s, a, r, g): literal = (s, a, r, T_phi(s, a)), Alg. 2 line 13 as written; "
+            "real = the replayed action with the reward recomputed from T_phi(s, a); actor = the TD3 actor's action plus "
+            "exploration noise, reward from the prediction (Dyna/MBPO-style, beyond the paper); random = a uniform action"
+        ),
+    )
+    refit: Literal["iteration", "episode"] = Field(
+        default="iteration",
+        description="when T_phi is refit: once per while-iteration, before its MPC episode (Alg. 2 line 3), or before every episode, MPC and TD3 alike (beyond the paper)",
     )
 
 
 class MBMFMPC(_WithTD3):
-    """Alg. 2: alternate an MPC-actor episode and a TD3-actor episode, refit T_phi on all
-    real data between episodes; TD3 learns from the chosen actors' real transitions and,
-    while T_phi passes its gate, from P virtual transitions per real one."""
+    """Alg. 2: each while-iteration refits T_phi (`refit: iteration`), then runs an
+    MPC-actor episode and a TD3-actor episode; after every real step TD3 makes
+    `updates_per_step` updates on the chosen actors' replayed real transitions, each
+    followed, while T_phi passes its gate, by P updates on virtual transitions made from
+    the same batch."""
 
     Config = MBMFConfig
     default_actor = "td3"
@@ -261,55 +251,56 @@ class MBMFMPC(_WithTD3):
     def observe(self, obs: Obs, action: np.ndarray, next_obs: Obs, actor: str) -> None:
         super().observe(obs, action, next_obs, actor)
         if actor in {"mpc", "td3"} and self.config.experience in {actor, "both"}:
-            self.store(self.replay, obs, action, next_obs)
+            self.agent.store(obs, action, next_obs)
 
     def virtual_batch(self, batch: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """(s, a', r-hat, s-hat, g) from a replayed batch's states and goals, s-hat = T_phi(s, a')."""
+        """The virtual counterpart of a replayed batch: its states and goals, an action by
+        `virtual_action`, the next state T_phi(s, a) and a reward (see the config field)."""
         mode = self.config.virtual_action
-        if mode == "real":
+        if mode in ("literal", "real"):
             action = batch["action"]
         elif mode == "actor":
-            action = self.td3.act(batch["obs"], batch["goal"])
+            action = self.agent.act(batch["obs"], batch["goal"])
             action = np.clip(action + self.config.action_noise * self.rng.standard_normal(action.shape), -1.0, 1.0)
         else:
             action = self.rng.uniform(-1.0, 1.0, size=batch["action"].shape)
         action = action.astype(np.float32)
         next_obs = self.model.predict(batch["obs"], action)
-        reward = self.task.compute_reward(next_obs[:, GOAL_SLICE], batch["goal"]).astype(np.float32)
+        if mode == "literal":
+            reward = batch["reward"]
+        else:
+            reward = self.task.compute_reward(next_obs[:, GOAL_SLICE], batch["goal"]).astype(np.float32)
         return {"obs": batch["obs"], "goal": batch["goal"], "action": action, "reward": reward, "next_obs": next_obs}
 
     def after_real_step(self) -> None:
         c = self.config
-        if len(self.replay) < max(1, c.learning_starts):
+        if not self.agent.ready:
             return
         for _ in range(c.updates_per_step):
-            batch = self.sample()
-            self.td3_update(batch)
+            batch = self.agent.sample()
+            self.agent.update(batch)
             if self.model_accurate:
                 for _ in range(c.virtual_updates):
-                    self.td3_update(self.virtual_batch(batch))
+                    self.agent.update(self.virtual_batch(batch))
                     self.env.count_virtual(len(batch["obs"]))
+
+    def _learn_from_td3_step(self, obs: Obs, action: np.ndarray, next_obs: Obs) -> None:
+        self.observe(obs, action, next_obs, "td3")
+        self.after_real_step()
 
     def td3_episode(self) -> None:
         """Episode two of Alg. 2: the TD3 actor with exploration noise, for a full episode."""
         self.env.actor = "td3"
-        obs, _ = self.env.reset()
-        for _ in range(self.horizon):
-            action = self.explore(obs)
-            next_obs, _, terminated, truncated, _ = self.env.step(action)
-            self.observe(obs, action, next_obs, "td3")
-            self.after_real_step()
-            obs = next_obs
-            if terminated or truncated:
-                return
+        explore_episode(self.env, self.agent, self.horizon, self._learn_from_td3_step)
 
     def train(self, total_steps: int) -> None:
         self.warmup()
         while True:
             for episode in (self.mpc_episode, self.td3_episode):
-                self.fit_model()
-                self.refresh_normalizer()
-                self.replay.start_episode()
+                if episode == self.mpc_episode or self.config.refit == "episode":
+                    self.fit_model()
+                self.agent.refresh_normalizer()
+                self.agent.start_episode()
                 try:
                     episode()
                 finally:
@@ -320,38 +311,42 @@ class VirtualConfig(TD3PartsConfig):
     """Section 4.3.4: TD3 learns only inside the learned model."""
 
     virtual_episodes: int = Field(default=4, ge=1, description="learned-model episodes of the TD3 actor per real MPC episode")
+    virtual_start: Literal["reset", "any"] = Field(
+        default="reset",
+        description="where a learned-model episode starts: a reset state of the real env (its initial state; goals from the task), or any real state in D, mid-episode and validation states included (beyond the paper)",
+    )
 
 
 class Virtual(_WithTD3):
-    """MPC acts in the real env and its data trains T_phi; TD3 acts only in the
-    learned-model env (start states from real data, goals from the task) and never sees a
-    real transition. The harness evaluates the TD3 actor in the real env."""
+    """Virtual training (section 4.3.4): MPC acts in the real env and its data trains T_phi;
+    the TD3 actor acts only in the learned-model env and never sees a real transition.
+
+    A learned-model episode starts, by default (`virtual_start: reset`), from a state the
+    real env was reset to (FetchReach's initial state) with a goal drawn from the task's own
+    goal distribution, like a real episode; it lasts the real episode length. The harness
+    evaluates the TD3 actor in the real env."""
 
     Config = VirtualConfig
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
+        starts = self.reset_states if self.config.virtual_start == "reset" else self.data.observations
         self.learned_env = LearnedModelEnv(
             self.model.predict, self.task, self.env.observation_space, self.env.action_space,
-            start_states=self.data.observations, initial_grip=self.initial_grip, horizon=self.horizon, goal_slice=GOAL_SLICE,
+            start_states=starts, initial_grip=self.initial_grip, horizon=self.horizon, goal_slice=GOAL_SLICE,
         )
         self.learned_env.np_random, _ = gym.utils.seeding.np_random(self.seed)
 
+    def _learn_from_virtual_step(self, obs: Obs, action: np.ndarray, next_obs: Obs) -> None:
+        self.agent.store(obs, action, next_obs)
+        self.env.count_virtual(1)
+        if self.agent.ready:
+            for _ in range(self.config.updates_per_step):
+                self.agent.update(self.agent.sample())
+
     def virtual_episode(self) -> None:
-        c = self.config
-        obs, _ = self.learned_env.reset()
-        self.replay.start_episode()
-        for _ in range(self.horizon):
-            action = self.explore(obs)
-            next_obs, _, terminated, truncated, _ = self.learned_env.step(action)
-            self.store(self.replay, obs, action, next_obs)
-            self.env.count_virtual(1)
-            obs = next_obs
-            if len(self.replay) >= max(1, c.learning_starts):
-                for _ in range(c.updates_per_step):
-                    self.td3_update(self.sample())
-            if terminated or truncated:
-                break
+        self.agent.start_episode()
+        explore_episode(self.learned_env, self.agent, self.horizon, self._learn_from_virtual_step)
 
     def train(self, total_steps: int) -> None:
         self.warmup()
@@ -360,6 +355,6 @@ class Virtual(_WithTD3):
             if result.accurate:
                 for _ in range(self.config.virtual_episodes):
                     self.virtual_episode()
-                self.refresh_normalizer()
+                self.agent.refresh_normalizer()
                 self.flush_losses()
             self.mpc_episode()

@@ -44,14 +44,14 @@ class MBMFMPPI(MBMFMPC):
         )
 
     def _td3_prior(self, states: torch.Tensor, goals: torch.Tensor) -> torch.Tensor:
-        return torch.as_tensor(self.td3.act(states.numpy(), goals.numpy()))
+        return torch.as_tensor(self.agent.act(states.numpy(), goals.numpy()))
 
     def train(self, total_steps: int) -> None:
         self.warmup()
         while True:
             self.fit_model()
-            self.refresh_normalizer()
-            self.replay.start_episode()
+            self.agent.refresh_normalizer()
+            self.agent.start_episode()
             try:
                 self.mpc_episode()
             finally:

@@ -120,12 +120,12 @@ def test_virtual_updates_run_only_while_the_model_passes_its_gate():
 
 
 @pytest.mark.parametrize("mode", ["real", "actor", "random"])
-def test_virtual_transitions_are_model_predictions_with_the_task_reward(mode):
+def test_virtual_transitions_of_the_variants_are_model_predictions_with_the_task_reward(mode):
     algo, _, _ = _build(MBMFMPC, {**FAST_TD3, "virtual_action": mode}, horizon=20)
     algo.warmup()
     algo.fit_model()
     algo.mpc_episode()
-    batch = algo.sample()
+    batch = algo.agent.sample()
     virtual = algo.virtual_batch(batch)
     np.testing.assert_array_equal(virtual["obs"], batch["obs"])
     np.testing.assert_array_equal(virtual["goal"], batch["goal"])
@@ -161,3 +161,82 @@ def test_mbmf_mpc_run_logs_both_actors_and_the_model(results_dir):
     assert log.evaluations.step.tolist() == [0, 100, 200]
     assert not log.losses.empty
     assert {"val_mse", "no_change_mse", "relative_error", "accurate", "curve_val_error"} <= set(log.model.columns)
+
+
+def test_literal_virtual_transitions_keep_the_replayed_action_and_reward_and_predict_the_next_state():
+    """Alg. 2 line 13 as written: (s_t||g, a_t, r_t, T_phi(s_t, a_t)||g)."""
+    algo, _, _ = _build(MBMFMPC, {**FAST_TD3, "her": True}, horizon=20)
+    assert algo.config.virtual_action == "literal"  # the paper's version is the default
+    algo.warmup()
+    algo.fit_model()
+    algo.mpc_episode()
+    batch = algo.agent.sample()
+    virtual = algo.virtual_batch(batch)
+    for key in ("obs", "goal", "action", "reward"):
+        np.testing.assert_array_equal(virtual[key], batch[key])
+    np.testing.assert_allclose(virtual["next_obs"], algo.model.predict(batch["obs"], batch["action"]), rtol=1e-6)
+    # The replayed reward is the real transition's, not one recomputed from the prediction.
+    recomputed = algo.task.compute_reward(virtual["next_obs"][:, :3], batch["goal"])
+    real = algo.task.compute_reward(batch["next_achieved"], batch["goal"])
+    np.testing.assert_array_equal(virtual["reward"], real)
+    assert virtual["reward"].dtype == np.float32 and recomputed.shape == real.shape
+
+
+@pytest.mark.parametrize("refit", ["iteration", "episode"])
+def test_the_paper_schedule_refits_the_model_once_per_iteration(refit):
+    # Warm-up, then exactly two while-iterations (MPC + TD3 episode each); the third
+    # iteration's refit happens before its first step hits the budget.
+    algo, recorder, episodes = _build(MBMFMPC, {**FAST_TD3, "refit": refit, "task": "reach-stop"}, budget=60 + 4 * 20, horizon=20)
+    fitted_before_episode = []
+    fit = algo.fit_model
+
+    def counting_fit():
+        fitted_before_episode.append(recorder.episodes)
+        return fit()
+
+    algo.fit_model = counting_fit
+    with pytest.raises(BudgetExhausted):
+        algo.train(recorder.budget_steps)
+    learning = [e for e in episodes if e.actor != "random"]
+    assert [e.actor for e in learning] == ["mpc", "td3", "mpc", "td3"]
+    third_iteration = len(episodes)
+    if refit == "iteration":  # once per iteration, right before its MPC episode
+        expected = [e.index for e in learning if e.actor == "mpc"] + [third_iteration]
+    else:  # before every episode, MPC and TD3 alike
+        expected = [e.index for e in learning] + [third_iteration]
+    assert fitted_before_episode == expected and algo.fits == len(expected)
+
+
+def test_virtual_episodes_start_only_from_reset_states_of_the_real_env():
+    algo, recorder, episodes = _build(Virtual, {**FAST_TD3, "gate_threshold": 10.0, "virtual_episodes": 3}, budget=150, horizon=30)
+    assert algo.config.virtual_start == "reset"
+    starts = []
+    reset = algo.learned_env.reset
+
+    def recording_reset(**kwargs):
+        obs, info = reset(**kwargs)
+        starts.append(obs["observation"].copy())
+        return obs, info
+
+    algo.learned_env.reset = recording_reset
+    with pytest.raises(BudgetExhausted):
+        algo.train(150)
+    assert len(starts) >= 6
+    reset_states = algo.reset_states()
+    assert len(reset_states) >= 4  # warm-up and MPC episodes each began with a real reset
+    for start in starts:
+        assert np.min(np.abs(reset_states - start).max(axis=1)) < 1e-6
+    # Real states reached by acting (the arm moved) are never starting points.
+    moved = [s for s in algo.data.observations() if np.min(np.abs(reset_states - s).max(axis=1)) > 1e-3]
+    assert len(moved) > 100
+    for start in starts:
+        assert np.min(np.abs(np.stack(moved) - start).max(axis=1)) > 1e-3
+
+
+def test_virtual_start_any_draws_from_all_real_states():
+    algo, _, _ = _build(Virtual, {**FAST_TD3, "virtual_start": "any"}, budget=150, horizon=30)
+    algo.warmup()
+    starts = np.stack([algo.learned_env.reset()[0]["observation"] for _ in range(20)])
+    reset_states = algo.reset_states()
+    off_reset = [np.min(np.abs(reset_states - s).max(axis=1)) > 1e-6 for s in starts]
+    assert sum(off_reset) >= 15
