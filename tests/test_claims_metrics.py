@@ -217,6 +217,25 @@ def test_window_metrics_number_an_actors_own_episodes_from_one():
     assert np.isnan(compute_metric(old, MetricSpec(name="episode_reached_rate", actor="td3", window=(1, 4))))
 
 
+def test_a_window_in_real_steps_compares_runs_at_equal_real_steps():
+    # MPC episodes of 10 steps (reach-break) between TD3 episodes of 50: TD3's episodes end at
+    # steps 60, 120, 180, 240 and 300; its success flips from its 3rd episode on.
+    td3_success = [True, True, False, True, False]
+    records, step = [], 0
+    for i in range(10):
+        length = 50 if i % 2 else 10
+        record = episode(i, "td3" if i % 2 else "mpc", -10.0, td3_success[i // 2] if i % 2 else True, length=length)
+        records.append({**record, "start_step": step, "end_step": step + length})
+        step += length
+    run = RunData(pd.DataFrame(records), pd.DataFrame(), 0)
+    # TD3 episodes ending within steps 1-120 are its first two (both succeed); 1-300, all five.
+    early = MetricSpec(name="episode_success_rate", actor="td3", window=(1, 120), window_unit="steps")
+    assert compute_metric(run, early) == 1.0
+    assert compute_metric(run, early.model_copy(update={"window": (1, 300)})) == pytest.approx(3 / 5)
+    assert np.isnan(compute_metric(run, early.model_copy(update={"window": (1, 301)})))  # the run stopped at 300
+    assert early.describe() == "episode_success_rate(steps 1-120) [td3]"
+
+
 def stable_after(count, spread_late):
     """TD3 actor succeeds from its episode 100 on, with every other episode failing when `spread_late`."""
     td3 = lambda k: (-5.0, not (spread_late and k % 2)) if k >= 100 else (-40.0, False)  # noqa: E731
@@ -315,7 +334,8 @@ def test_normalised_return_variability_ignores_goal_distance(tmp_path, stable_is
      ({"name": "episode_spread", "window": [5, 2]}, r"needs 1 <= first <= last"),
      ({"name": "success_variability", "quantity": "return"}, "quantity 'return' is not allowed for success_variability"),
      ({"name": "param_to_reach", "param": "gain"}, "param_to_reach needs param, of and level"),
-     ({"name": "final_eval_success", "level": 0.9}, "belong to param_to_reach")],
+     ({"name": "final_eval_success", "level": 0.9}, "belong to param_to_reach"),
+     ({"name": "episode_spread", "window_unit": "steps"}, "window_unit steps needs a window")],
 )
 def test_metric_parameters_are_validated(tmp_path, metric, message):
     check = {"metric": metric, "select": {"label": "good"}, "at_least": 0.5}

@@ -122,6 +122,8 @@ def test_the_report_draws_sweeps_profiles_and_improvement_plots(tmp_path):
       r"sweep\.yaml: figures\[0\]\.x \(panels\[0\]\.curves\[0\]\): 'params\.learning_rate' is not an axis .* \(no run has that param\)"),
      ({**SWEEP, "panels": [{"curves": [{"label": "one gain", "select": {"label": "planner", "params.gain": 4.0}}]}]},
       r"figures\[0\]\.x \(panels\[0\]\.curves\[0\]\): 'params\.gain' is not an axis .* \(values found: 4\.0\)"),
+     ({**SWEEP, "x": "params.fail_how", "panels": [{"curves": [{"label": "f", "select": {"label": "floor"}}]}]},
+      r"figures\[0\]\.x \(panels\[0\]\.curves\[0\]\): 'params\.fail_how' takes non-numeric values \('raise'\)"),
      ({**SWEEP, "y": "param_to_reach"}, r"figures\[0\]: key 'y': .*param_to_reach needs param, of and level"),
      ({**SWEEP, "y": {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9}},
       r"figures\[0\]: .*y: param_to_reach is not a metric of one run"),

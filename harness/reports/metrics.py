@@ -72,6 +72,14 @@ class MetricSpec(BaseModel):
             "a run with fewer episodes has no value. Default: the second half of its episodes"
         ),
     )
+    window_unit: Literal["episodes", "steps"] = Field(
+        default="episodes",
+        description=(
+            "episode-window metrics: `window` counts the actor's own episodes, or real steps (the episodes "
+            "that end within [first, last] real steps: runs compared at equal real steps, whatever their "
+            "episodes' lengths; a run that stopped before `last` has no value)"
+        ),
+    )
     quantity: EpisodeQuantity | None = Field(
         default=None,
         description=(
@@ -102,6 +110,8 @@ class MetricSpec(BaseModel):
             first, last = self.window
             if first < 1 or last < first:
                 raise ValueError(f"window {list(self.window)}: needs 1 <= first <= last")
+        if self.window_unit == "steps" and self.window is None:
+            raise ValueError("window_unit steps needs a window")
         if self.quantity is not None:
             allowed = WINDOW_METRICS.get(self.name)
             if allowed is None or self.quantity not in allowed:
@@ -133,7 +143,7 @@ class MetricSpec(BaseModel):
             "final_return": f"(last {self.last})",
         }.get(self.name, "")
         if self.name in WINDOW_METRICS:
-            window = f"episodes {self.window[0]}-{self.window[1]}" if self.window else "second half"
+            window = f"{self.window_unit} {self.window[0]}-{self.window[1]}" if self.window else "second half"
             quantity = f"{self.episode_quantity()}, " if len(WINDOW_METRICS[self.name]) > 1 else ""
             extra = f"({quantity}{window})"
         if self.name == "param_to_reach" and self.of is not None:
@@ -200,6 +210,11 @@ def _window_values(run: RunData, spec: MetricSpec) -> np.ndarray:
         return np.zeros(0)
     if spec.window is None:
         frame = frame.iloc[len(frame) // 2 :]
+    elif spec.window_unit == "steps":
+        first, last = spec.window
+        if run.episodes["end_step"].max() < last:
+            return np.zeros(0)
+        frame = frame[(frame["end_step"] >= first) & (frame["end_step"] <= last)]
     else:
         first, last = spec.window
         if len(frame) < last:

@@ -217,7 +217,13 @@ def _selected(suite: Suite, selection: Selection) -> list[SuiteRun]:
 def _require_axis(suite: Suite, selection: Selection, param: str, where: str) -> None:
     """A sweep's selection must take its runs at two or more values of `params.<param>`."""
     runs = _selected(suite, selection)
-    values = {repr(run.config.params[param]) for run in runs if param in run.config.params}
+    raw = [run.config.params[param] for run in runs if param in run.config.params]
+    values = {repr(v) for v in raw}
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in raw):
+        raise ReachbenchError(
+            f"{suite.path}: {where}: 'params.{param}' takes non-numeric values ({', '.join(sorted(values))}) "
+            f"in the runs selected by {dict(selection)}; a sweep's param must be a number"
+        )
     if len(values) < 2 or any(param not in run.config.params for run in runs):
         found = f"values found: {', '.join(sorted(values))}" if values else "no run has that param"
         raise ReachbenchError(
