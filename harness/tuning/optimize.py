@@ -258,13 +258,18 @@ def _progress_bar(optuna_study: optuna.Study, total_trials: int) -> Iterator[Non
     bar = tqdm(total=total_trials, desc=optuna_study.study_name, unit="trial", dynamic_ncols=True)
     maximize = optuna_study.direction == optuna.study.StudyDirection.MAXIMIZE
     stop = threading.Event()
+    shown: list[tuple[int, str]] = []  # the state last drawn
 
     def update() -> None:
         finished = optuna_study.get_trials(deepcopy=False, states=FINISHED)
-        bar.n = min(len(finished), total_trials)
         best = _best(finished, maximize)
         pruned = sum(t.state == TrialState.PRUNED for t in finished)
-        bar.set_postfix_str(("" if best is None else f"best={best:.4g} ") + f"pruned={pruned}", refresh=False)
+        state = (min(len(finished), total_trials), ("" if best is None else f"best={best:.4g} ") + f"pruned={pruned}")
+        if shown == [state]:
+            return  # redrawn on change only: a log file gets one line per finished trial
+        shown[:] = [state]
+        bar.n = state[0]
+        bar.set_postfix_str(state[1], refresh=False)
         bar.refresh()
 
     def poll() -> None:
