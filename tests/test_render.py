@@ -8,8 +8,7 @@ from PIL import Image, ImageSequence
 from harness.config import resolve_run_config
 from harness.errors import ReachbenchError
 from harness.render import render_run
-from harness.render.frames import frame_steps
-from harness.render.media import filmstrip_columns
+from harness.render.frames import animation_steps, filmstrip_steps
 from harness.run import execute_run
 
 WIDTH, HEIGHT, HORIZON, STRIDE, GOALS, COLUMNS = 80, 60, 10, 2, 2, 3
@@ -34,7 +33,7 @@ def test_a_short_oracle_run_renders_its_final_evaluation(sim, tmp_path):
     log = execute_run(config, tmp_path / "results")
     rendering = render_run(log, tmp_path / "render", episodes=GOALS, stride=STRIDE, width=WIDTH, height=HEIGHT, columns=COLUMNS)
 
-    per_episode = len(frame_steps(HORIZON, STRIDE))  # steps 0, 2, ..., 10
+    per_episode = len(animation_steps(HORIZON, STRIDE))  # steps 0, 2, ..., 10
     assert per_episode == 6 and rendering.frames == GOALS * per_episode
     assert rendering.sim == sim and rendering.goals == [0, 1] and rendering.reached == [True, True]
     # The arm was put where the log says the grip was (MuJoCo settles to 1 mm; IK is exact).
@@ -49,17 +48,27 @@ def test_a_short_oracle_run_renders_its_final_evaluation(sim, tmp_path):
         assert _red_pixels(shown[0]) >= 4  # the goal marker is drawn (the grip has not reached it yet)
     with Image.open(rendering.filmstrip) as strip:
         assert strip.format == "PNG"
-        assert strip.size == rendering.filmstrip_size == (COLUMNS * (WIDTH + 2) - 2, GOALS * (HEIGHT + 2) - 2)
+        across = max(len(steps) for steps in rendering.filmstrip_steps)
+        assert across >= 2 and all(steps[0] == 0 and steps[-1] == HORIZON for steps in rendering.filmstrip_steps)
+        assert strip.size == rendering.filmstrip_size == (across * (WIDTH + 2) - 2, GOALS * (HEIGHT + 2) - 2)
         sheet = np.asarray(strip.convert("RGB"), dtype=np.int16)
     for row in range(GOALS):  # each row starts with the reset frame of its episode
         first_tile = sheet[row * (HEIGHT + 2) : row * (HEIGHT + 2) + HEIGHT, :WIDTH]
         assert _red_pixels(first_tile) >= 4
 
 
-def test_filmstrip_columns_spread_over_the_episode():
-    assert filmstrip_columns(6, 3) == [0, 2, 5]
-    assert filmstrip_columns(2, 6) == [0, 1]
-    assert frame_steps(10, 3) == [0, 3, 6, 9, 10]
+def test_animation_steps_end_on_the_last_step():
+    assert animation_steps(10, 3) == [0, 3, 6, 9, 10] and animation_steps(4, 2) == [0, 2, 4]
+
+
+def test_filmstrip_steps_follow_the_approach_not_the_clock():
+    # Reaches in 4 steps of 3 cm, then holds (with 1 mm jitter) for the rest of 20 steps.
+    approach = [[0.03 * min(t, 4), 0.0, 0.0] for t in range(21)]
+    jitter = [[0.0, 0.001 * (t % 2), 0.0] if t > 4 else [0.0, 0.0, 0.0] for t in range(21)]
+    grip = np.asarray(approach) + np.asarray(jitter)
+    assert filmstrip_steps(grip, 5) == [0, 1, 2, 3, 20]  # a quarter of the way per column, then the end
+    assert filmstrip_steps(np.zeros((11, 3)), 3) == [0, 5, 10]  # never moved: even in time
+    assert filmstrip_steps(grip, 1) == [0, 20]
 
 
 def test_a_missing_log_is_named(tmp_path):

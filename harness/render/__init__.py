@@ -36,6 +36,7 @@ class Rendering:
     filmstrip_size: tuple[int, int]
     goals: list[int]  # evaluation goal indices shown, in order
     reached: list[bool]  # whether each reached its goal at some step
+    filmstrip_steps: list[list[int]]  # per goal, the steps its filmstrip row shows
     replay_error: float  # the largest distance of a replayed grip from the recorded one, m
 
 
@@ -53,7 +54,7 @@ def render_run(
 
     :param episodes: how many evaluation goals (the first ones) to show
     :param stride: a frame every `stride` env steps (the last step is always shown)
-    :param columns: frames per episode in the filmstrip
+    :param columns: frames per episode in the filmstrip (at most; spread over the approach)
     """
     log_path, out_dir = Path(log_path), Path(out_dir)
     if not log_path.is_file():
@@ -83,5 +84,6 @@ def render_run(
         filmstrip_size=tuple(manifest["filmstrip_size"]),
         goals=manifest["goals"],
         reached=manifest["reached"],
+        filmstrip_steps=manifest["filmstrip_steps"],
         replay_error=manifest["replay_error"],
     )

@@ -27,12 +27,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         run_id = read_run(args.log).run_id
-        spec, episodes = final_evaluation_frames(args.log, args.episodes, args.stride, args.width, args.height, DEFAULT_CAMERA)
+        spec, episodes = final_evaluation_frames(
+            args.log, args.episodes, args.stride, args.columns, args.width, args.height, DEFAULT_CAMERA
+        )
         args.out_dir.mkdir(parents=True, exist_ok=True)
         animation = args.out_dir / f"{run_id}.gif"
         filmstrip = args.out_dir / f"{run_id}.filmstrip.png"
         frames = write_animation(episodes, animation, args.stride)
-        filmstrip_size = write_filmstrip(episodes, filmstrip, args.columns)
+        filmstrip_size = write_filmstrip(episodes, filmstrip)
     except ReachbenchError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
@@ -40,6 +42,7 @@ def main(argv: list[str] | None = None) -> int:
         "run_id": run_id, "sim": spec.sim, "animation": str(animation), "filmstrip": str(filmstrip),
         "frames": frames, "frame_size": [args.width, args.height], "filmstrip_size": list(filmstrip_size),
         "goals": [e.goal_index for e in episodes], "reached": [e.reached for e in episodes],
+        "filmstrip_steps": [e.filmstrip_steps for e in episodes],
         "replay_error": max(e.replay_error for e in episodes),
     }
     # Last line of stdout: the simulators may print notices before it.

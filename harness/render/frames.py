@@ -27,8 +27,10 @@ class Replay(Protocol):
 class EpisodeFrames:
     goal_index: int
     reached: bool
-    steps: list[int]  # the episode step each frame shows (0: after reset)
-    frames: list[np.ndarray]
+    horizon: int
+    animation_steps: list[int]  # the episode steps the animation shows (0: after reset)
+    filmstrip_steps: list[int]  # the episode steps the filmstrip shows
+    frames: dict[int, np.ndarray]  # by step: every step either shows
     #: The largest distance between a replayed grip and the recorded one, m.
     replay_error: float
 
@@ -46,35 +48,55 @@ def open_replay(spec: EnvSpec, width: int, height: int, camera: Camera) -> Repla
     raise ReachbenchError(f"no renderer for simulator {spec.sim!r}; allowed: mujoco, pybullet")
 
 
-def frame_steps(horizon: int, stride: int) -> list[int]:
+def animation_steps(horizon: int, stride: int) -> list[int]:
     """Every `stride`-th step from 0, and always the last one."""
     steps = list(range(0, horizon + 1, stride))
     return steps if steps[-1] == horizon else [*steps, horizon]
 
 
+def filmstrip_steps(grip: np.ndarray, columns: int) -> list[int]:
+    """Up to `columns` steps at which the grip first got evenly spaced shares of the way
+    from its start to its final position, and the last step. Spread over the approach, not
+    over time: a policy that reaches in 3 steps and then holds still shows its motion, not
+    five copies of its final pose. A grip that never moved gets steps even in time."""
+    grip = np.asarray(grip, dtype=np.float64)
+    last = len(grip) - 1
+    remaining = np.linalg.norm(grip - grip[-1], axis=1)
+    if columns < 2 or remaining[0] < 1e-6:
+        return sorted({int(round(s)) for s in np.linspace(0, last, max(columns, 1))} | {last})
+    progress = 1.0 - remaining / remaining[0]
+    # The first step at or beyond each share; np.argmax gives the first True.
+    steps = {int(np.argmax(progress >= share - 1e-9)) for share in np.linspace(0.0, 1.0, columns)[:-1]}
+    return sorted(steps | {last})
+
+
 def final_evaluation_frames(
-    log_path: Path, episodes: int, stride: int, width: int, height: int, camera: Camera
+    log_path: Path, episodes: int, stride: int, columns: int, width: int, height: int, camera: Camera
 ) -> tuple[EnvSpec, list[EpisodeFrames]]:
     """Frames of the first `episodes` goals of the run's last evaluation (its final policy)."""
-    if episodes < 1 or stride < 1 or width < 1 or height < 1:
-        raise ReachbenchError(f"episodes, stride, width and height must be >= 1; got {episodes}, {stride}, {width}, {height}")
+    if min(episodes, stride, columns, width, height) < 1:
+        raise ReachbenchError(
+            f"episodes, stride, columns, width and height must be >= 1; got {episodes}, {stride}, {columns}, {width}, {height}"
+        )
     log = read_run(log_path)
     spec = EnvSpec.model_validate(log.config["env"])
     recorded = read_evaluation_episodes(log_path)
     if recorded.empty:
-        raise ReachbenchError(f"{log_path}: has no /evaluation_episodes messages (written by reachbench since issue 17); rerun it")
+        raise ReachbenchError(f"{log_path}: has no /evaluation_episodes messages (logs before issue 17 lack them); rerun it")
     final = recorded[recorded.step == recorded.step.max()].sort_values("goal_index").head(episodes)
     replay = open_replay(spec, width, height, camera)
     try:
         rendered = []
         for row in final.itertuples():
-            grip = np.asarray(row.grip, dtype=np.float64)
-            steps = frame_steps(len(grip) - 1, stride)
-            frames, error = [], 0.0
-            for t in steps:
-                frames.append(replay.frame(grip[t], np.asarray(row.goal)))
+            grip, goal = np.asarray(row.grip, dtype=np.float64), np.asarray(row.goal, dtype=np.float64)
+            horizon = len(grip) - 1
+            animated, stripped = animation_steps(horizon, stride), filmstrip_steps(grip, columns)
+            frames, error = {}, 0.0
+            # In step order: each pose starts from the previous one, as the arm moved.
+            for t in sorted(set(animated) | set(stripped)):
+                frames[t] = replay.frame(grip[t], goal)
                 error = max(error, float(np.linalg.norm(replay.grip() - grip[t])))
-            rendered.append(EpisodeFrames(int(row.goal_index), bool(row.reached), steps, frames, error))
+            rendered.append(EpisodeFrames(int(row.goal_index), bool(row.reached), horizon, animated, stripped, frames, error))
     finally:
         replay.close()
     return spec, rendered

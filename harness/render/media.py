@@ -33,7 +33,7 @@ def _labelled(frame: np.ndarray, text: str) -> Image.Image:
 
 def _label(episode: EpisodeFrames, step: int) -> str:
     outcome = "reached" if episode.reached else "missed"
-    return f"goal {episode.goal_index} t={step}" + (f" {outcome}" if step == episode.steps[-1] else "")
+    return f"goal {episode.goal_index} t={step}" + (f" {outcome}" if step == episode.horizon else "")
 
 
 def _shared_palette(images: list[Image.Image]) -> Image.Image:
@@ -57,30 +57,23 @@ def write_animation(episodes: list[EpisodeFrames], path: Path, stride: int) -> i
     """Every episode's frames one after the other, looping; returns the number of frames."""
     images, durations = [], []
     for episode in episodes:
-        for step, frame in zip(episode.steps, episode.frames):
-            images.append(_labelled(frame, _label(episode, step)))
-            durations.append(HOLD_MS if step == episode.steps[-1] else STEP_MS * stride)
+        for step in episode.animation_steps:
+            images.append(_labelled(episode.frames[step], _label(episode, step)))
+            durations.append(HOLD_MS if step == episode.horizon else STEP_MS * stride)
     palette = _shared_palette(images)
     indexed = [image.quantize(palette=palette, dither=Image.Dither.NONE) for image in images]
     indexed[0].save(path, save_all=True, append_images=indexed[1:], duration=durations, loop=0)
     return len(indexed)
 
 
-def filmstrip_columns(count: int, columns: int) -> list[int]:
-    """`columns` frame indices spread evenly over `count` frames, first and last included."""
-    return sorted({int(round(i)) for i in np.linspace(0, count - 1, min(columns, count))})
-
-
-def write_filmstrip(episodes: list[EpisodeFrames], path: Path, columns: int) -> tuple[int, int]:
-    """One row per episode, `columns` frames across it from the reset to the last step;
-    returns the image's (width, height)."""
-    height, width = episodes[0].frames[0].shape[:2]
-    picks = [filmstrip_columns(len(e.frames), columns) for e in episodes]
-    across = max(len(p) for p in picks)
+def write_filmstrip(episodes: list[EpisodeFrames], path: Path) -> tuple[int, int]:
+    """One row per episode, its filmstrip steps across it; returns the image's (width, height)."""
+    height, width = next(iter(episodes[0].frames.values())).shape[:2]
+    across = max(len(e.filmstrip_steps) for e in episodes)
     sheet = Image.new("RGB", (across * (width + GAP) - GAP, len(episodes) * (height + GAP) - GAP), GAP_COLOR)
-    for row, (episode, pick) in enumerate(zip(episodes, picks)):
-        for column, index in enumerate(pick):
-            tile = _labelled(episode.frames[index], _label(episode, episode.steps[index]))
+    for row, episode in enumerate(episodes):
+        for column, step in enumerate(episode.filmstrip_steps):
+            tile = _labelled(episode.frames[step], _label(episode, step))
             sheet.paste(tile, (column * (width + GAP), row * (height + GAP)))
     sheet.save(path)
     return sheet.size
