@@ -7,9 +7,10 @@ from PIL import Image, ImageSequence
 
 from harness.config import resolve_run_config
 from harness.errors import ReachbenchError
-from harness.render import render_run
+from harness.render import RenderFailure, render_run, render_runs
 from harness.render.frames import animation_steps, filmstrip_steps
 from harness.run import execute_run
+from harness.runlog.writer import RunLogWriter
 
 WIDTH, HEIGHT, HORIZON, STRIDE, GOALS, COLUMNS = 80, 60, 10, 2, 2, 3
 
@@ -31,7 +32,14 @@ def test_a_short_oracle_run_renders_its_final_evaluation(sim, tmp_path):
         "oracle", {}, {"sim": sim, "horizon": HORIZON}, 0, {"steps": 2 * HORIZON}, {"every": 0, "episodes": GOALS}
     )
     log = execute_run(config, tmp_path / "results")
-    rendering = render_run(log, tmp_path / "render", episodes=GOALS, stride=STRIDE, width=WIDTH, height=HEIGHT, columns=COLUMNS)
+    unevaluated = RunLogWriter(tmp_path / "old", config, {}).finish({})  # a log without evaluation paths
+    rendering, missing, old = render_runs(
+        [log, tmp_path / "missing.mcap", unevaluated], tmp_path / "render",
+        episodes=GOALS, stride=STRIDE, width=WIDTH, height=HEIGHT, columns=COLUMNS,
+    )
+    assert missing == RenderFailure(tmp_path / "missing.mcap", f"{tmp_path / 'missing.mcap'}: no such run log")
+    assert isinstance(old, RenderFailure) and f"{unevaluated}: has no /evaluation_episodes" in old.reason
+    assert rendering.log == log and rendering.run_id == config.run_id
 
     per_episode = len(animation_steps(HORIZON, STRIDE))  # steps 0, 2, ..., 10
     assert per_episode == 6 and rendering.frames == GOALS * per_episode

@@ -1,12 +1,13 @@
 """Pictures of a run's behaviour: its final policy reaching a few evaluation goals.
 
-`render_run(log, out_dir)` replays the grip trajectories that the run's last evaluation
+`render_runs(logs, out_dir)` replays the grip trajectories that each run's last evaluation
 recorded (`/evaluation_episodes`) in the run's own simulator, kinematically (MuJoCo: the
 welded mocap target; PyBullet: the port's inverse kinematics), renders them offscreen
 (MuJoCo through EGL or OSMesa, PyBullet through its TinyRenderer) and writes
 `<run_id>.gif` (animated, every episode in turn) and `<run_id>.filmstrip.png` (one row per
-episode). The rendering runs in a process of its own: MuJoCo picks its OpenGL backend from
-MUJOCO_GL when it is first imported, and the caller's process has imported it already.
+episode). The rendering runs in a process of its own, one for all the logs: MuJoCo picks
+its OpenGL backend from MUJOCO_GL when it is first imported, and the caller's process has
+imported it already.
 """
 
 from __future__ import annotations
@@ -15,18 +16,22 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Iterable
 
 from harness.errors import ReachbenchError
 
 # EGL runs headless with Mesa's software driver (Debian: libegl1, libegl-mesa0,
-# libgl1-mesa-dri) and with a GPU driver alike; MUJOCO_GL=osmesa (libosmesa6) works too.
+# libgl1-mesa-dri, libopengl0) and with a GPU driver alike; MUJOCO_GL=osmesa (libosmesa6)
+# works too.
 DEFAULT_MUJOCO_GL = "egl"
 
 
 @dataclass(frozen=True)
 class Rendering:
+    log: Path
     run_id: str
     sim: str
     animation: Path  # GIF, looping
@@ -40,50 +45,76 @@ class Rendering:
     replay_error: float  # the largest distance of a replayed grip from the recorded one, m
 
 
-def render_run(
-    log_path: str | Path,
+@dataclass(frozen=True)
+class RenderFailure:
+    """A log that could not be rendered (say, one written before logs kept evaluation paths)."""
+
+    log: Path
+    reason: str  # names the log
+
+
+def _rendering(entry: dict[str, Any]) -> Rendering:
+    return Rendering(
+        log=Path(entry["log"]),
+        run_id=entry["run_id"],
+        sim=entry["sim"],
+        animation=Path(entry["animation"]),
+        filmstrip=Path(entry["filmstrip"]),
+        frames=entry["frames"],
+        frame_size=(entry["frame_size"][0], entry["frame_size"][1]),
+        filmstrip_size=(entry["filmstrip_size"][0], entry["filmstrip_size"][1]),
+        goals=entry["goals"],
+        reached=entry["reached"],
+        filmstrip_steps=entry["filmstrip_steps"],
+        replay_error=entry["replay_error"],
+    )
+
+
+def render_runs(
+    log_paths: Iterable[str | Path],
     out_dir: str | Path,
     episodes: int = 3,
     stride: int = 2,
     width: int = 200,
     height: int = 150,
     columns: int = 6,
-    timeout_s: float = 600,
-) -> Rendering:
-    """Render the final evaluation of the run log `log_path` into `out_dir`.
+    timeout_s: float = 1800,
+) -> list[Rendering | RenderFailure]:
+    """Render the final evaluation of each run log into `out_dir`, one result per log in
+    order; a log that cannot be rendered gives a `RenderFailure` and the others go on.
 
     :param episodes: how many evaluation goals (the first ones) to show
-    :param stride: a frame every `stride` env steps (the last step is always shown)
+    :param stride: a frame every `stride` env steps in the animation (the last step always)
     :param columns: frames per episode in the filmstrip (at most; spread over the approach)
+    :raises ReachbenchError: when the rendering process itself fails (no OpenGL, say)
     """
-    log_path, out_dir = Path(log_path), Path(out_dir)
-    if not log_path.is_file():
-        raise ReachbenchError(f"{log_path}: no such run log")
+    logs = [Path(p) for p in log_paths]
+    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    if not logs:
+        return []
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", DEFAULT_MUJOCO_GL)}
-    command = [
-        sys.executable, "-m", "harness.render", str(log_path), str(out_dir),
-        "--episodes", str(episodes), "--stride", str(stride), "--width", str(width),
-        "--height", str(height), "--columns", str(columns),
-    ]
-    try:
-        done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        raise ReachbenchError(f"{log_path}: rendering took more than {timeout_s:.0f} s") from None
-    if done.returncode != 0:
-        tail = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
-        raise ReachbenchError(f"{log_path}: rendering failed (MUJOCO_GL={env['MUJOCO_GL']}): {tail}")
-    manifest = json.loads(done.stdout.strip().splitlines()[-1])
-    return Rendering(
-        run_id=manifest["run_id"],
-        sim=manifest["sim"],
-        animation=Path(manifest["animation"]),
-        filmstrip=Path(manifest["filmstrip"]),
-        frames=manifest["frames"],
-        frame_size=tuple(manifest["frame_size"]),
-        filmstrip_size=tuple(manifest["filmstrip_size"]),
-        goals=manifest["goals"],
-        reached=manifest["reached"],
-        filmstrip_steps=manifest["filmstrip_steps"],
-        replay_error=manifest["replay_error"],
-    )
+    with tempfile.TemporaryDirectory(prefix="reachbench-render-") as scratch:
+        manifest = Path(scratch) / "manifest.json"
+        command = [
+            sys.executable, "-m", "harness.render", str(out_dir), *map(str, logs), "--manifest", str(manifest),
+            "--episodes", str(episodes), "--stride", str(stride), "--width", str(width),
+            "--height", str(height), "--columns", str(columns),
+        ]
+        try:
+            done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            raise ReachbenchError(f"rendering {len(logs)} run logs took more than {timeout_s:.0f} s") from None
+        if done.returncode != 0 or not manifest.exists():
+            tail = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
+            raise ReachbenchError(f"the rendering process failed (MUJOCO_GL={env['MUJOCO_GL']}): {tail}")
+        entries = json.loads(manifest.read_text())
+    return [RenderFailure(Path(e["log"]), e["error"]) if "error" in e else _rendering(e) for e in entries]
+
+
+def render_run(log_path: str | Path, out_dir: str | Path, **options: Any) -> Rendering:
+    """`render_runs` for one log; a log that cannot be rendered raises `ReachbenchError`."""
+    (result,) = render_runs([log_path], out_dir, **options)
+    if isinstance(result, RenderFailure):
+        raise ReachbenchError(result.reason)
+    return result
