@@ -1,5 +1,8 @@
 """Writing one run's MCAP log: zstd chunks, one message per episode, schemas embedded.
 
+Each evaluation writes its summary, one message per goal with the grip's path, and one
+Foxglove `SceneUpdate` drawing those paths, all at the same log time.
+
 The file is written as `<run_id>.<pid>@<host>.mcap.partial` and linked to `<run_id>.mcap`
 only when the run finished, so a killed run never leaves a file that looks complete.
 """
