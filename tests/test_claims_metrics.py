@@ -21,14 +21,14 @@ SEEDS = [0, 1, 2, 3, 4]
 _dirs = itertools.count()
 
 
-def suite_file(tmp_path, checks, sweep=False, figures=()):
+def suite_file(tmp_path, checks, sweep=False, figures=(), horizon=50):
     """Two labelled oracle entries (`good`, `bad`), or one swept over `gain` under two rewards."""
     if sweep:
         algorithms = [{"name": "oracle", "label": "planner", "axes": {"gain": [1.0, 2.0, 4.0, 8.0]}}]
-        env = {"reward": ["dense", "sparse"], "horizon": 50}
+        env = {"reward": ["dense", "sparse"], "horizon": horizon}
     else:
         algorithms = [{"name": "oracle", "label": "good"}, {"name": "oracle", "label": "bad", "params": {"gain": 5.0}}]
-        env = {"reward": "dense", "horizon": 50}
+        env = {"reward": "dense", "horizon": horizon}
     path = tmp_path / f"suite{next(_dirs)}.yaml"
     path.write_text(yaml.safe_dump({
         "name": "claims", "algorithms": algorithms, "env": env, "seeds": SEEDS,
@@ -171,6 +171,13 @@ def test_horizon_scaled_margin(tmp_path, better_level, verdict):
     result = check_result(tmp_path, check, by_label(returns_of(better_level), returns_of(-10.0)))
     assert result.verdict == verdict
     assert "margin 0.02 x horizon = 1" in result.reason
+
+
+def test_a_horizon_scaled_margin_needs_one_horizon(tmp_path):
+    check = {"metric": "final_eval_return", "better": {"label": "good"}, "worse": {"label": "bad"},
+             "relation": "not_worse", "margin": 0.02, "margin_scale": "horizon"}
+    with pytest.raises(ReachbenchError, match=r"claims\[0\]\.checks\[0\]\.margin_scale: horizon needs one episode length on both sides \(found 50, 100\)"):
+        load_declarations(load_suite(suite_file(tmp_path, [check], horizon=[50, 100])))
 
 
 @pytest.mark.parametrize("better_level, verdict", [(-6.0, "holds"), (-9.0, "fails")])
