@@ -171,26 +171,43 @@ def _ratio_verdict(check: CheckSpec, better: np.ndarray, worse: np.ndarray, rng:
     return verdict, f"ratio of means {ratio.fmt(3)} (needs {word} {bound:g})", ratio
 
 
-def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
+def _comparison_description(check: CheckSpec) -> str:
     assert check.better is not None and check.worse is not None
-    metric = check.metric
-    worse_metric = check.worse_metric or metric
-    better_sample = metric_sample(data.select(check.better), metric)
-    worse_sample = metric_sample(data.select(check.worse), worse_metric)
-    better, worse = better_sample.values, worse_sample.values
-    word = {"not_worse": "not worse than", "better": "better than"}.get(check.relation, "")
+    metric, worse_metric = check.metric, check.worse_metric or check.metric
     if check.relation == "ratio":
         word = f"at most {check.max_ratio:g} x" if check.max_ratio is not None else f"at least {check.min_ratio:g} x"
-    description = f"{metric.describe()}: [{_describe(check.better)}] {word} [{_describe(check.worse)}]"
+    else:
+        word = "not worse than" if check.relation == "not_worse" else "better than"
     if worse_metric != metric:
-        description = f"{metric.describe()} of [{_describe(check.better)}] {word} {worse_metric.describe()} of [{_describe(check.worse)}]"
+        return f"{metric.describe()} of [{_describe(check.better)}] {word} {worse_metric.describe()} of [{_describe(check.worse)}]"
+    return f"{metric.describe()}: [{_describe(check.better)}] {word} [{_describe(check.worse)}]"
+
+
+def _margin_verdict(check: CheckSpec, improvement: Interval, difference: Interval, margin: float) -> Verdict:
+    """`better` and `not_worse` on the oriented difference (larger is better)."""
+    if check.relation == "not_worse":
+        return "holds" if difference.low >= -margin else "fails" if difference.high < -margin else "inconclusive"
+    if improvement.low > 0.5 and difference.estimate > margin:
+        return "holds"
+    # A margin is part of the claim ("a great deal"): an improvement surely smaller fails it.
+    if improvement.high < 0.5 or (margin > 0 and difference.high < margin):
+        return "fails"
+    return "inconclusive"
+
+
+def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
+    assert check.better is not None and check.worse is not None
+    better_sample = metric_sample(data.select(check.better), check.metric)
+    worse_sample = metric_sample(data.select(check.worse), check.worse_metric or check.metric)
+    better, worse = better_sample.values, worse_sample.values
+    description = _comparison_description(check)
     seeds = {"better": len(better), "worse": len(worse)}
     notes = better_sample.notes("better") + worse_sample.notes("worse")
     too_few = _too_few({"better": better, "worse": worse})
     if too_few:
         return CheckResult(description, "inconclusive", _with_notes(too_few, notes), seeds, comparison=True)
     # Orient so that larger always means better, whatever the metric's direction.
-    sign = 1.0 if higher_is_better(metric) else -1.0
+    sign = 1.0 if higher_is_better(check.metric) else -1.0
     improvement = probability_of_improvement_ci(sign * better, sign * worse, rng)
     difference = difference_ci(sign * better, sign * worse, rng)
     reason = f"P(improvement) {improvement.fmt()}, oriented difference {difference.fmt(3)}"
@@ -202,16 +219,7 @@ def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> 
         margin = margin_in_units(check, data, worse)
         if check.margin_scale != "absolute" and check.margin:
             reason += f", margin {check.margin:g} x {check.margin_scale} = {margin:.3g}"
-        if check.relation == "better":
-            # A margin is part of the claim ("a great deal"): an improvement surely smaller fails it.
-            if improvement.low > 0.5 and difference.estimate > margin:
-                verdict = "holds"
-            elif improvement.high < 0.5 or (margin > 0 and difference.high < margin):
-                verdict = "fails"
-            else:
-                verdict = "inconclusive"
-        else:
-            verdict = "holds" if difference.low >= -margin else "fails" if difference.high < -margin else "inconclusive"
+        verdict = _margin_verdict(check, improvement, difference, margin)
     return CheckResult(description, verdict, _with_notes(reason, notes), seeds, improvement, difference, ratio=ratio, comparison=True)
 
 
