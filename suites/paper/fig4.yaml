@@ -1,8 +1,17 @@
 # Fig. 4 (section 4.3.1): Alg. 2's MPC episodes under the three task settings.
 # Each run alternates an MPC-actor episode and a TD3-actor episode; the /episodes channel's
 # `actor` field separates the MPC actor's reward curve from the TD3 actor's.
+# The budget is in real steps, the same for every task setting: a reach-break MPC episode
+# ends when it reaches the goal, so an episode budget would give reach-break rows fewer
+# real steps (and so less data for T_phi and TD3). 40,000 real steps are 200 while-iterations
+# of 100 + 100 steps under reach-stop and reach-next: each actor gets at least 200 episodes
+# of its own (reach-break's TD3 actor gets more), so "stable after 100 episodes" can be
+# read off the TD3 actor's own episodes 100-200.
 name: fig4
-description: MB-MF (Alg. 2) task settings reach-break / reach-stop / reach-next, dense reward, 100-step episodes.
+description: >
+  MB-MF (Alg. 2 as written: literal virtual transitions, T_phi refit once per iteration)
+  task settings reach-break / reach-stop / reach-next, dense reward, 100-step episodes,
+  the same real-step budget for every setting (at least 200 episodes per actor).
 algorithms:
   - name: mbmf-mpc
     label: mbmf
@@ -14,19 +23,21 @@ env:
   goal: random
   horizon: 100
 seeds: [0, 1, 2, 3, 4]
-budget: {episodes: 200}
+budget: {steps: 40000}
 evaluation: {every: 2000, episodes: 20}
 profiles:
-  quick: {seeds: [0], budget: {episodes: 8}, evaluation: {every: 200, episodes: 5}}
-  paper: {seeds: [0, 1, 2, 3, 4], budget: {episodes: 200}, evaluation: {every: 2000, episodes: 20}}
+  quick: {seeds: [0], budget: {steps: 800}, evaluation: {every: 200, episodes: 5}}
+  paper: {seeds: [0, 1, 2, 3, 4], budget: {steps: 40000}, evaluation: {every: 2000, episodes: 20}}
 
 figures:
   - id: fig4
     title: "Fig. 4: task settings of the MPC episodes - training episode return per actor"
     caption: >
       Alg. 2 alternates an MPC-actor episode and a TD3-actor episode; each curve is one
-      actor's own episodes (moving average of 5), mean over seeds with a 95% bootstrap
-      interval. (a) reach-next; (b) reach-stop and reach-break.
+      actor's own episodes (the x axis counts that actor's episodes; moving average of 5),
+      mean over seeds with a 95% bootstrap interval. (a) reach-next; (b) reach-stop and
+      reach-break. Every setting has the same real-step budget, so reach-break's TD3 actor
+      has more episodes of its own.
     x: episodes
     y: return
     smooth: 5

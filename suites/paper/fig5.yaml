@@ -1,6 +1,12 @@
 # Fig. 5 (section 4.3.2): which actors' real transitions TD3 learns from.
+# The experience setting decides only TD3's replay: T_phi learns from every real
+# transition, of both actors, in every setting (the paper has one dataset D for both).
+# 400 episodes: each actor gets 200 of its own.
 name: fig5
-description: MB-MF (Alg. 2) experience settings - TD3 updated with MPC only, TD3 only, or both actors' experience; dense reward.
+description: >
+  MB-MF (Alg. 2 as written) experience settings - TD3 updated with MPC only, TD3 only, or
+  both actors' real experience; dense reward, 100-step episodes. T_phi learns from every
+  real transition, the excluded actor's too (one dataset D, as in the paper).
 algorithms:
   - name: mbmf-mpc
     label: mbmf
@@ -12,11 +18,11 @@ env:
   goal: random
   horizon: 100
 seeds: [0, 1, 2, 3, 4]
-budget: {episodes: 200}
+budget: {episodes: 400}
 evaluation: {every: 2000, episodes: 20}
 profiles:
   quick: {seeds: [0], budget: {episodes: 8}, evaluation: {every: 200, episodes: 5}}
-  paper: {seeds: [0, 1, 2, 3, 4], budget: {episodes: 200}, evaluation: {every: 2000, episodes: 20}}
+  paper: {seeds: [0, 1, 2, 3, 4], budget: {episodes: 400}, evaluation: {every: 2000, episodes: 20}}
 
 figures:
   - id: fig5

@@ -1,16 +1,25 @@
 # Fig. 7 (section 4.3.4): virtual training. TD3 trained only in the learned model
 # (`virtual`), TD3 trained on real experience (Alg. 2, `mbmf-mpc`) and the MPC controller
 # alone (`mpc`), under dense and sparse reward, without HER, 300 episodes.
+# Like for like: the three rows share the task setting (reach-next) of their MPC episodes
+# and differ only in where TD3's experience comes from. real-td3 is Alg. 2 with no
+# virtual updates (real transitions only); virtual-td3's learned-model episodes start from
+# the real env's reset state with goals from the task, like a real episode.
 name: fig7
-description: Virtual TD3 vs real TD3 (Alg. 2) vs the MPC controller, dense and sparse reward, no HER.
+description: >
+  Virtual TD3 (only learned-model experience, episodes from the real env's reset state)
+  vs real TD3 (Alg. 2 with no virtual updates) vs the MPC controller, all with reach-next
+  MPC episodes; dense and sparse reward, no HER.
 algorithms:
   - name: virtual
     label: virtual-td3
+    params: {task: reach-next, virtual_start: reset}
   - name: mbmf-mpc
     label: real-td3
-    params: {task: reach-next, experience: both, virtual_updates: 2}
+    params: {task: reach-next, experience: both, virtual_updates: 0}
   - name: mpc
     label: mpc
+    params: {task: reach-next}
 env:
   reward: [dense, sparse]
   goal: random

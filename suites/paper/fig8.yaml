@@ -1,17 +1,18 @@
 # The paper's Algorithm 3 (section 3.3; proposed, never run in the paper): MPPI seeded by the
 # TD3 actor, with HER and virtual updates, against Alg. 2 (random-shooting MPC) and
-# model-free TD3 + HER, on sparse reward with random goals.
+# model-free TD3 + HER on the same TD3 agent (mf-td3), on sparse reward with random goals.
+# Virtual transitions as Alg. 3 line 22 writes them: (s, a, r, T_phi(s, a)).
 name: fig8
 description: >
   Alg. 3 (mbmf-mppi: MPPI with the TD3 actor as prior, HER, virtual updates) vs MPPI with a
   zero prior, vs Alg. 2 (mbmf-mpc: random-shooting MPC, here with HER) and model-free TD3 +
-  HER; sparse reward, random goals, 50-step episodes.
+  HER on the same TD3 agent (mf-td3); sparse reward, random goals, 50-step episodes.
 algorithms:
   - {name: mbmf-mppi, label: mppi, params: {task: reach-next, virtual_updates: 2}}
   - {name: mbmf-mppi, label: mppi-zero-prior, params: {task: reach-next, virtual_updates: 2, prior: zero}}
   - {name: mbmf-mppi, label: mppi-k64, params: {task: reach-next, virtual_updates: 2, samples: 64}}
   - {name: mbmf-mpc, label: mbmf-mpc, params: {task: reach-next, virtual_updates: 2, her: true}}
-  - {name: td3, label: td3-her, params: {her: true}}
+  - {name: mf-td3, label: td3-her, params: {her: true}}
 env: {reward: sparse, goal: random, horizon: 50}
 seeds: [0, 1, 2]
 budget: {steps: 3000}
@@ -40,7 +41,7 @@ figures:
           - {label: "MPPI, zero prior", select: {label: mppi-zero-prior}}
           - {label: "MPPI, K=64", select: {label: mppi-k64}}
           - {label: "Alg. 2: random shooting", select: {label: mbmf-mpc}}
-          - {label: "TD3 + HER (model-free)", select: {label: td3-her}}
+          - {label: "TD3 + HER (model-free, same agent)", select: {label: td3-her}}
   - id: fig8-planner
     title: "Alg. 3: the planning actor's own training episodes (return)"
     x: episodes
@@ -54,23 +55,18 @@ figures:
           - {label: "MPPI + TD3 prior (K=64)", actor: mpc, select: {label: mppi-k64}}
           - {label: "random shooting (N=1000)", actor: mpc, select: {label: mbmf-mpc}}
 claims:
-  - id: C15
+  # C15 and C16's first half (MPPI seeded by TD3 vs a zero prior) are checked on frozen
+  # models in fig8-planners.yaml, where T_phi is the same for every planner; here T_phi and
+  # the data differ between runs, so only the learning half of C16 is checked.
+  - id: C16b
     section: "3.3, Alg. 3 (never run in the paper)"
-    text: MPPI needs fewer samples than random shooting for the same success.
-    figure: fig8-planner
-    checks:
-      # 64 MPPI samples against 1000 random-shooting candidates: the planner's episodes do as well.
-      - {metric: {name: final_return, last: 10, actor: mpc}, better: {label: mppi-k64}, worse: {label: mbmf-mpc}, relation: not_worse, margin: 2.0}
-  - id: C16
-    section: "3.3, Alg. 3 (never run in the paper)"
-    text: "The MPPI actor and the TD3 actor help each other: MPPI seeded by the TD3 actor beats MPPI with a zero prior, and its TD3 learns faster than TD3 fed by random-shooting MPC."
+    text: "The MPPI actor helps the TD3 actor: Alg. 3's TD3 reaches 90% evaluation success in fewer real steps than TD3 fed by random-shooting MPC (Alg. 2)."
     figure: fig8
     checks:
-      - {metric: {name: final_return, last: 10, actor: mpc}, better: {label: mppi}, worse: {label: mppi-zero-prior}}
       - {metric: {name: steps_to_success, threshold: 0.9}, better: {label: mppi}, worse: {label: mbmf-mpc}}
   - id: A3
     section: "issue 6"
-    text: Alg. 3's TD3 policy reaches 90% success in fewer real steps than model-free TD3 + HER.
+    text: Alg. 3's TD3 policy reaches 90% success in fewer real steps than model-free TD3 + HER on the same TD3 agent.
     figure: fig8
     checks:
       - {metric: {name: steps_to_success, threshold: 0.9}, better: {label: mppi}, worse: {label: td3-her}}
