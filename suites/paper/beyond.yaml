@@ -21,7 +21,7 @@ algorithms:
     params: {her: true}
 env: {reward: sparse, goal: random, horizon: 50}
 seeds: [0, 1, 2, 3, 4]
-budget: {steps: 3000}
+budget: {steps: 2000}
 evaluation: {every: 50, episodes: 20}
 profiles:
   quick:
@@ -30,7 +30,7 @@ profiles:
     evaluation: {every: 200, episodes: 5}
   paper:
     seeds: [0, 1, 2, 3, 4]
-    budget: {steps: 3000}
+    budget: {steps: 2000}
 figures:
   - id: beyond
     title: "Beyond the paper: Alg. 2 as written vs its best variant - evaluation success of the TD3 policy"
