@@ -73,7 +73,7 @@ def read_yaml(path: Path, what: str) -> Any:
     """The parsed YAML of `path`; unreadable files and syntax errors (with their line) are
     one-line errors naming the file."""
     try:
-        text = Path(path).read_text()
+        text = Path(path).read_text(encoding="utf-8")
     except OSError as error:
         raise ReachbenchError(f"{path}: cannot read {what} ({error.strerror})") from None
     try:

@@ -41,7 +41,7 @@ def test_example_sac_her_plugin_runs_beside_td3_and_renders_its_figure(tmp_path)
     assert "sac-her: Soft Actor-Critic" in listing.stdout and "ent_coef" in listing.stdout
     suite = REPO / "examples/plugin-sac-her/suite.yaml"
     results, report = tmp_path / "results", tmp_path / "report"
-    run = reachbench(["run", suite, "--profile", "tiny", "--out", results, "--jobs", "2"], site)
+    run = reachbench(["run", suite, "--profile", "tiny", "--results", results, "--jobs", "2"], site)
     assert run.returncode == 0, run.stdout + run.stderr
     assert "4 finished, 0 failed" in run.stdout
     rendered = reachbench(["report", suite, "--profile", "tiny", "--results", results, "--out", report], site)
@@ -73,7 +73,7 @@ def test_generated_skeleton_passes_its_test_and_runs_in_a_suite(tmp_path):
         "name": "skeleton", "algorithms": [{"name": "my-algo"}, {"name": "oracle"}], "env": {"horizon": 20},
         "seeds": [0], "budget": {"steps": 40}, "evaluation": {"every": 0, "episodes": 2},
     }))
-    run = reachbench(["run", suite, "--out", tmp_path / "results", "--jobs", "1"], site)
+    run = reachbench(["run", suite, "--results", tmp_path / "results", "--jobs", "1"], site)
     assert run.returncode == 0 and "2 finished, 0 failed" in run.stdout, run.stdout + run.stderr
     again = reachbench(["new-algorithm", "my-algo", "--dir", tmp_path], tmp_path)
     assert again.returncode == 2 and "already exists" in again.stderr
@@ -136,17 +136,17 @@ def test_broken_plugins_fail_only_their_own_runs_in_a_suite(tmp_path, broken_sit
         # A param no loadable algorithm has may be a broken plugin's: it must not stop the suite.
         "profiles": {"tiny": {"params": {"only_the_broken_know": 1}}},
     }))
-    dry = reachbench(["run", suite, "--profile", "tiny", "--dry-run", "--out", tmp_path / "dry"], broken_site)
+    dry = reachbench(["run", suite, "--profile", "tiny", "--dry-run", "--results", tmp_path / "dry"], broken_site)
     assert dry.returncode == 0 and "4 missing" in dry.stdout, dry.stderr
     results = tmp_path / "results"
-    run = reachbench(["run", suite, "--out", results, "--jobs", "2"], broken_site)
+    run = reachbench(["run", suite, "--results", results, "--jobs", "2"], broken_site)
     assert run.returncode == 1
     assert "1 finished, 3 failed" in run.stdout
     assert "failed to import: RuntimeError: boom at import" in run.stdout
     assert "lacks a config" in run.stdout
     assert "predict returned actions of shape (2, 2); expected (2, 4)" in run.stdout
     assert len(list(results.glob("*.mcap"))) == 1 and len(list(results.glob("*.failed.json"))) == 3
-    status = reachbench(["status", suite, "--out", results], broken_site)
+    status = reachbench(["status", suite, "--results", results], broken_site)
     assert "1 done, 0 missing, 3 failed" in status.stdout
 
 
@@ -161,7 +161,7 @@ def test_a_name_registered_by_two_distributions_is_an_error_naming_both(tmp_path
     assert ("twice: BROKEN: plugin 'twice': registered twice, by first-plugin (first_plugin:Algo) "
             "and second-plugin (second_plugin:Algo)") in listing.stdout or (
             "by second-plugin (second_plugin:Algo) and first-plugin (first_plugin:Algo)") in listing.stdout, listing.stdout
-    run = reachbench(["run", "--algo", "twice", "--steps", "10", "--out", tmp_path / "r"], site)
+    run = reachbench(["run", "--algo", "twice", "--steps", "10", "--results", tmp_path / "r"], site)
     assert run.returncode == 2 and "registered twice" in run.stderr
 
 

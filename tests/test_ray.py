@@ -57,17 +57,17 @@ COLUMNS = ["index", "actor", "length", "return", "success", "final_distance", "e
 def test_smoke_suite_on_ray_matches_the_local_executor(tmp_path, ray_address):
     suite = REPO / "suites/smoke.yaml"
     on_ray, local = tmp_path / "ray", tmp_path / "local"
-    ray_run = reachbench("run", suite, "--profile", "quick", "--executor", "ray", "--address", ray_address, "--out", on_ray)
+    ray_run = reachbench("run", suite, "--profile", "quick", "--executor", "ray", "--address", ray_address, "--results", on_ray)
     assert ray_run.returncode == 0, ray_run.stdout + ray_run.stderr
     assert "4 finished, 0 failed" in ray_run.stdout
-    assert reachbench("run", suite, "--profile", "quick", "--jobs", "2", "--out", local).returncode == 0
+    assert reachbench("run", suite, "--profile", "quick", "--jobs", "2", "--results", local).returncode == 0
     names = sorted(p.name for p in on_ray.glob("*.mcap"))
     assert names == sorted(p.name for p in local.glob("*.mcap")) and len(names) == 4
     for name in names:
         a, b = read_run(on_ray / name), read_run(local / name)
         assert a.episodes[COLUMNS].equals(b.episodes[COLUMNS])
         assert a.evaluations[["step", "success_rate", "mean_return"]].equals(b.evaluations[["step", "success_rate", "mean_return"]])
-    again = reachbench("run", suite, "--profile", "quick", "--executor", "ray", "--address", ray_address, "--out", on_ray)
+    again = reachbench("run", suite, "--profile", "quick", "--executor", "ray", "--address", ray_address, "--results", on_ray)
     assert "nothing to run" in again.stdout
 
 
@@ -81,12 +81,12 @@ def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ra
     suite = tmp_path / "kill.yaml"
     suite.write_text(yaml.safe_dump(spec))
     out = tmp_path / "results"
-    assert reachbench("run", suite, "--executor", "ray", "--address", ray_address, "--out", out).returncode == 0
+    assert reachbench("run", suite, "--executor", "ray", "--address", ray_address, "--results", out).returncode == 0
     finished = {p.name: _digest(p) for p in out.glob("*.mcap")}
     spec.update(seeds=[0, 1, 2], budget={"steps": 6000})
     suite.write_text(yaml.safe_dump(spec))
     proc = subprocess.Popen([sys.executable, "-m", "harness.cli", "run", str(suite), "--executor", "ray",
-                             "--address", ray_address, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             "--address", ray_address, "--results", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=RAY_ENV)
     killed = None
     deadline = time.time() + 180
@@ -122,6 +122,6 @@ def _title(pid: int) -> str:
 
 def test_without_ray_the_flag_says_how_to_install_it(monkeypatch, tmp_path, capsys):
     monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` now raises ImportError
-    assert main(["run", str(REPO / "suites/smoke.yaml"), "--executor", "ray", "--out", str(tmp_path)]) == 2
+    assert main(["run", str(REPO / "suites/smoke.yaml"), "--executor", "ray", "--results", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert "needs Ray, which is not installed" in err and "pip install 'reachbench[ray]'" in err

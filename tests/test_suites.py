@@ -93,7 +93,7 @@ def test_unknown_profile_and_yaml_syntax_errors(tmp_path):
 
 def test_cli_rejects_bad_suite_without_running(tmp_path, capsys):
     path = write_suite(tmp_path, algorithms=[{"name": "nope"}])
-    assert main(["run", str(path), "--out", str(tmp_path / "r")]) == 2
+    assert main(["run", str(path), "--results", str(tmp_path / "r")]) == 2
     assert "unknown algorithm 'nope'" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
 
@@ -101,14 +101,14 @@ def test_cli_rejects_bad_suite_without_running(tmp_path, capsys):
 def test_second_run_starts_nothing_and_says_so(tmp_path, capsys):
     path = write_suite(tmp_path)
     out = str(tmp_path / "r")
-    assert main(["run", str(path), "--out", out, "--jobs", "2"]) == 0
+    assert main(["run", str(path), "--results", out, "--jobs", "2"]) == 0
     first = capsys.readouterr().out
     assert "8 to run" in first and "8 finished, 0 failed" in first
     assert len(list(Path(out).glob("*.mcap"))) == 8
-    assert main(["run", str(path), "--out", out]) == 0
+    assert main(["run", str(path), "--results", out]) == 0
     second = capsys.readouterr().out
     assert "8 already done" in second and "0 to run" in second and "nothing to run" in second
-    assert main(["status", str(path), "--out", out]) == 0
+    assert main(["status", str(path), "--results", out]) == 0
     assert "8 done, 0 missing, 0 failed" in capsys.readouterr().out
 
 
@@ -120,7 +120,7 @@ def test_a_failing_run_is_isolated_and_retried_alone(tmp_path, capsys):
         seeds=[0],
     )
     out = tmp_path / "r"
-    assert main(["run", str(path), "--out", str(out), "--jobs", "2"]) == 1
+    assert main(["run", str(path), "--results", str(out), "--jobs", "2"]) == 1
     text = capsys.readouterr().out
     assert "1 finished, 1 failed" in text and "FAILED" in text and "fault injected" in text
     assert len(list(out.glob("*.mcap"))) == 1
@@ -128,9 +128,9 @@ def test_a_failing_run_is_isolated_and_retried_alone(tmp_path, capsys):
     assert "Traceback" in failure and "RuntimeError: fault injected after 10 real steps" in failure
     assert not list(out.glob("*.partial"))
     # A plain rerun does not retry it; --retry-failed reruns only that one.
-    assert main(["run", str(path), "--out", str(out)]) == 1
+    assert main(["run", str(path), "--results", str(out)]) == 1
     assert "0 to run" in capsys.readouterr().out
-    assert main(["run", str(path), "--out", str(out), "--retry-failed"]) == 1
+    assert main(["run", str(path), "--results", str(out), "--retry-failed"]) == 1
     assert "1 to run" in capsys.readouterr().out
 
 
@@ -141,7 +141,7 @@ def test_a_run_that_calls_sys_exit_fails_alone(tmp_path, capsys):
         env={"horizon": 20}, seeds=[0],
     )
     out = tmp_path / "r"
-    assert main(["run", str(path), "--out", str(out), "--jobs", "2"]) == 1
+    assert main(["run", str(path), "--results", str(out), "--jobs", "2"]) == 1
     assert "1 finished, 1 failed" in capsys.readouterr().out
     assert "SystemExit: fault injected after 10 real steps" in next(out.glob("*.failed.json")).read_text()
 
@@ -154,7 +154,7 @@ def test_a_run_that_kills_its_worker_fails_alone_and_the_runs_beside_it_finish(t
     )
     out = tmp_path / "r"
     # Both runs are in flight together when the random run kills its worker.
-    assert main(["run", str(path), "--out", str(out), "--jobs", "2"]) == 1
+    assert main(["run", str(path), "--results", str(out), "--jobs", "2"]) == 1
     text = capsys.readouterr().out
     assert "1 finished, 1 failed" in text
     assert "FAILED" in text and "random" in text and "worker process died (killed by SIGKILL)" in text
@@ -168,7 +168,7 @@ def test_a_run_that_kills_its_worker_fails_alone_and_the_runs_beside_it_finish(t
 def test_a_damaged_log_is_set_aside_and_its_run_redone(tmp_path, capsys):
     path = write_suite(tmp_path, algorithms=[{"name": "oracle"}], env={"horizon": 20}, seeds=[0, 1])
     out = tmp_path / "r"
-    assert main(["run", str(path), "--out", str(out)]) == 0
+    assert main(["run", str(path), "--results", str(out)]) == 0
     logs = sorted(out.glob("*.mcap"))
     intact = logs[1].read_bytes()
     damaged = logs[0].read_bytes()[:-100]  # as a crash of the machine mid-copy would leave it
@@ -176,9 +176,9 @@ def test_a_damaged_log_is_set_aside_and_its_run_redone(tmp_path, capsys):
     with pytest.raises(ReachbenchError, match="not a readable run log"):
         read_run(logs[0])
     capsys.readouterr()
-    assert main(["status", str(path), "--out", str(out)]) == 0
+    assert main(["status", str(path), "--results", str(out)]) == 0
     assert "1 done, 0 missing, 0 failed, 1 corrupt" in capsys.readouterr().out
-    assert main(["run", str(path), "--out", str(out)]) == 0
+    assert main(["run", str(path), "--results", str(out)]) == 0
     text = capsys.readouterr().out
     assert "is not a whole MCAP file" in text and "1 finished, 0 failed" in text
     assert (out / f"{logs[0].stem}.mcap.corrupt").read_bytes() == damaged
@@ -194,7 +194,7 @@ def test_sigkill_mid_run_keeps_finished_logs_and_resume_completes(tmp_path):
         budget={"steps": 3000}, evaluation={"every": 1000, "episodes": 2},
     )
     out = tmp_path / "r"
-    command = [sys.executable, "-m", "harness.cli", "run", str(path), "--out", str(out), "--jobs", "1"]
+    command = [sys.executable, "-m", "harness.cli", "run", str(path), "--results", str(out), "--jobs", "1"]
     proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 120
     try:
@@ -222,7 +222,7 @@ def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
         budget={"steps": 20000}, evaluation={"every": 5000, "episodes": 2},
     )
     out = tmp_path / "r"
-    command = [sys.executable, "-m", "harness.cli", "run", str(path), "--out", str(out), "--jobs", "2"]
+    command = [sys.executable, "-m", "harness.cli", "run", str(path), "--results", str(out), "--jobs", "2"]
     # Ctrl-C in a terminal sends SIGINT to the whole foreground process group.
     proc = subprocess.Popen(
         command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
@@ -237,7 +237,7 @@ def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
     assert proc.returncode == 130
     assert "interrupted" in err and "Traceback" not in err
     assert list(out.glob("*.mcap*")) == []
-    status = subprocess.run([sys.executable, "-m", "harness.cli", "status", str(path), "--out", str(out)],
+    status = subprocess.run([sys.executable, "-m", "harness.cli", "status", str(path), "--results", str(out)],
                             capture_output=True, text=True)
     assert "0 done, 2 missing, 0 failed" in status.stdout
 
