@@ -47,9 +47,11 @@ def straight_trajectory(length: int, distance: float, goal_changes: int = 0) -> 
 
 
 def episode(index: int, actor: str, ret: float, success: bool, *, reached: bool | None = None, length: int = 50,
-            distance: float = 0.1, goal_changes: int = 0) -> dict[str, Any]:
-    """One complete training episode, the run's `index`-th, of `length` real steps."""
-    grip, goal = straight_trajectory(length, distance, goal_changes)
+            distance: float = 0.1, goal_changes: int = 0, points: int | None = None) -> dict[str, Any]:
+    """One complete training episode, the run's `index`-th, of `length` real steps. Its grip
+    and goal trajectories have `points` states (default length + 1, as a real log's): fewer
+    keep long synthetic runs small, and the metrics read only the first state and the goal's changes."""
+    grip, goal = straight_trajectory((points or length + 1) - 1, distance, goal_changes)
     return {
         "index": index, "actor": actor, "start_step": index * length, "end_step": (index + 1) * length,
         "length": length, "return": float(ret), "success": bool(success),

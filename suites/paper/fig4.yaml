@@ -67,8 +67,15 @@ claims:
     text: With reach-next, the TD3 actor's reward is stable after 100 episodes and higher than the MPC actor's.
     figure: fig4
     checks:
-      - metric: {name: final_return, last: 20, actor: td3}
-        worse_metric: {name: final_return, last: 20, actor: mpc}
+      # Stable after 100 episodes: over the TD3 actor's own episodes 100-200 (the figure's x),
+      # its final-step success varies little (std over those episodes at most 0.3).
+      - metric: {name: episode_spread, quantity: success, window: [100, 200], actor: td3}
+        select: {label: mbmf, params.task: reach-next}
+        at_most: 0.3
+      # Higher, per goal: a reach-next MPC episode adds up the returns of several goals (a
+      # new goal each time one is reached), so compare the return per goal reached.
+      - metric: {name: return_per_goal, window: [100, 200], actor: td3}
+        worse_metric: {name: return_per_goal, window: [100, 200], actor: mpc}
         better: {label: mbmf, params.task: reach-next}
         worse: {label: mbmf, params.task: reach-next}
   - id: C7
@@ -76,5 +83,9 @@ claims:
     text: With reach-stop and reach-break, the TD3 actor's reward is unstable (larger episode-to-episode variation than with reach-next).
     figure: fig4
     checks:
-      - {metric: {name: return_variability, actor: td3}, better: {label: mbmf, params.task: reach-next}, worse: {label: mbmf, params.task: reach-stop}}
-      - {metric: {name: return_variability, actor: td3}, better: {label: mbmf, params.task: reach-next}, worse: {label: mbmf, params.task: reach-break}}
+      # Variation of a quantity that does not scale with the goal's distance (the TD3 actor's
+      # final-step success: std of its episode-to-episode changes), over the TD3 episodes that
+      # end in the second half of the real-step budget (20,000-40,000): equal real steps in
+      # every setting, though reach-break's short MPC episodes give its TD3 actor more episodes.
+      - {metric: {name: success_variability, actor: td3, window: [20000, 40000], window_unit: steps}, better: {label: mbmf, params.task: reach-next}, worse: {label: mbmf, params.task: reach-stop}}
+      - {metric: {name: success_variability, actor: td3, window: [20000, 40000], window_unit: steps}, better: {label: mbmf, params.task: reach-next}, worse: {label: mbmf, params.task: reach-break}}

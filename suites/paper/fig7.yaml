@@ -73,7 +73,9 @@ claims:
     text: Under dense reward, TD3 trained only on virtual experience is at least as good as TD3 trained on real experience, and both beat the MPC controller.
     figure: fig7
     checks:
-      - {metric: final_eval_return, better: {label: virtual-td3, env.reward: dense}, worse: {label: real-td3, env.reward: dense}, relation: not_worse, margin: 0.5}
+      # At least as good: virtual TD3's final evaluation return is within 10% of real TD3's
+      # distance from the best dense return (0), i.e. margin 0.1 x |mean of real TD3|.
+      - {metric: final_eval_return, better: {label: virtual-td3, env.reward: dense}, worse: {label: real-td3, env.reward: dense}, relation: not_worse, margin: 0.1, margin_scale: worse_mean}
       - {metric: final_eval_return, better: {label: virtual-td3, env.reward: dense}, worse: {label: mpc, env.reward: dense}}
       - {metric: final_eval_return, better: {label: real-td3, env.reward: dense}, worse: {label: mpc, env.reward: dense}}
   - id: C13
@@ -81,12 +83,15 @@ claims:
     text: Under dense reward, the reachability (success rate) of virtual TD3, real TD3 and MPC is 100%.
     figure: fig7-success
     checks:
-      - {metric: final_eval_success, select: {label: virtual-td3, env.reward: dense}, at_least: 0.95}
-      - {metric: final_eval_success, select: {label: real-td3, env.reward: dense}, at_least: 0.95}
-      - {metric: final_eval_success, select: {label: mpc, env.reward: dense}, at_least: 0.95}
+      # Reachability as section 4.3.4 defines it: the goal reached at some step of the
+      # evaluation episode (final-step success is in the figure's table beside it).
+      - {metric: final_eval_reached, select: {label: virtual-td3, env.reward: dense}, at_least: 0.95}
+      - {metric: final_eval_reached, select: {label: real-td3, env.reward: dense}, at_least: 0.95}
+      - {metric: final_eval_reached, select: {label: mpc, env.reward: dense}, at_least: 0.95}
   - id: C14
     section: "4.3.4, Fig. 7b"
     text: Under sparse reward without HER, virtual TD3 still reaches above 90% success after 300 episodes.
     figure: fig7-success
     checks:
-      - {metric: {name: eval_success_at_episode, episode: 300}, select: {label: virtual-td3, env.reward: sparse}, at_least: 0.9}
+      # "Reachability ... above 90%": a sparse return above -T, i.e. the goal reached at some step.
+      - {metric: {name: eval_reached_at_episode, episode: 300}, select: {label: virtual-td3, env.reward: sparse}, at_least: 0.9}
