@@ -64,10 +64,10 @@ def test_every_foxglove_message_validates_against_the_published_schema(oracle_lo
         validator.validate(broken)
 
 
-def test_scenes_draw_the_recorded_paths_and_goals_at_the_evaluations_log_time(oracle_log):
+def test_scenes_draw_every_evaluations_paths_at_its_log_time(oracle_log):
     _, messages = _read(oracle_log)
     evaluations = [(m.log_time, json.loads(m.data)) for t, m in messages if t == "/evaluations"]
-    episodes = [json.loads(m.data) for t, m in messages if t == "/evaluation_episodes"]
+    final_paths = [json.loads(m.data) for t, m in messages if t == "/evaluation_episodes"]
     scenes = [(m.log_time, json.loads(m.data)) for t, m in messages if t == "/foxglove/evaluation"]
     assert [time for time, _ in scenes] == [time for time, _ in evaluations]
     for (log_time, scene), (_, evaluation) in zip(scenes, evaluations):
@@ -76,14 +76,19 @@ def test_scenes_draw_the_recorded_paths_and_goals_at_the_evaluations_log_time(or
         for entity in scene["entities"]:
             assert entity["frame_id"] == "world"
             assert entity["timestamp"]["sec"] * 10**9 + entity["timestamp"]["nsec"] == log_time
-        for episode in (e for e in episodes if e["step"] == evaluation["step"]):
-            entity = entities[f"goal {episode['goal_index']}"]
+        for index in range(EVAL_GOALS):
+            entity = entities[f"goal {index}"]
             path = entity["lines"][0]["points"]
-            np.testing.assert_allclose([[p["x"], p["y"], p["z"]] for p in path], episode["grip"], atol=6e-4)
             goal_ball, grip_ball = entity["spheres"]
-            position = goal_ball["pose"]["position"]
-            np.testing.assert_allclose([position["x"], position["y"], position["z"]], episode["goal"], atol=6e-4)
+            assert len(path) == 21 and grip_ball["pose"]["position"] == path[-1]
             assert goal_ball["size"]["x"] == pytest.approx(0.1)  # the success radius, 5 cm
             assert goal_ball["color"]["g"] > goal_ball["color"]["r"]  # green: the oracle reaches every goal
             assert {"key": "step", "value": str(evaluation["step"])} in entity["metadata"]
-            assert len(path) == 21 and grip_ball["pose"]["position"] == path[-1]
+    # The last scene draws the paths and goals the log records as data, to the millimetre.
+    last = {e["id"]: e for e in scenes[-1][1]["entities"]}
+    for episode in final_paths:
+        entity = last[f"goal {episode['goal_index']}"]
+        path = entity["lines"][0]["points"]
+        np.testing.assert_allclose([[p["x"], p["y"], p["z"]] for p in path], episode["grip"], atol=6e-4)
+        position = entity["spheres"][0]["pose"]["position"]
+        np.testing.assert_allclose([position["x"], position["y"], position["z"]], episode["goal"], atol=6e-4)

@@ -54,7 +54,7 @@ def test_stock_mcap_reader_opens_the_log_without_project_code(results_dir):
     ]
     assert found["counts"]["/episodes"] == 3
     assert found["counts"]["/evaluations"] == 4
-    assert found["counts"]["/evaluation_episodes"] == 4 * 3  # every goal of every evaluation
+    assert found["counts"]["/evaluation_episodes"] == 3  # every goal of the last evaluation
     assert found["counts"]["/foxglove/evaluation"] == 4
     assert found["compression"] == "zstd"
     run = found["meta"]["run"]
@@ -76,28 +76,26 @@ def test_every_message_validates_against_the_schema_its_log_embeds(results_dir):
     assert seen == {"/episodes", "/evaluations", "/evaluation_episodes", "/foxglove/evaluation"}
 
 
-def test_evaluation_episodes_record_each_goals_grip_path(results_dir):
+def test_the_last_evaluation_records_each_goals_grip_path(results_dir):
     path = execute_run(_config(), results_dir)
     log, episodes = read_run(path), read_evaluation_episodes(path)
     assert len(log.evaluations) == 4 and "grip" not in log.evaluations.columns  # read_run leaves the paths out
-    assert sorted(episodes.step.unique()) == [0, 20, 40, 60] and len(episodes) == 12
-    for evaluation in log.evaluations.itertuples():
-        rows = episodes[episodes.step == evaluation.step].sort_values("goal_index")
-        assert rows.goal_index.tolist() == [0, 1, 2]
-        assert rows.success.tolist() == evaluation.successes and rows.reached.tolist() == evaluation.reached
-        assert rows.final_distance.mean() == pytest.approx(evaluation.mean_final_distance)
-        assert rows["return"].mean() == pytest.approx(evaluation.mean_return)
+    final = log.evaluations.iloc[-1]
+    assert episodes.step.tolist() == [60, 60, 60] and episodes.goal_index.tolist() == [0, 1, 2]
+    assert episodes.success.tolist() == final.successes and episodes.reached.tolist() == final.reached
+    assert episodes.final_distance.mean() == pytest.approx(final.mean_final_distance)
+    assert episodes["return"].mean() == pytest.approx(final.mean_return)
     for row in episodes.itertuples():
         grip = np.asarray(row.grip)
         assert grip.shape == (21, 3)  # reset, then the 20 steps of the horizon
         assert np.linalg.norm(grip[-1] - np.asarray(row.goal)) == pytest.approx(row.final_distance, abs=2e-4)
-    # Every evaluation starts from the same reset, and the same seeded goals.
-    first = episodes[episodes.step == 0].sort_values("goal_index")
-    last = episodes[episodes.step == 60].sort_values("goal_index")
-    np.testing.assert_array_equal(np.stack(first.goal), np.stack(last.goal))
-    assert len({tuple(g) for g in first.goal}) == 3
-    # The oracle moves the grip from its start to within the success radius of each goal.
-    assert all(np.linalg.norm(np.asarray(g)[-1] - np.asarray(g)[0]) > 0.01 for g in last.grip) and all(last.success)
+        # The oracle moves the grip from its start to within the success radius of the goal.
+        assert np.linalg.norm(grip[-1] - grip[0]) > 0.01 and row.success
+    assert len({tuple(g) for g in episodes.goal}) == 3
+    # Written when the log is finished, yet at the last evaluation's log time.
+    with open(path, "rb") as stream:
+        times = {c.topic: m.log_time for _, c, m in make_reader(stream).iter_messages(topics=["/evaluations", "/evaluation_episodes"])}
+    assert times["/evaluations"] == times["/evaluation_episodes"]
 
 
 def test_an_unfinished_log_never_looks_finished(results_dir):

@@ -74,8 +74,9 @@ def read_run(path: str | Path) -> RunLog:
 
 
 def read_evaluation_episodes(path: str | Path) -> pd.DataFrame:
-    """Every evaluation goal's episode of a run, one row each: step, goal_index, return,
-    success, reached, final_distance, grip ((horizon + 1) x 3 list) and goal."""
+    """The episode of every goal of the run's last evaluation, one row each: step,
+    goal_index, return, success, reached, final_distance, grip ((horizon + 1) x 3 list)
+    and goal."""
     path = Path(path)
     try:
         with open(path, "rb") as stream:

@@ -52,7 +52,7 @@ EVALUATION_SCHEMA: dict[str, Any] = {
 EVALUATION_EPISODE_SCHEMA: dict[str, Any] = {
     "title": "reachbench.EvaluationEpisode",
     "type": "object",
-    "description": "one evaluation goal's episode, written right after its /evaluations message",
+    "description": "one goal's episode of the run's last evaluation (its final policy), at that evaluation's log time",
     "properties": {
         "step": {"type": "integer", "description": "real steps when evaluated (the /evaluations message's step)"},
         "goal_index": {"type": "integer", "description": "which evaluation goal, from 0 (the same goals at every evaluation)"},

@@ -1,7 +1,8 @@
 """Writing one run's MCAP log: zstd chunks, one message per episode, schemas embedded.
 
-Each evaluation writes its summary, one message per goal with the grip's path, and one
-Foxglove `SceneUpdate` drawing those paths, all at the same log time.
+Each evaluation writes its summary and one Foxglove `SceneUpdate` drawing every goal's
+grip path at the same log time; the last evaluation's paths are also written as data,
+one message per goal.
 
 The file is written as `<run_id>.<pid>@<host>.mcap.partial` and linked to `<run_id>.mcap`
 only when the run finished, so a killed run never leaves a file that looks complete.
@@ -123,6 +124,7 @@ class RunLogWriter:
         self._writer.start(profile="reachbench", library="reachbench")
         self._channels: dict[str, int] = {}
         self._sequence = 0
+        self._last_evaluation: tuple[EvalResult, int] | None = None
         schema_ids: dict[str, int] = {}  # one schema record per schema, however many channels use it
         for topic, schema in CHANNELS.items():
             if schema["title"] not in schema_ids:
@@ -174,8 +176,11 @@ class RunLogWriter:
         )
 
     def evaluation(self, result: EvalResult) -> None:
-        """The evaluation's summary, then each goal's episode, then the Foxglove scene, all
-        at one log time."""
+        """The evaluation's summary and its Foxglove scene (every goal's grip path), at one
+        log time. The paths as data go to `/evaluation_episodes` for the last evaluation
+        only, when the log is finished: for every evaluation they would add as much again
+        as the scenes (a TD3 + HER run of 10,000 steps: 251 KB of log, +108 KB of scenes,
+        +108 KB more for every evaluation's paths)."""
         now = time.time_ns()
         self._add(
             "/evaluations",
@@ -191,6 +196,10 @@ class RunLogWriter:
             },
             now,
         )
+        self._add(FOXGLOVE_EVALUATION, evaluation_scene(result, now), now)
+        self._last_evaluation = (result, now)
+
+    def _evaluation_episodes(self, result: EvalResult, log_time: int) -> None:
         for episode in result.trajectories:
             self._add(
                 EVALUATION_EPISODES,
@@ -205,9 +214,8 @@ class RunLogWriter:
                     "grip": episode.grip.round(4).tolist(),
                     "goal": episode.goal.round(4).tolist(),
                 },
-                now,
+                log_time,
             )
-        self._add(FOXGLOVE_EVALUATION, evaluation_scene(result, now), now)
 
     def record(self, topic: str, step: int, virtual_steps: int, values: dict[str, float]) -> None:
         self._add(topic, {"step": step, "virtual_steps": virtual_steps, "values": values})
@@ -215,6 +223,8 @@ class RunLogWriter:
     def finish(self, summary: dict[str, Any]) -> Path:
         """Close the file and give it its finished name, unless another process finished
         the same run first: a finished log is never replaced."""
+        if self._last_evaluation is not None:  # the final policy's evaluation
+            self._evaluation_episodes(*self._last_evaluation)
         self._writer.add_metadata(SUMMARY_METADATA, {k: json.dumps(v) for k, v in summary.items()})
         self._writer.finish()
         self._stream.flush()
