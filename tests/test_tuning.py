@@ -153,6 +153,7 @@ def test_failed_trial_is_recorded_and_the_study_goes_on(tmp_path):
         ({"search": {"gain": {"type": "float", "low": 0, "high": 2, "log": True}}}, r"key 'search\.gain': log scale needs a positive low bound"),
         ({"search": {"gain": {"type": "categorical", "choices": []}}}, r"key 'search\.gain': categorical needs a non-empty list"),
         ({"objective": "luck"}, r"key 'objective\.name'"),
+        ({"objective": {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9}}, r"objective param_to_reach needs a sweep of runs"),
         ({"base": {"algorithm": "sac", "budget": {"steps": 5}}}, r"base\.algorithm: unknown algorithm 'sac'"),
         ({"seeds": []}, r"key 'seeds'"),
         ({"enqueue": [{"gian": 1}]}, r"enqueue\[0\]: gian not in search"),

@@ -116,6 +116,12 @@ class StudyFile(BaseModel):
             return {**data, "objective": {"name": data["objective"]}}
         return data
 
+    @model_validator(mode="after")
+    def _objective_of_one_run(self) -> "StudyFile":
+        if not self.objective.per_run:
+            raise ValueError(f"objective {self.objective.name} needs a sweep of runs; a trial scores each seed's run on its own (use a per-run metric such as steps_to_success)")
+        return self
+
 
 class Study(BaseModel):
     model_config = ConfigDict(frozen=True)

@@ -67,6 +67,25 @@ figures:
           - {label: virtual TD3, select: {label: virtual-td3, env.reward: sparse}}
           - {label: real TD3 (Alg. 2), select: {label: real-td3, env.reward: sparse}}
           - {label: MPC controller, select: {label: mpc, env.reward: sparse}}
+  - id: fig7-reached
+    title: "Fig. 7 (reachability, section 4.3.4): the goal reached at some step of the evaluation episode"
+    caption: >
+      The paper's sparse criterion: an episode reached the goal when its return beats -T, that
+      is, the goal was reached at some step; final-step success is in fig7-success. Mean over
+      seeds with a 95% bootstrap interval.
+    x: episodes
+    y: eval_reached
+    panels:
+      - title: "(a) dense reward"
+        curves:
+          - {label: virtual TD3, select: {label: virtual-td3, env.reward: dense}}
+          - {label: real TD3 (Alg. 2), select: {label: real-td3, env.reward: dense}}
+          - {label: MPC controller, select: {label: mpc, env.reward: dense}}
+      - title: "(b) sparse reward"
+        curves:
+          - {label: virtual TD3, select: {label: virtual-td3, env.reward: sparse}}
+          - {label: real TD3 (Alg. 2), select: {label: real-td3, env.reward: sparse}}
+          - {label: MPC controller, select: {label: mpc, env.reward: sparse}}
 claims:
   - id: C12
     section: "4.3.4, Fig. 7a"
@@ -81,7 +100,7 @@ claims:
   - id: C13
     section: "4.3.4, Fig. 7a"
     text: Under dense reward, the reachability (success rate) of virtual TD3, real TD3 and MPC is 100%.
-    figure: fig7-success
+    figure: fig7-reached
     checks:
       # Reachability as section 4.3.4 defines it: the goal reached at some step of the
       # evaluation episode (final-step success is in the figure's table beside it).
@@ -91,7 +110,21 @@ claims:
   - id: C14
     section: "4.3.4, Fig. 7b"
     text: Under sparse reward without HER, virtual TD3 still reaches above 90% success after 300 episodes.
-    figure: fig7-success
+    figure: fig7-reached
     checks:
       # "Reachability ... above 90%": a sparse return above -T, i.e. the goal reached at some step.
       - {metric: {name: eval_reached_at_episode, episode: 300}, select: {label: virtual-td3, env.reward: sparse}, at_least: 0.9}
+  - id: C13s
+    section: "4.3.4, Fig. 7a"
+    text: C13 on final-step success instead of reachability - under dense reward, virtual TD3, real TD3 and MPC end at the goal in at least 95% of evaluation episodes.
+    figure: fig7-success
+    checks:
+      - {metric: final_eval_success, select: {label: virtual-td3, env.reward: dense}, at_least: 0.95}
+      - {metric: final_eval_success, select: {label: real-td3, env.reward: dense}, at_least: 0.95}
+      - {metric: final_eval_success, select: {label: mpc, env.reward: dense}, at_least: 0.95}
+  - id: C14s
+    section: "4.3.4, Fig. 7b"
+    text: C14 on final-step success instead of reachability - under sparse reward without HER, virtual TD3 ends at the goal in above 90% of evaluation episodes after 300 episodes.
+    figure: fig7-success
+    checks:
+      - {metric: {name: eval_success_at_episode, episode: 300}, select: {label: virtual-td3, env.reward: sparse}, at_least: 0.9}
