@@ -60,7 +60,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     from harness.store import ResultStore
 
     suites = _load_suites(args)
-    index = build_report(suites, ResultStore(Path(args.results)), Path(args.out))
+    index = build_report(suites, ResultStore(Path(args.results)), Path(args.out), pictures=not args.no_pictures)
     print(f"report: {index.resolve()}")
     print(f"        {index.with_suffix('.md').resolve()}")
     return 0
@@ -356,6 +356,10 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--profile", help="suite profile the runs were made with")
     _add_results_flag(report)
     report.add_argument("--out", default="reports/latest", help="output directory (default: reports/latest)")
+    report.add_argument(
+        "--no-pictures", action="store_true",
+        help="leave out the rendered pictures of each curve's final policy (rendering takes seconds per curve)",
+    )
     report.set_defaults(handler=cmd_report)
 
     tune_parser = sub.add_parser(

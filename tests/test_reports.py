@@ -1,3 +1,4 @@
+import base64
 import dataclasses
 import io
 from pathlib import Path
@@ -76,7 +77,7 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
     dropped = next(r for r in suite.runs if r.config.algorithm == "random" and r.config.env.reward == "dense")
     store.log(dropped.run_id).unlink()
     out = tmp_path / "report"
-    assert main(["report", str(path), "--results", str(store.root), "--out", str(out)]) == 0
+    assert main(["report", str(path), "--results", str(store.root), "--out", str(out), "--no-pictures"]) == 0
     for figure in ("ret", "succ"):
         for suffix in ("png", "pdf"):
             assert (out / "figures" / f"{figure}.{suffix}").stat().st_size > 1000
@@ -97,7 +98,9 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
     assert "final success IQM" in markdown
     for name in ("ret-profile.png", "succ-profile.png", "claim-K1-poi.png", "claim-K2-poi.png"):
         assert (out / "figures" / name).stat().st_size > 1000
-        assert f"figures/{name}" in markdown and f"figures/{name}" in html
+        # The markdown links each image; the HTML carries it (it must open from a mail attachment).
+        assert f"figures/{name}" in markdown and f"figures/{name}" not in html
+        assert base64.b64encode((out / "figures" / name).read_bytes()).decode() in html
     assert not (out / "figures" / "claim-K3-poi.png").exists()
     # The table's final return is the mean over seeds of each run's last 10 training episodes.
     assert "final return (last 10 episodes)" in markdown

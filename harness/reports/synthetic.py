@@ -65,8 +65,10 @@ def _json(payload: Any) -> bytes:
 
 
 def write_log(results_dir: Path, config: RunConfig, episodes: list[dict[str, Any]], evaluations: list[dict[str, Any]],
-              reachability: bool = True) -> Path:
-    """Write `config`'s finished log into `results_dir` and return its path."""
+              reachability: bool = True, provenance: dict[str, Any] | None = None) -> Path:
+    """Write `config`'s finished log into `results_dir` and return its path. `provenance`
+    stands in for what a real run records (git_commit, algorithm_source, ...); by default
+    the log says only that it is synthetic."""
     if not reachability:
         episodes = [{k: v for k, v in e.items() if k != "reached"} for e in episodes]
         evaluations = [{k: v for k, v in e.items() if k not in ("reached", "reached_rate")} for e in evaluations]
@@ -84,7 +86,7 @@ def write_log(results_dir: Path, config: RunConfig, episodes: list[dict[str, Any
                 writer.add_message(channel_id=channel, log_time=time, publish_time=time, data=_json(message), sequence=sequence)
         writer.add_metadata(RUN_METADATA, {
             "run_id": config.run_id, "label": config.label(), "config": config.canonical_json(),
-            "seed": str(config.seed), "algorithm": config.algorithm, "provenance": json.dumps({"synthetic": True}),
+            "seed": str(config.seed), "algorithm": config.algorithm, "provenance": json.dumps({"synthetic": True, **(provenance or {})}),
         })
         writer.add_metadata(SUMMARY_METADATA, {"episodes": json.dumps(len(episodes))})
         writer.finish()

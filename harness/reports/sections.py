@@ -1,0 +1,94 @@
+"""What a report holds, ready for its pages: per suite, each figure with its images, table,
+CSV files, runs, pictures and claims; and the lines both pages print about them."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from harness.provenance import provenance
+from harness.reports.claims import ClaimResult
+from harness.reports.data import SuiteData
+from harness.reports.pictures import CurvePicture
+from harness.reports.render import RAGGED_NOTE
+from harness.reports.runs import CurveRuns
+from harness.reports.spec import FigureSpec
+from harness.suite import Suite
+
+
+@dataclass
+class FigureSection:
+    suite: Suite
+    figure: FigureSpec
+    images: list[Path]
+    header: tuple[str, ...]
+    rows: list[tuple[str, ...]]
+    claims: list[ClaimResult]
+    profile: list[Path]
+    ragged: bool = False
+    csvs: list[Path] = field(default_factory=list)  # seeds, curves
+    runs: list[CurveRuns] = field(default_factory=list)
+    provenance_note: str = ""  # set when the figure's runs come from several commits or versions
+    pictures: list[CurvePicture] = field(default_factory=list)  # empty: pictures were not asked for
+
+    @property
+    def caption(self) -> str:
+        return " ".join(part for part in (self.figure.caption.strip(), RAGGED_NOTE if self.ragged else "") if part)
+
+
+@dataclass
+class SuiteSection:
+    suite: Suite
+    data: SuiteData
+    figures: list[FigureSection]
+    other_claims: list[ClaimResult]
+    improvement_plots: dict[str, Path]  # claim id -> its probability-of-improvement plot (png)
+    log_links: dict[str, str] = field(default_factory=dict)  # done run id -> its MCAP file, relative to the report
+
+
+def provenance_lines(sections: list[SuiteSection]) -> list[str]:
+    versions: dict[str, set[str]] = {}
+    commits: set[str] = set()
+    for section in sections:
+        for run in section.data.runs:
+            for name, version in run.provenance.get("versions", {}).items():
+                versions.setdefault(name, set()).add(version)
+            if run.provenance.get("git_commit"):
+                commits.add(run.provenance["git_commit"])
+    made = provenance()
+    return [
+        f"Made {time.strftime('%Y-%m-%d %H:%M:%S %Z')} at git commit {made['git_commit']} (Python {made['python']}).",
+        f"Runs were made at git commit(s): {', '.join(sorted(commits)) or 'none'}.",
+        "Versions in the run logs: " + (", ".join(f"{k} {'/'.join(sorted(v))}" for k, v in sorted(versions.items())) or "none") + ".",
+    ]
+
+
+def verdict_counts(sections: list[SuiteSection]) -> str:
+    claims = [c for s in sections for f in s.figures for c in f.claims] + [c for s in sections for c in s.other_claims]
+    counts = {v: sum(1 for c in claims if c.verdict == v) for v in ("holds", "fails", "inconclusive")}
+    return ", ".join(f"{n} {v}" for v, n in counts.items())
+
+
+RUNS_HEADER = ("run id", "label", "env", "seed", "status")
+
+
+def runs_table(section: SuiteSection) -> list[tuple[str, ...]]:
+    return [
+        (r.run.run_id, r.run.title, r.run.config.env.label(), str(r.run.config.seed), "done" if r.data else "MISSING")
+        for r in section.data.runs
+    ]
+
+
+CURVE_RUNS_HEADER = ("panel", "curve", "algorithm", "env", "params (not default)", "runs done", "run logs (MCAP)")
+
+
+def picture_note(picture: CurvePicture) -> str:
+    """What a picture shows, or why there is none."""
+    if picture.run is None:
+        return f"no pictures for this curve ({picture.reason})"
+    if picture.rendering is None:
+        return f"no pictures for this run ({picture.reason})"
+    reached = sum(picture.rendering.reached)
+    return (f"{picture.rendering.sim}, final policy on evaluation goals {', '.join(map(str, picture.rendering.goals))}: "
+            f"reached {reached} of {len(picture.rendering.reached)}")
