@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from harness.reports.data import SuiteData
-from harness.reports.export import CURVE_COLUMNS
+from harness.reports.export import CURVE_COLUMNS, write_figure_csvs
 from harness.reports.report import build_report
 from harness.reports.runs import curve_runs, mixed_provenance_note, non_default_params
 from harness.reports.spec import load_declarations
@@ -175,3 +175,26 @@ def test_agreeing_runs_get_no_note_and_two_versions_of_an_algorithm_get_one(tmp_
     assert mixed_provenance_note(runs) == (
         "Mixed provenance: this figure's runs come from 2 versions of oracle: reachbench 0.1.0 (5 runs), reachbench 0.2.0 (1 run)."
     )
+
+
+def test_a_sweep_figure_writes_the_swept_value_and_its_metric_per_run(tmp_path):
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump({
+        "name": "sweep", "seeds": [0, 1], "budget": {"steps": 100}, "evaluation": {"every": 100, "episodes": 10},
+        "algorithms": [{"name": "oracle", "axes": {"gain": [1.0, 4.0]}}],
+        "figures": [{"id": "sw", "title": "Success against gain", "x": "params.gain", "y": "final_eval_success",
+                     "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}}]}]}],
+    }))
+    suite = load_suite(path)
+    store = ResultStore(tmp_path / "results")
+    for run in suite.runs:  # success 0.1 * gain + 0.1 * seed
+        success = round(0.1 * run.config.params["gain"] + 0.1 * run.config.seed, 1)
+        write_log(store.root, run.config, [], [evaluation(0, 0, 0.0), evaluation(100, 2, success)])
+    figure = load_declarations(suite).figures[0]
+    seeds_csv, curves_csv = write_figure_csvs(figure, SuiteData(suite, store), tmp_path / "data")
+    rows = read_csv(seeds_csv)
+    assert tuple(rows[0]) == ("figure", "panel", "curve", "run_id", "seed", "status", "params.gain", "final_eval_success")
+    assert sorted((r["params.gain"], r["seed"], float(r["final_eval_success"])) for r in rows) == [
+        ("1.0", "0", 0.1), ("1.0", "1", pytest.approx(0.2)), ("4.0", "0", 0.4), ("4.0", "1", 0.5)]
+    points = sorted((float(r["x"]), float(r["y"]), r["seed"]) for r in read_csv(curves_csv))
+    assert points == [(1.0, 0.1, "0"), (1.0, pytest.approx(0.2), "1"), (4.0, 0.4, "0"), (4.0, 0.5, "1")]
