@@ -1,6 +1,6 @@
 """Milliseconds per planning step of MPPI (K=512, H=10, one iteration) beside random
 shooting at equal K, on one torch thread, with the default T_phi (2x200 MLP; untrained:
-its weights do not change the cost)."""
+its weights do not change the cost), and the cost of the distance tie-break (sparse cost)."""
 
 from __future__ import annotations
 
@@ -37,9 +37,17 @@ def run() -> list[Row]:
     cost = make_goal_cost(ReachTask("dense"))
     mppi = _ms_per_plan(MPPI(model, cost, 4, samples=SAMPLES, horizon=HORIZON))
     shooting = _ms_per_plan(RandomShooting(model, cost, 4, candidates=SAMPLES, horizon=HORIZON))
+    sparse = make_goal_cost(ReachTask("sparse"))
+    # Alternated and the fastest of each kept: a loaded machine's noise is larger than the difference.
+    untied, tied = (min(times) for times in zip(*(
+        (_ms_per_plan(MPPI(model, sparse, 4, samples=SAMPLES, horizon=HORIZON)),
+         _ms_per_plan(MPPI(model, sparse, 4, samples=SAMPLES, horizon=HORIZON, tie_break="distance")))
+        for _ in range(3)
+    )))
     note = f"K=N={SAMPLES}, H={HORIZON}, 1 thread"
     return [
         Row("mppi", "MPPI, 1 iteration", mppi, "ms/plan", note + " (prior: zeros)"),
         Row("mppi", "random shooting, equal K", shooting, "ms/plan", note),
         Row("mppi", "ratio MPPI / random shooting", mppi / shooting, "x", "MPPI adds the final-state rollout"),
+        Row("mppi", "ratio tie_break distance / none", tied / untied, "x", note + ", sparse cost: the summed distance and the tied weights"),
     ]

@@ -72,6 +72,21 @@ figures:
           - {label: "MPPI, zero prior", select: {label: mppi-zero-prior}}
           - {label: "random shooting", select: {label: random-shooting}}
           - {label: "MPPI, TD3 prior", select: {label: mppi-td3-prior}}
+  - id: fig8-planners-return
+    title: "Planners alone on a frozen T_phi: evaluation return (minus the steps spent outside the goal ball)"
+    caption: >
+      As fig8-planners, with the sparse evaluation return: -1 for each of the 50 steps the grip
+      is outside the 5 cm ball, so it counts how soon the goal is reached and whether it is
+      held. Final-step success saturates at 64 samples and more; this does not.
+    x: params.samples
+    xscale: log
+    y: final_eval_return
+    panels:
+      - title: "evaluation return"
+        curves:
+          - {label: "MPPI, zero prior", select: {label: mppi-zero-prior}}
+          - {label: "random shooting", select: {label: random-shooting}}
+          - {label: "MPPI, TD3 prior", select: {label: mppi-td3-prior}}
 claims:
   - id: C15
     section: "3.3, Alg. 3 (never run in the paper); planner benchmark of issue 14"
