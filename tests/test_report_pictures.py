@@ -11,6 +11,7 @@ import yaml
 from PIL import Image
 
 from harness.cli import main
+from harness.reports.pictures import animation_stride
 from harness.reports.synthetic import evaluation, write_log
 from harness.run import execute_run
 from harness.store import ResultStore
@@ -26,7 +27,9 @@ def test_the_report_embeds_an_animation_of_the_lowest_seed_and_says_why_others_h
         "env": {"horizon": HORIZON}, "algorithms": [{"name": "oracle"}, {"name": "random"}],
         "figures": [{"id": "succ", "title": "Success", "x": "steps", "y": "eval_success",
                      "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}},
-                                            {"label": "random", "select": {"algorithm": "random"}}]}]}],
+                                            {"label": "random", "select": {"algorithm": "random"}}]}]},
+                    # The same oracle run again: the page carries its animation once and links to it.
+                    {"id": "ret", "title": "Return", "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}}]}]}],
     }))
     suite = load_suite(path)
     store = ResultStore(tmp_path / "results")
@@ -45,6 +48,7 @@ def test_the_report_embeds_an_animation_of_the_lowest_seed_and_says_why_others_h
     with Image.open(io.BytesIO(embedded)) as gif:
         assert gif.format == "GIF" and gif.n_frames == GOALS * len(range(0, HORIZON + 1, 2))
         assert gif.size == (200, 150)
+    assert page.count(f"id='pic-{oracle.run_id}'") == 1 and page.count(f"href='#pic-{oracle.run_id}'") == 1
     assert f"oracle: seed 0 ({oracle.run_id})" in page and f"reached {GOALS} of {GOALS}" in page
     reason = f"no pictures for this run ({old_log}: has no /evaluation_episodes"
     assert html.escape(reason) in page
@@ -57,3 +61,8 @@ def test_the_report_embeds_an_animation_of_the_lowest_seed_and_says_why_others_h
     assert main(["report", str(path), "--results", str(store.root), "--out", str(plain), "--no-pictures"]) == 0
     assert "data:image/gif" not in (plain / "index.html").read_text() and not (plain / "pictures").exists()
     assert "no pictures" not in (plain / "index.md").read_text()
+
+
+def test_animations_keep_about_25_frames_per_episode_whatever_the_horizon():
+    assert animation_stride([]) == animation_stride([10]) == animation_stride([50]) == 2
+    assert animation_stride([100]) == 4 and animation_stride([50, 100, 20]) == 4 and animation_stride([101]) == 5

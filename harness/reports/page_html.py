@@ -87,17 +87,24 @@ def _curve_runs_row(entry: CurveRuns, links: dict[str, str]) -> tuple[str, ...]:
     return (entry.panel, entry.curve, ", ".join(entry.algorithms), ", ".join(entry.envs), entry.params_cell(), done, logs)
 
 
-def _pictures(f: FigureSection) -> str:
+def _pictures(f: FigureSection, embedded: set[str]) -> str:
+    """Each run's animation is embedded once per page (they are the bulk of its size); a
+    figure showing a run already shown links to it."""
     if not f.pictures:
         return ""
     shown = []
     for picture in f.pictures:
-        image = _img(picture.rendering.animation, picture.caption) if picture.rendering is not None else ""
-        shown.append(f"<figure>{image}<figcaption><b>{_h(picture.caption)}</b><br>{_h(picture_note(picture))}</figcaption></figure>")
+        image, anchor = "", ""
+        if picture.rendering is not None and picture.rendering.run_id in embedded:
+            image = f"<a href='#pic-{_h(picture.rendering.run_id)}'>(animation shown above)</a>"
+        elif picture.rendering is not None:
+            embedded.add(picture.rendering.run_id)
+            image, anchor = _img(picture.rendering.animation, picture.caption), f" id='pic-{_h(picture.rendering.run_id)}'"
+        shown.append(f"<figure{anchor}>{image}<figcaption><b>{_h(picture.caption)}</b><br>{_h(picture_note(picture))}</figcaption></figure>")
     return "<h4>Final policy, lowest seed of each curve</h4><div class='pictures'>" + "".join(shown) + "</div>"
 
 
-def _figure(f: FigureSection, section: SuiteSection, out_dir: Path) -> list[str]:
+def _figure(f: FigureSection, section: SuiteSection, out_dir: Path, embedded: set[str]) -> list[str]:
     parts = [f"<h3>{_h(f.figure.title)}</h3>", _img(f.images[0], f.figure.id)]
     if f.provenance_note:
         parts.append(f"<p class='mixed'>{_h(f.provenance_note)}</p>")
@@ -107,7 +114,7 @@ def _figure(f: FigureSection, section: SuiteSection, out_dir: Path) -> list[str]
     parts.append("<p>Data: " + ", ".join(_link(p.relative_to(out_dir).as_posix(), p.name) for p in f.csvs) + "</p>")
     if f.profile:
         parts.append(f"<details><summary>Performance profile</summary>{_img(f.profile[0], f'{f.figure.id} performance profile')}</details>")
-    parts.append(_pictures(f))
+    parts.append(_pictures(f, embedded))
     rows = [_curve_runs_row(e, section.log_links) for e in f.runs]
     parts.append("<details><summary>Runs of this figure</summary>" + _table(CURVE_RUNS_HEADER, rows, raw_columns=(6,)) + "</details>")
     parts.append(_claims(f.claims, section.improvement_plots))
@@ -118,6 +125,7 @@ def html_page(sections: list[SuiteSection], out_dir: Path) -> str:
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>reachbench report</title><style>{_STYLE}</style></head><body>"]
     parts.append("<h1>reachbench report</h1>")
     parts.append(f"<p>Claims: {_h(verdict_counts(sections))}.</p><ul>" + "".join(f"<li>{_h(line)}</li>" for line in provenance_lines(sections)) + "</ul>")
+    embedded: set[str] = set()  # run ids whose animation the page already carries
     for section in sections:
         suite = section.suite
         profile = f", profile {suite.profile}" if suite.profile else ""
@@ -125,7 +133,7 @@ def html_page(sections: list[SuiteSection], out_dir: Path) -> str:
         if suite.file.description:
             parts.append(f"<p>{_h(suite.file.description)}</p>")
         for f in section.figures:
-            parts += _figure(f, section, out_dir)
+            parts += _figure(f, section, out_dir, embedded)
         if section.other_claims:
             parts.append(_claims(section.other_claims, section.improvement_plots))
         rows = [(_link(section.log_links[r[0]], r[0]) if r[0] in section.log_links else _h(r[0]), *r[1:]) for r in runs_table(section)]

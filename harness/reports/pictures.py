@@ -4,6 +4,7 @@ one call, so the rendering process starts once per report."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -12,6 +13,17 @@ from harness.render import Rendering, render_runs
 from harness.reports.data import LoadedRun, SuiteData
 from harness.reports.spec import FigureSpec
 from harness.store import ResultStore
+
+
+# Frames per episode the animations aim at: a 100-step episode every 2 steps made ~0.5 MB
+# GIFs, and the HTML carries one per run shown.
+FRAMES_PER_EPISODE = 25
+MIN_STRIDE = 2
+
+
+def animation_stride(horizons: list[int]) -> int:
+    """Env steps between animation frames, so the longest episode has about FRAMES_PER_EPISODE."""
+    return max([MIN_STRIDE, *(math.ceil(h / FRAMES_PER_EPISODE) for h in horizons)])
 
 
 @dataclass(frozen=True)
@@ -46,10 +58,12 @@ def render_pictures(
 ) -> list[list[CurvePicture]]:
     """Per figure (in the given order), one picture or the reason for none per curve; images go to `out_dir`."""
     chosen = [chosen_runs(figure, data) for figure, data in figures]
-    run_ids = sorted({run.run.run_id for picks in chosen for _, _, run in picks if run is not None})
+    runs = {run.run.run_id: run for picks in chosen for _, _, run in picks if run is not None}
+    run_ids = sorted(runs)
+    stride = animation_stride([runs[r].run.config.env.horizon for r in run_ids])
     results: dict[str, Rendering | str] = {}
     try:
-        for run_id, result in zip(run_ids, render_runs([store.log(r) for r in run_ids], out_dir)):
+        for run_id, result in zip(run_ids, render_runs([store.log(r) for r in run_ids], out_dir, stride=stride)):
             results[run_id] = result if isinstance(result, Rendering) else result.reason
     except ReachbenchError as error:  # no OpenGL, say: the report goes on without pictures
         results = {run_id: str(error) for run_id in run_ids}
