@@ -9,16 +9,15 @@ loop (`train`) and a deterministic, batched policy (`predict`) that the harness 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
-if TYPE_CHECKING:
-    from harness.protocol import RealStepRecorder
-    from harness.runlog.writer import TrainingLog
+# `Observation` is re-exported: plugins import it from here.
+from harness.contract import AlgorithmLog, Observation, RealEnv
 
-Observation = dict[str, np.ndarray]
+__all__ = ["Algorithm", "AlgorithmConfig", "Observation"]
 
 
 class AlgorithmConfig(BaseModel):
@@ -43,9 +42,7 @@ class Algorithm(ABC):
     #: Label of the actor whose episodes the recorder logs unless the algorithm says otherwise.
     default_actor: ClassVar[str] = "policy"
 
-    def __init__(
-        self, config: Any, env: RealStepRecorder, seed: int, log: TrainingLog
-    ) -> None:
+    def __init__(self, config: Any, env: RealEnv, seed: int, log: AlgorithmLog) -> None:
         self.config = config
         self.env = env
         self.seed = seed

@@ -14,28 +14,25 @@ from typing import Any, Callable, SupportsFloat
 import gymnasium as gym
 import numpy as np
 
-from harness.algorithm import Observation
+# The record types are defined in `harness.contract` and re-exported here, where callers
+# have always imported them.
+from harness.contract import EpisodeRecord, EvalEpisode, EvalResult, Observation, RealEnv
 from harness.envs import EnvSpec, goal_distance, make_env
 from harness.errors import BudgetExhausted, ReachbenchError
 
+__all__ = [
+    "EpisodeRecord",
+    "EvalEpisode",
+    "EvalResult",
+    "Evaluator",
+    "Observation",
+    "RealStepRecorder",
+    "evaluation_seeds",
+    "stack_observations",
+]
+
 # Spawn key that separates evaluation goals from the training env's stream.
 _EVAL_STREAM = 0xE7A1
-
-
-@dataclass
-class EpisodeRecord:
-    index: int
-    actor: str
-    start_step: int
-    end_step: int
-    length: int
-    ret: float
-    success: bool
-    reached: bool
-    final_distance: float
-    complete: bool
-    grip: np.ndarray
-    goal: np.ndarray
 
 
 @dataclass
@@ -53,7 +50,7 @@ class _Trajectory:
         return len(self.grip) - 1
 
 
-class RealStepRecorder(gym.Wrapper):
+class RealStepRecorder(RealEnv):
     """Counts and records every real env step; nothing an algorithm does bypasses it.
 
     :param budget_steps: a step past this many raises `BudgetExhausted`
@@ -163,36 +160,6 @@ class RealStepRecorder(gym.Wrapper):
         assert self._trajectory is not None
         self._trajectory.grip.append(np.asarray(obs["achieved_goal"], dtype=np.float64).copy())
         self._trajectory.goal.append(np.asarray(obs["desired_goal"], dtype=np.float64).copy())
-
-
-@dataclass(frozen=True)
-class EvalEpisode:
-    """One evaluation goal's episode: where the grip went and where the goal was."""
-
-    goal_index: int
-    ret: float
-    success: bool
-    reached: bool
-    final_distance: float
-    #: (horizon + 1, 3): the grip after reset, then after every step.
-    grip: np.ndarray
-    #: (3,): the goal, fixed for the episode.
-    goal: np.ndarray
-
-
-@dataclass(frozen=True)
-class EvalResult:
-    step: int
-    episodes: int
-    success_rate: float
-    mean_return: float
-    mean_final_distance: float
-    successes: list[bool]
-    #: Section 4.3.4's sparse criterion: the goal was reached at some step (return > -T).
-    reached_rate: float
-    reached: list[bool]
-    #: One per evaluation goal, in goal order.
-    trajectories: list[EvalEpisode]
 
 
 def evaluation_seeds(seed: int, count: int) -> list[int]:

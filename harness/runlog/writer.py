@@ -24,7 +24,8 @@ from harness.runlog.schema import CHANNELS, EVALUATION_EPISODES, FOXGLOVE_EVALUA
 
 if TYPE_CHECKING:
     from harness.config import RunConfig
-    from harness.protocol import EpisodeRecord, EvalResult, RealStepRecorder
+    from harness.contract import EpisodeRecord, EvalResult
+    from harness.protocol import RealStepRecorder
 
 FINISHED_SUFFIX = ".mcap"
 PARTIAL_SUFFIX = ".mcap.partial"
