@@ -13,11 +13,11 @@ from __future__ import annotations
 
 from typing import Any, ClassVar, Literal
 
-import gymnasium as gym
 import numpy as np
 import torch
 from pydantic import Field, model_validator
 
+from algorithms.env_info import episode_limit
 from algorithms.replay import HindsightRelabeler, ReplayBuffer
 from algorithms.td3_learner import TD3Learner, TD3UpdateRule
 from harness.algorithm import Algorithm, AlgorithmConfig, Observation
@@ -35,17 +35,6 @@ _TD3_LOG_EVERY = 500  # offline TD3 updates per /losses record
 
 def _stream_seed(seed: int, stream: int) -> int:
     return int(np.random.SeedSequence(entropy=seed, spawn_key=(stream,)).generate_state(1)[0])
-
-
-def _episode_limit(env: gym.Env) -> int:
-    """The real env's step limit (the harness wraps every env in a TimeLimit)."""
-    while True:
-        steps = getattr(env, "_max_episode_steps", None)
-        if steps is not None:
-            return int(steps)
-        if not hasattr(env, "env"):
-            raise ReachbenchError("planner-bench: the real env has no step limit (TimeLimit)")
-        env = env.env
 
 
 class PlannerBenchConfig(AlgorithmConfig, TD3UpdateRule):
@@ -93,7 +82,7 @@ class PlannerBench(Algorithm):
         c: PlannerBenchConfig = self.config
         env = self.env.unwrapped
         self.task = env.task
-        self.horizon = _episode_limit(self.env)
+        self.horizon = episode_limit(self.env)
         self.obs_dim = self.env.observation_space["observation"].shape[0]
         self.goal_dim = self.env.observation_space["desired_goal"].shape[0]
         self.act_dim = self.env.action_space.shape[0]

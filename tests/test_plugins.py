@@ -44,7 +44,7 @@ def test_example_sac_her_plugin_runs_beside_td3_and_renders_its_figure(tmp_path)
     run = reachbench(["run", suite, "--profile", "tiny", "--results", results, "--jobs", "2"], site)
     assert run.returncode == 0, run.stdout + run.stderr
     assert "4 finished, 0 failed" in run.stdout
-    rendered = reachbench(["report", suite, "--profile", "tiny", "--results", results, "--out", report], site)
+    rendered = reachbench(["report", suite, "--profile", "tiny", "--results", results, "--out", report, "--no-pictures"], site)
     assert rendered.returncode == 0, rendered.stderr
     assert (report / "figures/plugin-sac-her.png").stat().st_size > 1000
     markdown = (report / "index.md").read_text()

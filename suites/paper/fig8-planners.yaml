@@ -39,15 +39,15 @@ profiles:
     budget: {steps: 500}
     evaluation: {every: 0, episodes: 5}
     params: {data_steps: 500, model_hidden: [32, 32], model_steps: 300, plan_horizon: 5, td3_updates: 300, net_arch: [32, 32]}
-  paper:
-    seeds: [0, 1, 2]
+  paper:   # 5 seeds like the other paper suites (the benchmark was first run on seeds 0-2)
+    seeds: [0, 1, 2, 3, 4]
 figures:
   - id: fig8-planners
     title: "Planners alone on a frozen T_phi: final-step success against the number of sampled sequences"
     caption: >
       Sparse reward, random goals, 50-step episodes. Each run: 2000 real random-action steps,
       T_phi (an MLP, 128x128) fit once on them, the planner (H=10) then evaluated on 20 goals
-      per seed; mean over 3 seeds with a 95% bootstrap interval. MPPI: K perturbed sequences,
+      per seed; mean over seeds with a 95% bootstrap interval. MPPI: K perturbed sequences,
       lambda 0.1, sigma 0.5, one update per step; random shooting: N uniform sequences; the TD3
       prior is a TD3 + HER actor trained offline on the same data. Both planners break
       sparse-cost ties by the summed predicted distance to the goal.
