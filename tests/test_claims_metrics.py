@@ -389,3 +389,27 @@ def test_param_to_reach_needs_the_param_to_be_an_axis(tmp_path):
     check = {"metric": {**TO_REACH, "param": "learning_rate"}, "better": {"env.reward": "dense"}, "worse": {"env.reward": "sparse"}}
     with pytest.raises(ReachbenchError, match=r"suite\d+\.yaml: claims\[0\]\.checks\[0\]\.metric\.param: 'params\.learning_rate' is not an axis"):
         load_declarations(load_suite(suite_file(tmp_path, [check], sweep=True)))
+
+
+@pytest.mark.parametrize(
+    "good_at, bad_at, relation, verdict",
+    [  # 99999: never reaches 90% (censored at budget + one period, 6000 steps)
+        ([99999] * 5, [99999] * 5, "ratio", "inconclusive"),  # both never: ratio 1.0 is no evidence of "not much faster"
+        ([5000] * 5, [99999] * 5, "ratio", "inconclusive"),  # 5000 vs "more than 5000": the ratio may be small
+        ([99999] * 5, [1000] * 5, "ratio", "fails"),  # the better side never got there, the worse did: a real fail
+        ([1000] * 5, [99999] * 5, "ratio", "holds"),  # censored worse side only makes the ratio smaller still
+        ([99999] * 5, [99999] * 5, "better", "inconclusive"),
+        ([99999, 99999, 99999, 5000, 5000], [1000] * 5, "better", "fails"),
+        ([2000] * 5, [4000, 4000, 4000, 99999, 99999], "better", "holds"),
+        ([1000, 1000, 1000, 99999, 99999], [5000] * 5, "better", "inconclusive"),  # would hold, but two better seeds are bounds
+    ],
+)
+def test_censored_seeds_never_make_a_verdict_the_data_cannot_show(tmp_path, good_at, bad_at, relation, verdict):
+    make = by_label(lambda seed: ([], reaching_at(good_at[seed])), lambda seed: ([], reaching_at(bad_at[seed])))
+    check = {"metric": {"name": "steps_to_success", "threshold": 0.9}, "better": {"label": "good"}, "worse": {"label": "bad"}}
+    if relation == "ratio":
+        check.update(relation="ratio", max_ratio=0.6667)
+    result = check_result(tmp_path, check, make)
+    assert result.verdict == verdict, result.reason
+    if verdict == "inconclusive" and 99999 in good_at + bad_at and relation == "ratio":
+        assert "censored" in result.reason

@@ -220,7 +220,21 @@ def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> 
         if check.margin_scale != "absolute" and check.margin:
             reason += f", margin {check.margin:g} x {check.margin_scale} = {margin:.3g}"
         verdict = _margin_verdict(check, improvement, difference, margin)
+    verdict, caveat = _respect_censoring(verdict, better_sample.censored, worse_sample.censored)
+    notes += caveat
     return CheckResult(description, verdict, _with_notes(reason, notes), seeds, improvement, difference, ratio=ratio, comparison=True)
+
+
+def _respect_censoring(verdict: Verdict, better_censored: int, worse_censored: int) -> tuple[Verdict, list[str]]:
+    """A censored value (a run that never reached the level) is a lower bound of a
+    lower-is-better metric: its true value is larger. So a censored `worse` side can only
+    look better than it is (a fail is not shown), and a censored `better` side too (a hold
+    is not shown); either verdict becomes inconclusive."""
+    if verdict == "fails" and worse_censored:
+        return "inconclusive", ["no fail while the worse side has censored seeds: their true values are larger"]
+    if verdict == "holds" and better_censored:
+        return "inconclusive", ["no hold while the better side has censored seeds: their true values are larger"]
+    return verdict, []
 
 
 def evaluate_check(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
