@@ -413,3 +413,16 @@ def test_censored_seeds_never_make_a_verdict_the_data_cannot_show(tmp_path, good
     assert result.verdict == verdict, result.reason
     if verdict == "inconclusive" and 99999 in good_at + bad_at and relation == "ratio":
         assert "censored" in result.reason
+
+
+@pytest.mark.parametrize(
+    "at, bound, verdict",
+    [([1000, 2000, 1000, 2000, 1000], 3000, "holds"),
+     ([1000, 2000, 99999, 99999, 1000], 5000, "inconclusive"),  # mean of bounds 3400 <= 5000, but two seeds never got there
+     ([4000, 5000, 99999, 99999, 4000], 2000, "fails")],  # the measured seeds alone already exceed the bound
+)
+def test_a_threshold_on_a_censored_metric_holds_only_on_measured_values(tmp_path, at, bound, verdict):
+    make = lambda run: ([], reaching_at(at[run.config.seed]))  # noqa: E731
+    check = {"metric": {"name": "steps_to_success", "threshold": 0.9}, "select": {"label": "good"}, "at_most": bound}
+    result = check_result(tmp_path, check, make)
+    assert result.verdict == verdict, result.reason

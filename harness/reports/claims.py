@@ -142,7 +142,12 @@ def _threshold(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> C
         verdict: Verdict = "holds" if mean.low >= bound else "fails" if mean.high < bound else "inconclusive"
     else:
         verdict = "holds" if mean.high <= bound else "fails" if mean.low > bound else "inconclusive"
-    reason = _with_notes(f"mean {mean.fmt()} (95% CI over seeds)", sample.notes("select"))
+    notes = sample.notes("select")
+    # A censored value is a lower bound (see _respect_censoring): it can show a mean too low.
+    if sample.censored and ((check.at_most is not None and verdict == "holds") or (check.at_least is not None and verdict == "fails")):
+        verdict = "inconclusive"
+        notes.append("no verdict that censored seeds could reverse: their true values are larger")
+    reason = _with_notes(f"mean {mean.fmt()} (95% CI over seeds)", notes)
     return CheckResult(description, verdict, reason, seeds, mean=mean)
 
 
