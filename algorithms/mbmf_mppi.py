@@ -4,7 +4,8 @@ and, while T_phi passes its gate, virtual transitions exactly as in Alg. 2.
 
 Only the actor differs from Alg. 2 (`algorithms.mbmf.MBMFMPC`): the planner is MPPI with
 the TD3 actor as its prior, and every episode is an MPPI episode (Alg. 3 has no separate
-TD3 episode). Its episodes are logged with actor `mpc`, the planning actor.
+TD3 episode). Its episodes are logged with actor `mpc`, the planning actor. Each
+while-iteration is one MPPI episode, so `refit: iteration` and `refit: episode` coincide.
 """
 
 from __future__ import annotations
