@@ -100,5 +100,6 @@ claims:
     checks:
       # "Much faster": TD3 + HER reaches 90% evaluation success in at most 2/3 of DDPG + HER's
       # real steps (ratio of the seed means, with a bootstrap interval). A seed that never gets
-      # there counts at its budget plus one evaluation period (censored; the reason counts them).
+      # there counts at its budget plus one evaluation period (censored; the reason counts them):
+      # a censored DDPG seed cannot make the check fail, nor a censored TD3 seed make it hold.
       - {metric: {name: steps_to_success, threshold: 0.9}, better: {label: td3-her}, worse: {label: ddpg-her}, relation: ratio, max_ratio: 0.6667}
