@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -102,10 +103,15 @@ def _run_suites(args: argparse.Namespace) -> int:
         raise ReachbenchError(f"run: --jobs must be a positive number of worker processes (got {args.jobs})")
     suites = _load_suites(args)  # every file is validated before any run starts
     store = ResultStore(Path(args.results))
+    workers = args.jobs or os.cpu_count() or 1
     if args.dry_run:
-        for suite in suites:
-            _print_status(plan_suite(suite, store))
+        plans = [plan_suite(suite, store) for suite in suites]
+        for plan in plans:
+            _print_status(plan)
+        print(_cost_estimate(plans, store, workers, args.retry_failed))
         return 0
+    if args.executor != "ray":
+        print(_cost_estimate([plan_suite(suite, store) for suite in suites], store, workers, args.retry_failed), flush=True)
     if args.executor == "ray":
         from harness.ray_executor import RayExecutor
 
@@ -142,13 +148,24 @@ def _print_status(plan) -> None:
     print("  " + ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "corrupt"))
 
 
+def _cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = False) -> str:
+    """One line: the estimated wall time of the runs `run` would start (each run id once)."""
+    from harness.estimate import CostModel, estimate
+
+    to_run = {"missing", "corrupt", "failed"} if retry_failed else {"missing", "corrupt"}
+    missing = {run.run_id: run.config for plan in plans for run in plan.suite.runs if plan.status[run.run_id] in to_run}
+    return "  " + estimate(missing.values(), CostModel.from_results(store.root), workers).describe()
+
+
 def cmd_status(args: argparse.Namespace) -> int:
     from harness.runner import plan_suite
     from harness.store import ResultStore
 
     store = ResultStore(Path(args.results))
-    for suite in _load_suites(args):
-        _print_status(plan_suite(suite, store))
+    plans = [plan_suite(suite, store) for suite in _load_suites(args)]
+    for plan in plans:
+        _print_status(plan)
+    print(_cost_estimate(plans, store, os.cpu_count() or 1))
     return 0
 
 

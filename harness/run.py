@@ -81,12 +81,14 @@ def execute_run(
         recorder.finish_episode(complete=False)
         if evaluations[-1].step != recorder.real_steps:
             evaluate(recorder.real_steps)
+        wall = time.perf_counter() - started
         summary = {
             "real_steps": recorder.real_steps,
             "virtual_steps": recorder.virtual_steps,
             "episodes": recorder.episodes,
             "final_success_rate": evaluations[-1].success_rate,
-            "wall_seconds": round(time.perf_counter() - started, 3),
+            "wall_seconds": round(wall, 3),
+            "real_steps_per_second": round(recorder.real_steps / wall, 3) if wall > 0 else 0.0,
         }
         return writer.finish(summary)
     except BaseException:

@@ -1,0 +1,54 @@
+import pytest
+
+from harness.cli import main
+from harness.config import resolve_run_config
+from harness.estimate import CostModel, estimate, pack_onto_workers
+from harness.run import execute_run
+from harness.runlog.reader import read_run
+
+
+def test_runs_are_packed_longest_first_onto_the_worker_that_frees_up_first():
+    assert pack_onto_workers([3, 5, 3, 4, 3], 2) == 10  # 5+3 | 4+3+3
+    assert pack_onto_workers([3, 5, 3, 4, 3], 1) == 18
+    assert pack_onto_workers([7, 1, 1], 3) == 7
+    assert pack_onto_workers([], 2) == 0
+    with pytest.raises(ValueError, match="workers must be positive"):
+        pack_onto_workers([1.0], 0)
+
+
+def _oracle(steps: int, seed: int):
+    return resolve_run_config("oracle", {}, {"horizon": 25}, seed, {"steps": steps}, {"every": 0, "episodes": 2})
+
+
+def test_the_cost_model_is_calibrated_on_finished_logs(results_dir):
+    logs = [read_run(execute_run(_oracle(100, seed), results_dir)) for seed in (0, 1, 2)]
+    rates = sorted(log.summary["wall_seconds"] / log.summary["real_steps"] for log in logs)
+    for log in logs:
+        assert log.summary["real_steps_per_second"] == pytest.approx(100 / log.summary["wall_seconds"], rel=1e-2)
+    model = CostModel.from_results(results_dir)
+    assert model.logs == {"oracle": 3, "oracle@mujoco": 3}
+    assert model.seconds_per_step["oracle"] == pytest.approx(rates[1], rel=1e-3)  # the median
+    # A missing run costs its budget at that rate; one of an algorithm without logs is named, not guessed.
+    big = _oracle(2000, 7)
+    assert model.run_seconds(big) == pytest.approx(2000 * rates[1], rel=1e-3)
+    unknown = resolve_run_config("random", {}, {"horizon": 25}, 0, {"steps": 100}, {"every": 0, "episodes": 2})
+    assert model.run_seconds(unknown) is None
+    result = estimate([big, big.model_copy(update={"seed": 8}), unknown], model, workers=2)
+    assert result.wall_seconds == pytest.approx(2000 * rates[1], rel=1e-3)
+    assert result.without_data == ("random",) and result.runs == 3
+    assert "3 missing run(s) on 2 worker(s)" in result.describe() and "no finished run yet of random" in result.describe()
+
+
+def test_dry_run_and_status_print_the_estimate(tmp_path, capsys):
+    suite = tmp_path / "s.yaml"
+    suite.write_text(
+        "name: s\nalgorithms: [{name: oracle}]\nenv: {horizon: 25}\nseeds: [0, 1]\n"
+        "budget: {steps: 50}\nevaluation: {every: 0, episodes: 2}\n"
+    )
+    results = tmp_path / "r"
+    assert main(["run", str(suite), "--dry-run", "--results", str(results), "--jobs", "2"]) == 0
+    assert "no finished run yet of oracle" in capsys.readouterr().out
+    assert main(["run", str(suite), "--results", str(results), "--jobs", "1"]) == 0
+    assert "estimated wall time of 2 missing run(s) on 1 worker(s)" in capsys.readouterr().out
+    assert main(["status", str(suite), "--results", str(results)]) == 0
+    assert "nothing to run" in capsys.readouterr().out
