@@ -40,8 +40,8 @@ Obs = dict[str, np.ndarray]
 GOAL_SLICE = slice(0, 3)
 
 
-class ModelBasedConfig(AlgorithmConfig):
-    """T_phi, the random-shooting MPC actor and the MPC episodes' task setting."""
+class DynamicsModelFields(AlgorithmConfig):
+    """T_phi's size and how it is fit: the fields every algorithm with a learned model declares."""
 
     model_hidden: list[int] = Field(default=[200, 200], min_length=1, description="T_phi's hidden layers")
     ensemble: int = Field(default=1, gt=0, description="T_phi members (predictions averaged)")
@@ -49,6 +49,11 @@ class ModelBasedConfig(AlgorithmConfig):
     model_batch_size: int = Field(default=256, gt=0)
     model_steps: int = Field(default=500, gt=0, description="gradient steps per refit of T_phi (warm-started)")
     val_fraction: float = Field(default=0.1, gt=0, lt=1, description="real transitions held out to validate T_phi")
+
+
+class ModelBasedConfig(DynamicsModelFields):
+    """T_phi, the random-shooting MPC actor and the MPC episodes' task setting."""
+
     gate_threshold: float = Field(default=0.1, gt=0, description="'T_phi accurate' when its validation MSE is below this fraction of predicting 'no change'")
     candidates: int = Field(default=1000, gt=0, description="random shooting: N action sequences")
     plan_horizon: int = Field(default=10, gt=0, description="random shooting: H steps")

@@ -18,6 +18,7 @@ import torch
 from pydantic import Field, model_validator
 
 from algorithms.env_info import episode_limit
+from algorithms.mbmf import DynamicsModelFields
 from algorithms.replay import HindsightRelabeler, ReplayBuffer
 from algorithms.td3_learner import TD3Learner, TD3UpdateRule
 from harness.algorithm import Algorithm, AlgorithmConfig, Observation
@@ -37,7 +38,7 @@ def _stream_seed(seed: int, stream: int) -> int:
     return int(np.random.SeedSequence(entropy=seed, spawn_key=(stream,)).generate_state(1)[0])
 
 
-class PlannerBenchConfig(AlgorithmConfig, TD3UpdateRule):
+class PlannerBenchConfig(DynamicsModelFields, TD3UpdateRule):
     """Planner, its samples and prior, the real data, T_phi and the offline TD3 prior."""
 
     planner: Literal["mppi", "random-shooting"] = Field(default="mppi", description="the planner benchmarked")
@@ -50,12 +51,7 @@ class PlannerBenchConfig(AlgorithmConfig, TD3UpdateRule):
     iterations: int = Field(default=1, gt=0, description="MPPI: weighted updates per real step")
     cost_shaping: float = Field(default=0.0, ge=0, description="sparse reward: weight of the distance added to the planning cost")
     data_steps: int = Field(default=2000, gt=0, description="real random-action steps collected before T_phi is fit (set budget.steps to this)")
-    model_hidden: list[int] = Field(default=[200, 200], min_length=1, description="T_phi's hidden layers")
-    ensemble: int = Field(default=1, gt=0, description="T_phi members (predictions averaged)")
-    model_learning_rate: float = Field(default=1e-3, gt=0)
-    model_batch_size: int = Field(default=256, gt=0)
     model_steps: int = Field(default=2000, gt=0, description="gradient steps of T_phi's single fit")
-    val_fraction: float = Field(default=0.1, gt=0, lt=1, description="real transitions held out to validate T_phi")
     td3_updates: int = Field(default=0, ge=0, description="offline TD3 + HER updates on the real data (prior: td3 needs some)")
     batch_size: int = Field(default=256, gt=0, description="TD3 minibatch")
     n_sampled_goal: int = Field(default=4, gt=0, description="HER: relabelled goals per transition")
