@@ -47,13 +47,14 @@ class DynamicsModelFields(AlgorithmConfig):
     ensemble: int = Field(default=1, gt=0, description="T_phi members (predictions averaged)")
     model_learning_rate: float = Field(default=1e-3, gt=0)
     model_batch_size: int = Field(default=256, gt=0)
-    model_steps: int = Field(default=500, gt=0, description="gradient steps per refit of T_phi (warm-started)")
+    model_steps: int = Field(default=500, gt=0, description="the most gradient steps per refit of T_phi (warm-started)")
     val_fraction: float = Field(default=0.1, gt=0, lt=1, description="real transitions held out to validate T_phi")
 
 
 class ModelBasedConfig(DynamicsModelFields):
     """T_phi, the random-shooting MPC actor and the MPC episodes' task setting."""
 
+    model_patience: int = Field(default=2, ge=0, description="a refit stops after this many validation checks (every 50 steps) in a row without a 1% improvement, keeping the best weights; 0: always model_steps")
     gate_threshold: float = Field(default=0.1, gt=0, description="'T_phi accurate' when its validation MSE is below this fraction of predicting 'no change'")
     candidates: int = Field(default=1000, gt=0, description="random shooting: N action sequences")
     plan_horizon: int = Field(default=10, gt=0, description="random shooting: H steps")
@@ -83,7 +84,7 @@ class _ModelBased(Algorithm):
         self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble)
         self.trainer = ModelTrainer(
             self.model,
-            ModelTrainingConfig(learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps, gate_threshold=c.gate_threshold),
+            ModelTrainingConfig(learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps, patience=c.model_patience, gate_threshold=c.gate_threshold),
             seed=self.seed,
         )
         self.planner: Planner = RandomShooting(

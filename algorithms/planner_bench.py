@@ -89,7 +89,7 @@ class PlannerBench(Algorithm):
             self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble)
         self.trainer = ModelTrainer(
             self.model,
-            ModelTrainingConfig(learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps),
+            ModelTrainingConfig(learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps, patience=0),
             seed=_stream_seed(self.seed, _MODEL_STREAM),
         )
         self.fit_result: FitResult | None = None

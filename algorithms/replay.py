@@ -67,7 +67,8 @@ class ReplayBuffer:
         return rng.integers(0, self.size, size=n)
 
     def gather(self, index: np.ndarray) -> Batch:
-        return {name: values[index].copy() for name, values in self._data.items()}
+        # Fancy indexing already copies: the batch owns its arrays.
+        return {name: values[index] for name, values in self._data.items()}
 
     def future_indices(self, index: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """For each transition, a uniformly drawn transition of the same episode at or

@@ -3,6 +3,11 @@
 It owns the networks and the optimisers and nothing else: where transitions come from
 (real replay, relabelled replay, model rollouts) is the caller's business; `update` takes
 a batch of (obs, goal, action, reward, next_obs).
+
+The update is TD3's, computed with as few torch calls as a CPU thread needs: both critics
+(and both target critics) are one `BatchedMLP`, Adam is the fused kernel, and the target
+networks move by one foreach lerp. Their weights start from the same per-network
+initialisation as separate `nn.Linear` stacks, so seeds draw the same networks.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import torch
 from pydantic import BaseModel, ConfigDict, Field
 from torch import nn
 
+from harness.models.batched import BatchedMLP
 from harness.models.dynamics import mlp
 from harness.models.normalizer import Normalizer
 
@@ -60,11 +66,13 @@ class TD3Learner:
         self.act_dim = act_dim
         inputs = obs_dim + goal_dim
         self.actor = nn.Sequential(mlp(inputs, act_dim, config.net_arch), nn.Tanh())
-        self.critics = nn.ModuleList(mlp(inputs + act_dim, 1, config.net_arch) for _ in range(2))
+        self.critics = BatchedMLP([mlp(inputs + act_dim, 1, config.net_arch) for _ in range(2)])
         self.actor_target = copy.deepcopy(self.actor)
         self.critics_target = copy.deepcopy(self.critics)
-        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=config.learning_rate)
-        self.critic_optimizer = torch.optim.Adam(self.critics.parameters(), lr=config.learning_rate)
+        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=config.learning_rate, fused=True)
+        self.critic_optimizer = torch.optim.Adam(self.critics.parameters(), lr=config.learning_rate, fused=True)
+        self._online = [*self.actor.parameters(), *self.critics.parameters()]
+        self._targets = [*self.actor_target.parameters(), *self.critics_target.parameters()]
         self.input_norm = Normalizer(inputs)
         horizon = 1.0 / (1.0 - config.gamma) if config.gamma < 1 else float("inf")
         self.q_range = (min(0.0, reward_range[0] * horizon), max(0.0, reward_range[1] * horizon))
@@ -82,25 +90,24 @@ class TD3Learner:
         x = self._inputs(torch.as_tensor(obs, dtype=torch.float32), torch.as_tensor(goal, dtype=torch.float32))
         return self.actor(x).numpy()
 
-    @staticmethod
-    def _q(critic: nn.Module, x: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        return critic(torch.cat([x, action], dim=-1)).squeeze(-1)
-
     def update(self, batch: dict[str, np.ndarray]) -> dict[str, float]:
         """One TD3 gradient step on `batch`; returns its losses (actor loss on delayed steps)."""
         c = self.config
+        # float32 numpy arrays become tensors without a copy.
         t = {k: torch.as_tensor(batch[k], dtype=torch.float32) for k in ("obs", "goal", "action", "reward", "next_obs")}
         x = self._inputs(t["obs"], t["goal"])
         x_next = self._inputs(t["next_obs"], t["goal"])
         with torch.no_grad():
             noise = (torch.randn_like(t["action"]) * c.target_policy_noise).clamp(-c.target_noise_clip, c.target_noise_clip)
             next_action = (self.actor_target(x_next) + noise).clamp(-1.0, 1.0)
-            next_q = torch.min(*(self._q(q, x_next, next_action) for q in self.critics_target))
+            next_q = self.critics_target(torch.cat([x_next, next_action], dim=-1)).squeeze(-1).min(dim=0).values
             # Episodes never terminate in reaching (time limits only), so every target bootstraps.
             target = t["reward"] + c.gamma * next_q
             if c.clip_target:
                 target = target.clamp(*self.q_range)
-        critic_loss = sum(((self._q(q, x, t["action"]) - target) ** 2).mean() for q in self.critics)
+        q = self.critics(torch.cat([x, t["action"]], dim=-1)).squeeze(-1)
+        # The sum over both critics of each one's mean squared error, as in TD3.
+        critic_loss = ((q - target) ** 2).mean(dim=1).sum()
         self.critic_optimizer.zero_grad()
         critic_loss.backward()
         self.critic_optimizer.step()
@@ -108,13 +115,11 @@ class TD3Learner:
         self.updates += 1
         if self.updates % c.policy_delay == 0:
             action = self.actor(x)
-            actor_loss = -self._q(self.critics[0], x, action).mean() + c.action_l2 * (action**2).mean()
+            actor_loss = -self.critics.member(0, torch.cat([x, action], dim=-1)).mean() + c.action_l2 * (action**2).mean()
             self.actor_optimizer.zero_grad()
             actor_loss.backward()
             self.actor_optimizer.step()
             losses["actor_loss"] = float(actor_loss.detach())
             with torch.no_grad():
-                for net, target_net in ((self.actor, self.actor_target), (self.critics, self.critics_target)):
-                    for p, p_target in zip(net.parameters(), target_net.parameters()):
-                        p_target.mul_(1 - c.tau).add_(p, alpha=c.tau)
+                torch._foreach_lerp_(self._targets, self._online, c.tau)
         return losses

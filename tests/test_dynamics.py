@@ -36,7 +36,9 @@ def one_thread():
 def test_model_beats_predicting_no_change_by_a_wide_margin(fetch_data):
     torch.manual_seed(0)
     model = DynamicsModel(10, 4, hidden=(200, 200))
-    result = ModelTrainer(model, ModelTrainingConfig(steps=400, gate_threshold=0.1), seed=0).fit(fetch_data)
+    config = ModelTrainingConfig(steps=400, eval_every=100, patience=0, gate_threshold=0.1)
+    result = ModelTrainer(model, config, seed=0).fit(fetch_data)
+    assert result.steps == 400
     assert result.val_samples > 40 and result.samples + result.val_samples == 400
     # One-step error on held-out real transitions: well under a tenth of "no change".
     assert result.val_mse < 0.1 * result.no_change_mse
@@ -48,6 +50,30 @@ def test_model_beats_predicting_no_change_by_a_wide_margin(fetch_data):
     assert grip_error < 0.3 * no_change
     # The training curve is recorded and goes down.
     assert len(result.curve) == 4 and result.curve[-1][1] < result.curve[0][1]
+
+
+def test_early_stopping_ends_a_fit_that_stops_improving_and_keeps_its_best_weights(fetch_data):
+    # 400 random transitions overfit a 2x200 model within a few hundred steps: the validation
+    # error turns up, so a fit with patience stops well before its cap of 2,000 steps.
+    torch.manual_seed(0)
+    model = DynamicsModel(10, 4, hidden=(200, 200))
+    result = ModelTrainer(model, ModelTrainingConfig(steps=2000, eval_every=50, patience=2), seed=0).fit(fetch_data)
+    errors = [val for _, _, val in result.curve]
+    assert result.steps == result.curve[-1][0] < 2000
+    # It ran `patience` checks past its best one, none of them 1% better than the best.
+    best = int(np.argmin(errors))
+    assert len(errors) - 1 - best == 2
+    assert all(error >= errors[best] * 0.99 for error in errors[best + 1:])
+    # The model it keeps is the best one: its validation error is the curve's minimum.
+    assert result.val_error == pytest.approx(min(errors))
+    v_inputs, v_targets = ModelTrainer(model, ModelTrainingConfig(), seed=0)._targets(*fetch_data.split(validation=True))
+    with torch.no_grad():
+        kept = float(((model.member_outputs(v_inputs).mean(0) - v_targets) ** 2).mean())
+    assert kept == pytest.approx(min(errors), rel=1e-5)
+    # Patience 0 always runs the full budget.
+    torch.manual_seed(0)
+    full = ModelTrainer(DynamicsModel(10, 4, hidden=(200, 200)), ModelTrainingConfig(steps=600, patience=0), seed=0).fit(fetch_data)
+    assert full.steps == 600 and len(full.curve) == 12
 
 
 def test_gate_stays_shut_for_an_untrained_model_and_a_strict_threshold(fetch_data):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -11,6 +12,9 @@ from pydantic import BaseModel, ConfigDict, Field
 from harness.models.data import TransitionData
 from harness.models.dynamics import DynamicsModel
 
+# A validation check counts as an improvement when it beats the best error by this fraction.
+_IMPROVEMENT = 0.01
+
 
 class ModelTrainingConfig(BaseModel):
     """How T_phi is (re)fit and when it counts as accurate."""
@@ -19,8 +23,12 @@ class ModelTrainingConfig(BaseModel):
 
     learning_rate: float = Field(default=1e-3, gt=0)
     batch_size: int = Field(default=256, gt=0)
-    steps: int = Field(default=500, gt=0, description="gradient steps per (re)fit; fits warm-start")
-    eval_every: int = Field(default=100, gt=0, description="gradient steps between training-curve points")
+    steps: int = Field(default=500, gt=0, description="the most gradient steps per (re)fit; fits warm-start")
+    eval_every: int = Field(default=50, gt=0, description="gradient steps between validation checks (the training curve's points)")
+    patience: int = Field(
+        default=2, ge=0,
+        description="stop a fit once this many validation checks in a row improve the best validation error by less than 1%, and keep the best weights (as mbrl-lib's trainer does); 0: always `steps`",
+    )
     gate_threshold: float = Field(
         default=0.1, gt=0,
         description="T_phi is accurate when its validation MSE is below this fraction of the MSE of predicting 'no change'",
@@ -48,12 +56,13 @@ class FitResult:
     accurate: bool = False
     samples: int = 0
     val_samples: int = 0
+    steps: int = 0
 
     def record(self) -> dict[str, float]:
         return {
             "train_loss": self.train_loss, "val_error": self.val_error, "val_mse": self.val_mse,
             "no_change_mse": self.no_change_mse, "relative_error": self.relative_error, "accurate": float(self.accurate),
-            "samples": float(self.samples), "val_samples": float(self.val_samples),
+            "samples": float(self.samples), "val_samples": float(self.val_samples), "steps": float(self.steps),
         }
 
 
@@ -68,7 +77,7 @@ class ModelTrainer:
     def __init__(self, model: DynamicsModel, config: ModelTrainingConfig, seed: int = 0) -> None:
         self.model = model
         self.config = config
-        self.optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
+        self.optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate, fused=True)
         self._rng = np.random.default_rng(seed)
 
     def _targets(self, obs: np.ndarray, act: np.ndarray, nxt: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
@@ -88,6 +97,7 @@ class ModelTrainer:
         result = FitResult(samples=len(obs), val_samples=len(v_obs))
         ensemble = len(model.members)
         recent: list[float] = []
+        best_error, best_state, stale = float("inf"), None, 0
         model.train()
         for step in range(1, cfg.steps + 1):
             # Each member gets its own bootstrap minibatch, so an ensemble's members differ.
@@ -99,11 +109,23 @@ class ModelTrainer:
             self.optimizer.step()
             recent.append(float(loss.detach()))
             if step % cfg.eval_every == 0 or step == cfg.steps:
-                result.curve.append((step, float(np.mean(recent)), self._val_error(v_inputs, v_targets)))
+                val_error = self._val_error(v_inputs, v_targets)
+                result.curve.append((step, float(np.mean(recent)), val_error))
                 recent = []
-        model.eval()
+                if cfg.patience and np.isfinite(val_error):
+                    if val_error < best_error * (1.0 - _IMPROVEMENT):
+                        best_error, best_state, stale = val_error, copy.deepcopy(model.state_dict()), 0
+                    else:
+                        stale += 1
+                        if stale >= cfg.patience:
+                            break
+        result.steps = result.curve[-1][0]
         result.train_loss = result.curve[-1][1]
         result.val_error = result.curve[-1][2]
+        if best_state is not None and result.val_error > best_error:
+            model.load_state_dict(best_state)
+            result.val_error = best_error
+        model.eval()
         if len(v_obs):
             predicted = model.predict(v_obs, v_act)
             result.val_mse = float(((predicted - v_nxt) ** 2).mean())
