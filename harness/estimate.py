@@ -1,13 +1,16 @@
 """What the missing runs of a suite will cost before anyone pays for them.
 
 The cost model is calibrated on this machine: the wall time and real steps recorded in the
-summary of every finished log in the results directory, as seconds per real step per
-algorithm (per simulator where logs of both exist). A missing run costs its budget's upper
-bound on real steps times that rate; runs are packed onto the workers longest first.
+summary of every finished log in the results directory, as seconds per real step. A missing
+run takes the median rate of the most specific group with finished logs: its run family (the
+same algorithm, params, env and evaluation: other seeds or budgets of the same run), else its
+algorithm on its simulator, else its algorithm. It costs its budget's upper bound on real
+steps times that rate; runs are packed onto the workers longest first.
 """
 
 from __future__ import annotations
 
+import hashlib
 import heapq
 import json
 import statistics
@@ -22,24 +25,29 @@ from harness.runlog.schema import RUN_METADATA, SUMMARY_METADATA
 from harness.runlog.writer import FINISHED_SUFFIX
 
 
-def _keys(algorithm: str, sim: str) -> tuple[str, str]:
-    """The cost keys of a run, most specific first."""
-    return f"{algorithm}@{sim}", algorithm
+def _keys(config: dict) -> tuple[str, str, str]:
+    """The cost keys of a run (its config as a JSON dict), most specific first: its family
+    (everything but seed and budget), its algorithm on its simulator, its algorithm."""
+    family = {k: v for k, v in config.items() if k not in ("seed", "budget")}
+    digest = hashlib.sha256(json.dumps(family, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:16]
+    algorithm = str(config["algorithm"])
+    return f"family:{digest}", f"{algorithm}@{config['env']['sim']}", algorithm
 
 
-def _log_cost(path: Path) -> tuple[str, str, float] | None:
-    """(algorithm, simulator, seconds per real step) from a finished log's metadata, if it says."""
+def _log_cost(path: Path) -> tuple[tuple[str, str, str], float] | None:
+    """(cost keys, seconds per real step) from a finished log's metadata, if it says."""
     try:
         with open(path, "rb") as stream:
             records = {r.name: r.metadata for r in make_reader(stream).iter_metadata()}
         config = json.loads(records[RUN_METADATA]["config"])
         summary = {k: json.loads(v) for k, v in records[SUMMARY_METADATA].items()}
         steps, seconds = float(summary["real_steps"]), float(summary["wall_seconds"])
+        keys = _keys(config)
     except Exception:  # damaged, foreign or pre-summary logs simply do not calibrate
         return None
     if steps <= 0 or seconds <= 0:
         return None
-    return str(config["algorithm"]), str(config["env"]["sim"]), seconds / steps
+    return keys, seconds / steps
 
 
 @dataclass(frozen=True)
@@ -48,22 +56,25 @@ class CostModel:
 
     seconds_per_step: dict[str, float] = field(default_factory=dict)
     logs: dict[str, int] = field(default_factory=dict)
+    calibration_logs: int = 0
 
     @classmethod
     def from_results(cls, root: Path) -> "CostModel":
         rates: dict[str, list[float]] = {}
+        counted = 0
         for path in sorted(Path(root).glob(f"*{FINISHED_SUFFIX}")):
             cost = _log_cost(path)
             if cost is None:
                 continue
-            algorithm, sim, rate = cost
-            for key in _keys(algorithm, sim):
+            keys, rate = cost
+            counted += 1
+            for key in keys:
                 rates.setdefault(key, []).append(rate)
-        return cls({k: statistics.median(v) for k, v in rates.items()}, {k: len(v) for k, v in rates.items()})
+        return cls({k: statistics.median(v) for k, v in rates.items()}, {k: len(v) for k, v in rates.items()}, counted)
 
     def run_seconds(self, config: RunConfig) -> float | None:
         """Estimated wall time of one run, or None when no finished log of its algorithm exists."""
-        for key in _keys(config.algorithm, config.env.sim):
+        for key in _keys(config.model_dump(mode="json")):
             if key in self.seconds_per_step:
                 return self.seconds_per_step[key] * config.budget.max_steps(config.env.horizon)
         return None
@@ -91,6 +102,11 @@ class Estimate:
     def describe(self) -> str:
         if self.runs == 0:
             return "nothing to run"
+        if len(self.without_data) and self.wall_seconds == 0:
+            return (
+                f"no estimate yet for {self.runs} missing run(s): no finished run of {', '.join(self.without_data)} "
+                "on this machine (the estimate is calibrated on finished logs)"
+            )
         hours, rest = divmod(int(round(self.wall_seconds)), 3600)
         text = f"estimated wall time of {self.runs} missing run(s) on {self.workers} worker(s): {hours} h {rest // 60:02d} min"
         text += f" (from {self.calibration_logs} finished log(s) on this machine"
@@ -110,5 +126,4 @@ def estimate(configs: Iterable[RunConfig], model: CostModel, workers: int) -> Es
         else:
             durations.append(seconds)
     wall = pack_onto_workers(durations, workers) if durations else 0.0
-    calibration = sum(n for key, n in model.logs.items() if "@" not in key)
-    return Estimate(len(configs), wall, workers, tuple(sorted(unknown)), calibration)
+    return Estimate(len(configs), wall, workers, tuple(sorted(unknown)), model.calibration_logs)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import random
+import resource
+import sys
 import time
 from pathlib import Path
 from typing import Callable
@@ -27,6 +29,13 @@ def seed_everything(seed: int) -> None:
 
 
 EvaluationHook = Callable[[list[EvalResult]], None]
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident memory so far, in MiB (a suite worker runs one run per process)."""
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    # Linux reports KiB, macOS bytes.
+    return round(peak / (1024 * 1024 if sys.platform == "darwin" else 1024), 1)
 
 
 def execute_run(
@@ -89,6 +98,7 @@ def execute_run(
             "final_success_rate": evaluations[-1].success_rate,
             "wall_seconds": round(wall, 3),
             "real_steps_per_second": round(recorder.real_steps / wall, 3) if wall > 0 else 0.0,
+            "peak_rss_mb": peak_rss_mb(),
         }
         return writer.finish(summary)
     except BaseException:

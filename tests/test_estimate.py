@@ -25,8 +25,11 @@ def test_the_cost_model_is_calibrated_on_finished_logs(results_dir):
     rates = sorted(log.summary["wall_seconds"] / log.summary["real_steps"] for log in logs)
     for log in logs:
         assert log.summary["real_steps_per_second"] == pytest.approx(100 / log.summary["wall_seconds"], rel=1e-2)
+        # The process's peak memory: at least what torch and MuJoCo take, well under 1 GB for a tiny run.
+        assert 100 < log.summary["peak_rss_mb"] < 1024
     model = CostModel.from_results(results_dir)
-    assert model.logs == {"oracle": 3, "oracle@mujoco": 3}
+    family = next(key for key in model.logs if key.startswith("family:"))
+    assert model.logs == {family: 3, "oracle": 3, "oracle@mujoco": 3} and model.calibration_logs == 3
     assert model.seconds_per_step["oracle"] == pytest.approx(rates[1], rel=1e-3)  # the median
     # A missing run costs its budget at that rate; one of an algorithm without logs is named, not guessed.
     big = _oracle(2000, 7)
@@ -47,8 +50,32 @@ def test_dry_run_and_status_print_the_estimate(tmp_path, capsys):
     )
     results = tmp_path / "r"
     assert main(["run", str(suite), "--dry-run", "--results", str(results), "--jobs", "2"]) == 0
-    assert "no finished run yet of oracle" in capsys.readouterr().out
+    assert "no estimate yet for 2 missing run(s): no finished run of oracle" in capsys.readouterr().out
     assert main(["run", str(suite), "--results", str(results), "--jobs", "1"]) == 0
-    assert "estimated wall time of 2 missing run(s) on 1 worker(s)" in capsys.readouterr().out
+    assert "no estimate yet for 2 missing run(s)" in capsys.readouterr().out
     assert main(["status", str(suite), "--results", str(results)]) == 0
     assert "nothing to run" in capsys.readouterr().out
+    # Seeds 2-4 of the same runs: priced by the two finished logs.
+    suite.write_text(suite.read_text().replace("seeds: [0, 1]", "seeds: [0, 1, 2, 3, 4]"))
+    assert main(["run", str(suite), "--dry-run", "--results", str(results), "--jobs", "1"]) == 0
+    assert "estimated wall time of 3 missing run(s) on 1 worker(s)" in capsys.readouterr().out
+
+
+def test_a_runs_own_family_calibrates_it_before_its_algorithm(results_dir):
+    # Two families of one algorithm at different costs: 25-step episodes with an evaluation
+    # of 2 episodes every 20 steps cost more per real step than no evaluation at all.
+    cheap = [resolve_run_config("oracle", {}, {"horizon": 25}, s, {"steps": 200}, {"every": 0, "episodes": 1}) for s in (0, 1, 2)]
+    dear = [resolve_run_config("oracle", {}, {"horizon": 25}, s, {"steps": 200}, {"every": 20, "episodes": 4}) for s in (0, 1, 2)]
+    rates = {}
+    for name, configs in (("cheap", cheap), ("dear", dear)):
+        logs = [read_run(execute_run(config, results_dir)) for config in configs]
+        rates[name] = sorted(log.summary["wall_seconds"] / log.summary["real_steps"] for log in logs)[1]
+    assert rates["dear"] > 1.5 * rates["cheap"]
+    model = CostModel.from_results(results_dir)
+    # Another seed and budget of each family: its own family's median, not the algorithm's.
+    assert model.run_seconds(cheap[0].model_copy(update={"seed": 9})) == pytest.approx(200 * rates["cheap"], rel=1e-3)
+    longer = dear[0].model_copy(update={"seed": 9, "budget": dear[0].budget.model_copy(update={"steps": 1000})})
+    assert model.run_seconds(longer) == pytest.approx(1000 * rates["dear"], rel=1e-3)
+    # A family never run falls back to the algorithm's median over both families.
+    other = resolve_run_config("oracle", {}, {"horizon": 25}, 0, {"steps": 100}, {"every": 50, "episodes": 1})
+    assert model.run_seconds(other) == pytest.approx(100 * model.seconds_per_step["oracle"], rel=1e-3)
