@@ -4,6 +4,9 @@ The local executor is a process pool with one torch thread per worker. A worker 
 dies (OOM, SIGKILL, a segfault) takes the pool down; the pool is rebuilt, the runs that
 were in flight beside it rerun one at a time, and only the run that kills a worker while
 running alone is reported failed.
+
+Where the caller wants them, the workers report each run's real steps as it goes, through a
+queue in a manager process that outlives the pool rebuilds (`harness.progress`).
 """
 
 from __future__ import annotations
@@ -16,9 +19,11 @@ import traceback
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
+from multiprocessing.managers import SyncManager
 from pathlib import Path
-from typing import Callable, Iterable, Protocol
+from typing import Any, Callable, Iterable, Protocol
 
+from harness.progress import StepReporter, drain
 from harness.runlog.writer import remove_stale_partials
 
 
@@ -39,24 +44,40 @@ class RunOutcome:
     error: str | None = None
 
 
-def execute_task(task: RunTask, results_dir: str) -> RunOutcome:
-    """Run one task in this process; never raises for a failing run (only on interrupt)."""
+StepsHook = Callable[[str, int], None]
+"""Called with a run id and its real steps so far, while the run is in flight."""
+
+
+def execute_task(task: RunTask, results_dir: str, reports: Any = None) -> RunOutcome:
+    """Run one task in this process; never raises for a failing run (only on interrupt).
+
+    :param reports: a queue on which the run's real steps so far are put as it goes
+        (see `harness.progress.StepReporter`); None: no reports
+    """
     from harness.config import RunConfig
     from harness.run import execute_run
 
     started = time.perf_counter()
+    reporter = StepReporter(reports, task.run_id) if reports is not None else None
     try:
         config = RunConfig.model_validate_json(task.config_json)
-        path = execute_run(config, Path(results_dir))
+        path = execute_run(config, Path(results_dir), on_steps=reporter)
     except (Exception, SystemExit):  # a plugin calling sys.exit() fails its own run, not the suite
         return RunOutcome(task.run_id, task.label, False, time.perf_counter() - started, error=traceback.format_exc())
+    finally:
+        if reporter is not None:
+            reporter.flush()  # before the outcome: the driver reads the last report first
     return RunOutcome(task.run_id, task.label, True, time.perf_counter() - started, log=str(path))
 
 
 class Executor(Protocol):
-    """Runs tasks and reports each outcome as soon as it is known."""
+    """Runs tasks and reports each outcome as soon as it is known; where it can, it also
+    calls `on_steps` with runs' real steps so far while they are in flight."""
 
-    def run(self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None]) -> None: ...
+    def run(
+        self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
+        on_steps: StepsHook | None = None,
+    ) -> None: ...
 
 
 def _init_worker() -> None:
@@ -120,12 +141,35 @@ class LocalProcessExecutor:
             max_workers=self.jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_init_worker
         )
 
-    def run(self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None]) -> None:
+    def run(
+        self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
+        on_steps: StepsHook | None = None,
+    ) -> None:
+        if on_steps is None:
+            self._run(list(tasks), results_dir, on_outcome, None, None)
+            return
+        # The reports travel through a manager process, not a multiprocessing.Queue: a worker
+        # killed mid-put cannot leave a lock held that would block every other worker. The
+        # manager ignores SIGINT, so Ctrl-C stops the runs, not their reporting; it lives
+        # across the pool rebuilds after a worker died.
+        manager = SyncManager(ctx=multiprocessing.get_context("spawn"))
+        manager.start(signal.signal, (signal.SIGINT, signal.SIG_IGN))
+        try:
+            self._run(list(tasks), results_dir, on_outcome, manager.Queue(), on_steps)
+        finally:
+            manager.shutdown()
+
+    def _run(
+        self, queue: list[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
+        reports: Any, on_steps: StepsHook | None,
+    ) -> None:
         os.environ.setdefault("OMP_NUM_THREADS", "1")
-        queue = list(tasks)
         # Runs that were in flight beside others when a worker died: which one killed it is
         # unknown, so each reruns alone; a run that kills its worker alone has failed.
         suspects: list[RunTask] = []
+        # Reports are drained between waits: before each outcome, so a run's last report
+        # precedes its end, and every `poll` seconds while runs are in flight.
+        poll = 0.25 if reports is not None else None
         while queue or suspects:
             pool = self._pool()
             pending: dict[Future[RunOutcome], RunTask] = {}
@@ -133,7 +177,7 @@ class LocalProcessExecutor:
 
             def submit(task: RunTask, put_back: list[RunTask]) -> None:
                 try:
-                    pending[pool.submit(execute_task, task, str(results_dir))] = task
+                    pending[pool.submit(execute_task, task, str(results_dir), reports)] = task
                 except BrokenProcessPool:  # a worker died since the last wait
                     put_back.insert(0, task)
                     raise _WorkerDied(list(pending.values())) from None
@@ -146,7 +190,9 @@ class LocalProcessExecutor:
                         while queue and len(pending) < self.jobs:
                             submit(queue.pop(0), queue)
                     workers = list((pool._processes or {}).values())  # the pool keeps no public handle
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    done, _ = wait(pending, timeout=poll, return_when=FIRST_COMPLETED)
+                    if reports is not None and on_steps is not None and not drain(reports, on_steps):
+                        reports = None  # the manager died; runs end without step reports
                     died: list[RunTask] = []
                     for future in done:
                         task = pending.pop(future)

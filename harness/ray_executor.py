@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from harness.errors import ReachbenchError
-from harness.executors import RunOutcome, RunTask, execute_task
+from harness.executors import RunOutcome, RunTask, StepsHook, execute_task
 from harness.runlog.writer import log_path, partial_path_for, publish, write_durably
 
 INSTALL_HINT = "pip install 'reachbench[ray]' (or `.venv/bin/pip install ray`)"
@@ -55,7 +55,12 @@ class RayExecutor:
         except (ConnectionError, RuntimeError, ValueError) as error:
             raise ReachbenchError(f"--address {self.address}: cannot connect to a Ray cluster ({error})") from None
 
-    def run(self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None]) -> None:
+    def run(
+        self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
+        on_steps: StepsHook | None = None,
+    ) -> None:
+        """`on_steps` is not called: runs on remote nodes do not report their steps as they
+        go, so a suite's progress bar advances by a run's steps when it ends."""
         ray = self.ray
         self._connect()
         remote = ray.remote(

@@ -30,14 +30,19 @@ EvaluationHook = Callable[[list[EvalResult]], None]
 
 
 def execute_run(
-    config: RunConfig, results_dir: Path, progress: bool = False, on_evaluation: EvaluationHook | None = None
+    config: RunConfig,
+    results_dir: Path,
+    progress: bool = False,
+    on_evaluation: EvaluationHook | None = None,
+    on_steps: Callable[[int], None] | None = None,
 ) -> Path:
     """Run `config` to the end of its budget and return the path of its finished log.
 
     `on_evaluation` is called with the evaluations so far after each one is logged; it may
-    raise to stop the run (a tuning pruner does). On any exception the partial log is
-    removed and the exception propagates; a finished log is only ever created by the
-    final rename.
+    raise to stop the run (a tuning pruner does). `on_steps` is called with the real steps
+    so far after every real step (a suite's progress bar; it must be cheap). On any
+    exception the partial log is removed and the exception propagates; a finished log is
+    only ever created by the final rename.
     """
     # One torch thread per training process: the cores go to parallel runs.
     torch.set_num_threads(1)
@@ -71,6 +76,8 @@ def execute_run(
                 on_evaluation(list(evaluations))
 
         recorder.on_step(lambda _: bar.update(1))
+        if on_steps is not None:
+            recorder.on_step(on_steps)
         recorder.every(config.evaluation.every, evaluate)
         started = time.perf_counter()
         evaluate(0)

@@ -9,7 +9,9 @@ from typing import TextIO
 
 from tqdm import tqdm
 
+from harness.estimate import CostModel
 from harness.executors import Executor, RunOutcome, RunTask
+from harness.progress import SuiteProgress
 from harness.store import ResultStore, RunStatus
 from harness.suite import Suite, SuiteRun
 
@@ -33,12 +35,14 @@ class SuiteReport:
     finished: list[str] = field(default_factory=list)
     failed: list[RunOutcome] = field(default_factory=list)
     skipped_failed: list[SuiteRun] = field(default_factory=list)
+    progress: SuiteProgress | None = None  # the bar's accounting, None when nothing ran
 
 
 def run_suite(
-    suite: Suite, store: ResultStore, executor: Executor, retry_failed: bool = False, out: TextIO | None = None
+    suite: Suite, store: ResultStore, executor: Executor, retry_failed: bool = False, out: TextIO | None = None,
+    progress: bool = True,
 ) -> SuiteReport:
-    return run_suites([suite], store, executor, retry_failed, out)
+    return run_suites([suite], store, executor, retry_failed, out, progress)
 
 
 def run_suites(
@@ -47,11 +51,15 @@ def run_suites(
     executor: Executor,
     retry_failed: bool = False,
     out: TextIO | None = None,
+    progress: bool = True,
 ) -> SuiteReport:
     """Run every missing run of the suites (or, with `retry_failed`, only the failed ones).
 
     The suites' runs are pooled, so a run shared by two suites runs once and the workers
-    stay busy across suite boundaries.
+    stay busy across suite boundaries. With `progress`, one bar counts the real steps of
+    all the runs (as workers report them; a run that ends short of its budget's upper bound
+    is credited the rest) with tqdm's rate-based ETA, the runs ended and the cost model's
+    estimate of the time left; each ended run gets a line either way.
     """
     out = out or sys.stdout
     report = SuiteReport()
@@ -81,10 +89,23 @@ def run_suites(
     labels = {run.run_id: f"{run.title} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run.values()}
     tasks = [RunTask(r.run_id, r.title, r.config.model_dump_json()) for r in to_run.values() if r.broken is None]
     report.started = list(to_run)
-    bar = tqdm(total=len(to_run), desc=name, unit="run", file=out, dynamic_ncols=True)
+    report.progress = accounting = _suite_progress(to_run, store, executor)
+    bar = tqdm(
+        total=accounting.total, desc=name, unit="step", file=out, dynamic_ncols=True,
+        disable=not progress,
+    )
+    bar.set_postfix_str(accounting.postfix(), refresh=False)
     started = time.perf_counter()
 
+    def advance(steps: int) -> None:
+        bar.set_postfix_str(accounting.postfix(), refresh=False)  # drawn by the update
+        bar.update(steps)
+
+    def on_steps(run_id: str, real_steps: int) -> None:
+        advance(accounting.report(run_id, real_steps))
+
     def on_outcome(outcome: RunOutcome) -> None:
+        remainder = accounting.end(outcome.run_id, outcome.ok)  # first: the bar redrawn by the line shows it
         if outcome.ok:
             store.clear_failure(outcome.run_id)
             report.finished.append(outcome.run_id)
@@ -95,13 +116,14 @@ def run_suites(
             report.failed.append(outcome)
             last_line = (outcome.error or "").strip().splitlines()[-1:] or ["?"]
             bar.write(f"FAILED  {outcome.run_id}  {labels[outcome.run_id]}: {last_line[0]}  (traceback: {path})", file=out)
-        bar.update(1)
+        advance(remainder)
 
     for run in to_run.values():
         if run.broken is not None:
             on_outcome(RunOutcome(run.run_id, run.title, False, 0.0, error=run.broken))
     try:
-        executor.run(tasks, store.root, on_outcome)
+        # Without a bar nobody reads the reports: the workers then send none.
+        executor.run(tasks, store.root, on_outcome, on_steps if progress else None)
     finally:
         bar.close()
     print(
@@ -109,3 +131,16 @@ def run_suites(
         file=out,
     )
     return report
+
+
+def _suite_progress(to_run: dict[str, SuiteRun], store: ResultStore, executor: Executor) -> SuiteProgress:
+    """The accounting of the bar: each run's upper bound on real steps and its cost-model rate
+    (calibrated on the finished logs, as `run`'s estimate before the start); the estimate
+    needs the number of workers, which only the local executor has."""
+    model = CostModel.from_results(store.root)
+    max_steps, rates = {}, {}
+    for run_id, run in to_run.items():
+        max_steps[run_id] = steps = run.config.budget.max_steps(run.config.env.horizon)
+        seconds = model.run_seconds(run.config)
+        rates[run_id] = seconds / steps if seconds is not None and steps > 0 else None
+    return SuiteProgress(max_steps, rates, getattr(executor, "jobs", None))
