@@ -123,7 +123,7 @@ def _run_suites(args: argparse.Namespace) -> int:
             raise ReachbenchError("run: --address needs --executor ray")
         executor = LocalProcessExecutor(args.jobs)
     try:
-        report = run_suites(suites, store, executor, retry_failed=args.retry_failed)
+        report = run_suites(suites, store, executor, retry_failed=args.retry_failed, progress=not args.quiet)
         failed = [(o.run_id, o.label) for o in report.failed] + [(r.run_id, r.title) for r in report.skipped_failed]
     except KeyboardInterrupt:
         print("reachbench: interrupted; finished logs are kept, the next `run` redoes only unfinished runs", file=sys.stderr)
