@@ -27,6 +27,7 @@ from algorithms.replay import ReplayBuffer
 from algorithms.td3_agent import GoalTD3Agent, TD3AgentConfig, explore_episode
 from algorithms.td3_learner import TD3Learner
 from harness.algorithm import Algorithm, AlgorithmConfig, Observation
+from harness.devices import DeviceConfig, resolve
 from harness.envs.learned import LearnedModelEnv
 from harness.envs.task import ReachTask
 from harness.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, TransitionData
@@ -40,8 +41,9 @@ Obs = dict[str, np.ndarray]
 GOAL_SLICE = slice(0, 3)
 
 
-class DynamicsModelFields(AlgorithmConfig):
-    """T_phi's size and how it is fit: the fields every algorithm with a learned model declares."""
+class DynamicsModelFields(DeviceConfig):
+    """T_phi's size and how it is fit: the fields every algorithm with a learned model declares
+    (and, from `DeviceConfig`, where T_phi, the planner and any TD3 networks run)."""
 
     model_hidden: list[int] = Field(default=[200, 200], min_length=1, description="T_phi's hidden layers")
     ensemble: int = Field(default=1, gt=0, description="T_phi members (predictions averaged)")
@@ -80,8 +82,9 @@ class _ModelBased(Algorithm):
         self.goal_dim = self.env.observation_space["desired_goal"].shape[0]
         self.act_dim = self.env.action_space.shape[0]
         self.rng = np.random.default_rng(self.seed)
+        self.device = resolve(c.device)
         self.data = TransitionData(self.obs_dim, self.act_dim, c.val_fraction, seed=self.seed)
-        self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble)
+        self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble, device=self.device)
         self.trainer = ModelTrainer(
             self.model,
             ModelTrainingConfig(learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps, patience=c.model_patience, gate_threshold=c.gate_threshold),
@@ -89,7 +92,7 @@ class _ModelBased(Algorithm):
         )
         self.planner: Planner = RandomShooting(
             self.model, make_goal_cost(self.task, c.cost_shaping), self.act_dim,
-            candidates=c.candidates, horizon=c.plan_horizon, goal_slice=GOAL_SLICE, seed=self.seed,
+            candidates=c.candidates, horizon=c.plan_horizon, goal_slice=GOAL_SLICE, seed=self.seed, device=self.device,
         )
         self.model_accurate = False
         self.fits = 0
@@ -208,7 +211,7 @@ class _WithTD3(_ModelBased):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
-        self.agent = GoalTD3Agent(self.obs_dim, self.goal_dim, self.act_dim, self.task, self.config, self.rng)
+        self.agent = GoalTD3Agent(self.obs_dim, self.goal_dim, self.act_dim, self.task, self.config, self.rng, device=self.device)
 
     @property
     def td3(self) -> TD3Learner:

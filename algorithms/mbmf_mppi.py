@@ -41,11 +41,12 @@ class MBMFMPPI(MBMFMPC):
             self.model, make_goal_cost(self.task, c.cost_shaping), self.act_dim,
             samples=c.samples, horizon=c.plan_horizon, temperature=c.temperature, noise_std=c.noise_std,
             iterations=c.iterations, prior=self._td3_prior if c.prior == "td3" else None,
-            goal_slice=GOAL_SLICE, seed=self.seed,
+            goal_slice=GOAL_SLICE, seed=self.seed, device=self.device,
         )
 
     def _td3_prior(self, states: torch.Tensor, goals: torch.Tensor) -> torch.Tensor:
-        return torch.as_tensor(self.agent.act(states.numpy(), goals.numpy()))
+        # Tensor to tensor on the planner's device: no round trip through numpy.
+        return self.agent.td3.act_tensor(states, goals)
 
     def train(self, total_steps: int) -> None:
         self.warmup()

@@ -16,10 +16,11 @@ import numpy as np
 from algorithms.env_info import episode_limit
 from algorithms.td3_agent import GoalTD3Agent, Obs, TD3AgentConfig, explore_episode
 from harness.algorithm import Algorithm, AlgorithmConfig, Observation
+from harness.devices import DeviceConfig, resolve
 from harness.envs.task import ReachTask
 
 
-class ModelFreeTD3Config(AlgorithmConfig, TD3AgentConfig):
+class ModelFreeTD3Config(DeviceConfig, TD3AgentConfig):
     """TD3's update rule, replay and exploration, with the defaults Alg. 2 and 3 use."""
 
 
@@ -38,7 +39,7 @@ class ModelFreeTD3(Algorithm):
         self.horizon = episode_limit(self.env)
         self.agent = GoalTD3Agent(
             space["observation"].shape[0], space["desired_goal"].shape[0], self.env.action_space.shape[0],
-            task, self.config, np.random.default_rng(self.seed),
+            task, self.config, np.random.default_rng(self.seed), device=resolve(self.config.device),
         )
 
     def _learn_from(self, obs: Obs, action: np.ndarray, next_obs: Obs) -> None:

@@ -22,6 +22,7 @@ from algorithms.mbmf import DynamicsModelFields
 from algorithms.replay import HindsightRelabeler, ReplayBuffer
 from algorithms.td3_learner import TD3Learner, TD3UpdateRule
 from harness.algorithm import Algorithm, AlgorithmConfig, Observation
+from harness.devices import resolve
 from harness.errors import ReachbenchError
 from harness.models import DynamicsModel, FitResult, ModelTrainer, ModelTrainingConfig, TransitionData
 from harness.planning import Planner, RandomShooting, TieBreak, make_goal_cost
@@ -82,11 +83,12 @@ class PlannerBench(Algorithm):
         self.obs_dim = self.env.observation_space["observation"].shape[0]
         self.goal_dim = self.env.observation_space["desired_goal"].shape[0]
         self.act_dim = self.env.action_space.shape[0]
+        self.device = resolve(c.device)
         self.data = TransitionData(self.obs_dim, self.act_dim, c.val_fraction, seed=_stream_seed(self.seed, _DATA_STREAM))
         self.replay = ReplayBuffer(self.obs_dim, self.act_dim, self.goal_dim, capacity=c.data_steps)
         with torch.random.fork_rng():
             torch.manual_seed(_stream_seed(self.seed, _MODEL_STREAM))
-            self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble)
+            self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble, device=self.device)
         self.trainer = ModelTrainer(
             self.model,
             ModelTrainingConfig(learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps, patience=0),
@@ -143,7 +145,7 @@ class PlannerBench(Algorithm):
         with torch.random.fork_rng():
             torch.manual_seed(_stream_seed(self.seed, _TD3_STREAM))
             low = -1.0 if self.task.reward == "sparse" else -2.0
-            td3 = TD3Learner(self.obs_dim, self.goal_dim, self.act_dim, c.update_rule(), reward_range=(low, 0.0))
+            td3 = TD3Learner(self.obs_dim, self.goal_dim, self.act_dim, c.update_rule(), reward_range=(low, 0.0), device=self.device)
             everything = self.replay.gather(np.arange(len(self.replay)))
             td3.fit_normalizer(everything["obs"], everything["goal"])
             relabel = HindsightRelabeler(c.n_sampled_goal)
@@ -160,7 +162,8 @@ class PlannerBench(Algorithm):
 
     def _td3_prior(self, states: torch.Tensor, goals: torch.Tensor) -> torch.Tensor:
         assert self.td3 is not None
-        return torch.as_tensor(self.td3.act(states.numpy(), goals.numpy()))
+        # Tensor to tensor on the planner's device: no round trip through numpy.
+        return self.td3.act_tensor(states, goals)
 
     def make_planner(self) -> Planner:
         c: PlannerBenchConfig = self.config
@@ -169,12 +172,12 @@ class PlannerBench(Algorithm):
         if c.planner == "random-shooting":
             return RandomShooting(
                 self.model, cost, self.act_dim, candidates=c.samples, horizon=c.plan_horizon,
-                goal_slice=GOAL_SLICE, seed=seed, tie_break=c.tie_break,
+                goal_slice=GOAL_SLICE, seed=seed, tie_break=c.tie_break, device=self.device,
             )
         return MPPI(
             self.model, cost, self.act_dim, samples=c.samples, horizon=c.plan_horizon, temperature=c.temperature,
             noise_std=c.noise_std, iterations=c.iterations, prior=self._td3_prior if c.prior == "td3" else None,
-            goal_slice=GOAL_SLICE, seed=seed, tie_break=c.tie_break,
+            goal_slice=GOAL_SLICE, seed=seed, tie_break=c.tie_break, device=self.device,
         )
 
     # ---- predict: the planner on the frozen model ---------------------------------------

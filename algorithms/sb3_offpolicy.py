@@ -17,10 +17,11 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
-from harness.algorithm import Algorithm, AlgorithmConfig, Observation
+from harness.algorithm import Algorithm, Observation
+from harness.devices import DeviceConfig, resolve
 
 
-class OffPolicyConfig(AlgorithmConfig):
+class OffPolicyConfig(DeviceConfig):
     her: bool = Field(default=False, description="hindsight relabelling (HerReplayBuffer)")
     n_sampled_goal: int = Field(default=4, gt=0, description="HER: relabelled goals per transition")
     goal_selection_strategy: Literal["future", "final", "episode"] = "future"
@@ -93,7 +94,7 @@ class SB3OffPolicyAlgorithm(Algorithm):
             policy_kwargs={"net_arch": list(c.net_arch)},
             action_noise=NormalActionNoise(np.zeros(n_actions), c.action_noise * np.ones(n_actions)),
             seed=self.seed,
-            device="cpu",
+            device=resolve(c.device),
             verbose=0,
         )
         if c.her:

@@ -12,6 +12,7 @@ from typing import Callable
 
 import gymnasium as gym
 import numpy as np
+import torch
 from pydantic import Field
 
 from algorithms.replay import HindsightRelabeler, ReplayBuffer
@@ -42,15 +43,20 @@ class GoalTD3Agent:
     :param task: the reach task (its vectorised reward relabels replayed transitions)
     :param config: replay, exploration and update settings
     :param rng: the algorithm's generator (exploration noise and replay sampling draw from it)
+    :param device: where TD3's networks run; the replay stays in numpy and its batches
+        are moved there by the learner
     """
 
-    def __init__(self, obs_dim: int, goal_dim: int, act_dim: int, task: ReachTask, config: TD3AgentConfig, rng: np.random.Generator) -> None:
+    def __init__(
+        self, obs_dim: int, goal_dim: int, act_dim: int, task: ReachTask, config: TD3AgentConfig,
+        rng: np.random.Generator, device: torch.device | str = "cpu",
+    ) -> None:
         self.config = config
         self.task = task
         self.act_dim = act_dim
         self.rng = rng
         low = -1.0 if task.reward == "sparse" else -2.0
-        self.td3 = TD3Learner(obs_dim, goal_dim, act_dim, config.update_rule(), reward_range=(low, 0.0))
+        self.td3 = TD3Learner(obs_dim, goal_dim, act_dim, config.update_rule(), reward_range=(low, 0.0), device=device)
         self.replay = ReplayBuffer(obs_dim, act_dim, goal_dim, config.buffer_size)
         self.relabel = HindsightRelabeler(config.n_sampled_goal) if config.her else None
         self._losses: list[dict[str, float]] = []

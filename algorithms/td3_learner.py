@@ -8,6 +8,11 @@ The update is TD3's, computed with as few torch calls as a CPU thread needs: bot
 (and both target critics) are one `BatchedMLP`, Adam is the fused kernel, and the target
 networks move by one foreach lerp. Their weights start from the same per-network
 initialisation as separate `nn.Linear` stacks, so seeds draw the same networks.
+
+On `device` (cpu by default) live the networks, the optimisers' state and the input
+normaliser; numpy batches are moved there on the way in and actions come back as numpy.
+The networks are drawn on the CPU and then moved, so a seed draws the same initial
+weights on every device.
 """
 
 from __future__ import annotations
@@ -59,21 +64,27 @@ class TD3Learner:
     :param act_dim: action size (actions in [-1, 1])
     :param config: hyperparameters
     :param reward_range: (min, max) one-step reward, for clipping targets
+    :param device: where the networks run (a resolved torch device; see `harness.devices`)
     """
 
-    def __init__(self, obs_dim: int, goal_dim: int, act_dim: int, config: TD3LearnerConfig, reward_range: tuple[float, float] = (-1.0, 0.0)) -> None:
+    def __init__(
+        self, obs_dim: int, goal_dim: int, act_dim: int, config: TD3LearnerConfig,
+        reward_range: tuple[float, float] = (-1.0, 0.0), device: torch.device | str = "cpu",
+    ) -> None:
         self.config = config
         self.act_dim = act_dim
+        self.device = torch.device(device)
         inputs = obs_dim + goal_dim
-        self.actor = nn.Sequential(mlp(inputs, act_dim, config.net_arch), nn.Tanh())
-        self.critics = BatchedMLP([mlp(inputs + act_dim, 1, config.net_arch) for _ in range(2)])
+        # `.to` is a no-op on the CPU; elsewhere it moves the CPU-drawn initial weights.
+        self.actor = nn.Sequential(mlp(inputs, act_dim, config.net_arch), nn.Tanh()).to(self.device)
+        self.critics = BatchedMLP([mlp(inputs + act_dim, 1, config.net_arch) for _ in range(2)]).to(self.device)
         self.actor_target = copy.deepcopy(self.actor)
         self.critics_target = copy.deepcopy(self.critics)
         self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=config.learning_rate, fused=True)
         self.critic_optimizer = torch.optim.Adam(self.critics.parameters(), lr=config.learning_rate, fused=True)
         self._online = [*self.actor.parameters(), *self.critics.parameters()]
         self._targets = [*self.actor_target.parameters(), *self.critics_target.parameters()]
-        self.input_norm = Normalizer(inputs)
+        self.input_norm = Normalizer(inputs, device=self.device)
         horizon = 1.0 / (1.0 - config.gamma) if config.gamma < 1 else float("inf")
         self.q_range = (min(0.0, reward_range[0] * horizon), max(0.0, reward_range[1] * horizon))
         self.updates = 0
@@ -84,17 +95,25 @@ class TD3Learner:
     def _inputs(self, obs: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
         return self.input_norm.normalize(torch.cat([obs, goal], dim=-1)).clamp(-_INPUT_CLIP, _INPUT_CLIP)
 
+    def _tensor(self, values: np.ndarray) -> torch.Tensor:
+        # float32 numpy arrays on the CPU become tensors without a copy.
+        return torch.as_tensor(values, dtype=torch.float32, device=self.device)
+
+    @torch.no_grad()
+    def act_tensor(self, obs: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+        """Deterministic actions for a batch of tensors on `device` (a planner's prior)."""
+        return self.actor(self._inputs(obs, goal))
+
     @torch.no_grad()
     def act(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """Deterministic actions for a batch (numpy)."""
-        x = self._inputs(torch.as_tensor(obs, dtype=torch.float32), torch.as_tensor(goal, dtype=torch.float32))
-        return self.actor(x).numpy()
+        # `.cpu()` returns the tensor itself on the CPU: no copy there.
+        return self.act_tensor(self._tensor(obs), self._tensor(goal)).cpu().numpy()
 
     def update(self, batch: dict[str, np.ndarray]) -> dict[str, float]:
         """One TD3 gradient step on `batch`; returns its losses (actor loss on delayed steps)."""
         c = self.config
-        # float32 numpy arrays become tensors without a copy.
-        t = {k: torch.as_tensor(batch[k], dtype=torch.float32) for k in ("obs", "goal", "action", "reward", "next_obs")}
+        t = {k: self._tensor(batch[k]) for k in ("obs", "goal", "action", "reward", "next_obs")}
         x = self._inputs(t["obs"], t["goal"])
         x_next = self._inputs(t["next_obs"], t["goal"])
         with torch.no_grad():

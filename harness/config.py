@@ -8,6 +8,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from harness.devices import DeviceConfig, check_device
 from harness.envs import EnvSpec
 from harness.errors import ReachbenchError
 from harness.registry import load_algorithm
@@ -90,6 +91,10 @@ def resolve_run_config(
     except ReachbenchError as error:
         raise type(error)(f"{where}: {error}") from None
     algo_config = validate(algo_cls.Config, params, f"{where}: algorithm '{algorithm}' params")
+    if isinstance(algo_config, DeviceConfig):
+        # Checked here, where every run's params enter, rather than deep inside the run;
+        # not in the field's validator, so logs of GPU runs still load on a CPU machine.
+        check_device(algo_config.device, f"{where}: algorithm '{algorithm}' params.device")
     env_spec = env if isinstance(env, EnvSpec) else validate(EnvSpec, env, f"{where}: env")
     budget_obj = budget if isinstance(budget, Budget) else validate(Budget, budget, f"{where}: budget")
     if evaluation is None:

@@ -12,6 +12,7 @@ import torch
 from tqdm import tqdm
 
 from harness.config import RunConfig
+from harness.devices import DeviceConfig, resolve
 from harness.envs import make_env, upstream_env_id
 from harness.errors import BudgetExhausted
 from harness.protocol import Evaluator, EvalResult, RealStepRecorder
@@ -47,6 +48,10 @@ def execute_run(
     meta = provenance()
     meta["env_id"] = upstream_env_id(config.env)
     meta["algorithm_source"] = algorithm_source(config.algorithm)
+    if isinstance(algo_config, DeviceConfig):
+        # Which device computed the numbers: `auto` is one run id on every machine, so the
+        # log says where it resolved (and a cuda run on a node without one stops here).
+        meta["torch_device"] = str(resolve(algo_config.device))
     writer = RunLogWriter(results_dir, config, meta)
     evaluator: Evaluator | None = None
     recorder: RealStepRecorder | None = None

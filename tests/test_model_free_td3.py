@@ -16,7 +16,9 @@ from harness.runlog.reader import read_run
 def test_the_model_free_row_has_the_td3_defaults_of_alg2():
     """One TD3 on both sides of a model-based vs model-free comparison."""
     fields = set(TD3AgentConfig.model_fields)
-    assert fields == set(ModelFreeTD3Config.model_fields)
+    # Plus `device` (harness.devices.DeviceConfig), where the networks run, which every
+    # algorithm config with a network has.
+    assert fields | {"device"} == set(ModelFreeTD3Config.model_fields)
     assert fields < set(MBMFConfig.model_fields)
     model_free, model_based = ModelFreeTD3Config(), MBMFConfig()
     for name in fields:

@@ -26,14 +26,21 @@ class DynamicsModel(nn.Module):
     :param act_dim: action size
     :param hidden: hidden layer widths
     :param ensemble: members; predictions are their mean (1: a single MLP)
+    :param device: where the members and normalizers live; the members are drawn on the
+        CPU and then moved, so a seed draws the same initial weights on every device
     """
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: tuple[int, ...] | list[int] = (200, 200), ensemble: int = 1) -> None:
+    def __init__(
+        self, obs_dim: int, act_dim: int, hidden: tuple[int, ...] | list[int] = (200, 200), ensemble: int = 1,
+        device: torch.device | str = "cpu",
+    ) -> None:
         super().__init__()
         self.obs_dim, self.act_dim = obs_dim, act_dim
-        self.members = nn.ModuleList(mlp(obs_dim + act_dim, obs_dim, hidden) for _ in range(ensemble))
-        self.input_norm = Normalizer(obs_dim + act_dim)
-        self.target_norm = Normalizer(obs_dim)
+        self.device = torch.device(device)
+        # `.to` is a no-op on the CPU.
+        self.members = nn.ModuleList(mlp(obs_dim + act_dim, obs_dim, hidden) for _ in range(ensemble)).to(self.device)
+        self.input_norm = Normalizer(obs_dim + act_dim, device=self.device)
+        self.target_norm = Normalizer(obs_dim, device=self.device)
 
     def fit_normalizers(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> None:
         self.input_norm.fit(np.concatenate([obs, action], axis=-1))
@@ -58,6 +65,7 @@ class DynamicsModel(nn.Module):
     @torch.no_grad()
     def predict(self, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
         """Predicted next observation (numpy, any leading batch shape)."""
-        obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32))
-        act_t = torch.as_tensor(np.asarray(action, dtype=np.float32))
-        return self(obs_t, act_t).numpy()
+        obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32), device=self.device)
+        act_t = torch.as_tensor(np.asarray(action, dtype=np.float32), device=self.device)
+        # `.cpu()` returns the tensor itself on the CPU: no copy there.
+        return self(obs_t, act_t).cpu().numpy()

@@ -13,18 +13,21 @@ class Normalizer:
     """`(x - mean) / std` per feature, in numpy and torch; identity until `fit` is called.
 
     :param dim: number of features
+    :param device: where its tensors live: that of the inputs it normalizes
     """
 
-    def __init__(self, dim: int) -> None:
+    def __init__(self, dim: int, device: torch.device | str = "cpu") -> None:
         self.dim = dim
-        self.mean = torch.zeros(dim)
-        self.std = torch.ones(dim)
+        self.device = torch.device(device)
+        self.mean = torch.zeros(dim, device=self.device)
+        self.std = torch.ones(dim, device=self.device)
 
     def fit(self, data: np.ndarray) -> None:
         data = np.asarray(data, dtype=np.float64).reshape(-1, self.dim)
         std = data.std(axis=0)
-        self.mean = torch.as_tensor(data.mean(axis=0), dtype=torch.float32)
-        self.std = torch.as_tensor(np.where(std < _MIN_STD, 1.0, std), dtype=torch.float32)
+        # The statistics are computed in float64 numpy, then moved once.
+        self.mean = torch.as_tensor(data.mean(axis=0), dtype=torch.float32, device=self.device)
+        self.std = torch.as_tensor(np.where(std < _MIN_STD, 1.0, std), dtype=torch.float32, device=self.device)
 
     def normalize(self, x: torch.Tensor) -> torch.Tensor:
         return (x - self.mean) / self.std
@@ -36,4 +39,6 @@ class Normalizer:
         return {"mean": self.mean.clone(), "std": self.std.clone()}
 
     def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
-        self.mean, self.std = state["mean"].clone(), state["std"].clone()
+        # One copy either way: a clone on the same device, a move from another one.
+        self.mean = state["mean"].to(self.device, copy=True)
+        self.std = state["std"].to(self.device, copy=True)

@@ -69,7 +69,7 @@ class FitResult:
 class ModelTrainer:
     """Refits a `DynamicsModel` on all of `TransitionData` with Adam, warm-starting each time.
 
-    :param model: the model to train in place
+    :param model: the model to train in place (on its own device: the data is moved there)
     :param config: optimiser settings and gate threshold
     :param seed: seeds minibatch sampling
     """
@@ -82,9 +82,10 @@ class ModelTrainer:
 
     def _targets(self, obs: np.ndarray, act: np.ndarray, nxt: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
         model = self.model
+        device = model.device
         with torch.no_grad():
-            inputs = model.normalized_inputs(torch.as_tensor(obs), torch.as_tensor(act))
-            targets = model.target_norm.normalize(torch.as_tensor(nxt - obs))
+            inputs = model.normalized_inputs(torch.as_tensor(obs, device=device), torch.as_tensor(act, device=device))
+            targets = model.target_norm.normalize(torch.as_tensor(nxt - obs, device=device))
         return inputs, targets
 
     def fit(self, data: TransitionData) -> FitResult:
@@ -101,7 +102,7 @@ class ModelTrainer:
         model.train()
         for step in range(1, cfg.steps + 1):
             # Each member gets its own bootstrap minibatch, so an ensemble's members differ.
-            index = torch.as_tensor(self._rng.integers(0, len(obs), size=(ensemble, min(cfg.batch_size, len(obs)))))
+            index = torch.as_tensor(self._rng.integers(0, len(obs), size=(ensemble, min(cfg.batch_size, len(obs)))), device=model.device)
             outputs = torch.stack([m(inputs[i]) for m, i in zip(model.members, index)])
             loss = ((outputs - targets[index]) ** 2).mean()
             self.optimizer.zero_grad()

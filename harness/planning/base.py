@@ -39,8 +39,9 @@ def _rollout(
     batch, n, horizon, action_dim = sequences.shape
     state = obs.repeat_interleave(n, dim=0)
     goals = goal.repeat_interleave(n, dim=0)
-    total = torch.zeros(batch * n)
-    distance = torch.zeros(batch * n) if track_distance else None
+    # Accumulators on the inputs' device (the planner's).
+    total = torch.zeros(batch * n, device=obs.device)
+    distance = torch.zeros(batch * n, device=obs.device) if track_distance else None
     for h in range(horizon):
         state = dynamics(state, sequences[:, :, h].reshape(batch * n, action_dim))
         achieved = state[:, goal_slice]

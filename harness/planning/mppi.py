@@ -29,7 +29,7 @@ Prior = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 
 
 def zero_prior(action_dim: int) -> Prior:
-    return lambda states, goals: torch.zeros((states.shape[0], action_dim))
+    return lambda states, goals: torch.zeros((states.shape[0], action_dim), device=states.device)
 
 
 class MPPI(Planner):
@@ -49,6 +49,8 @@ class MPPI(Planner):
     :param high: upper action bound
     :param seed: seeds the perturbations
     :param tie_break: "none" (tied sequences weigh alike) or "distance"
+    :param device: where the perturbations are drawn, the nominal sequence is kept and the
+        rollouts run (that of `dynamics`; a prior gets and returns tensors there)
     """
 
     def __init__(
@@ -67,6 +69,7 @@ class MPPI(Planner):
         high: float = 1.0,
         seed: int = 0,
         tie_break: TieBreak = "none",
+        device: torch.device | str = "cpu",
     ) -> None:
         check_tie_break(tie_break)
         self.dynamics = dynamics
@@ -80,7 +83,8 @@ class MPPI(Planner):
         self.prior = prior or zero_prior(action_dim)
         self.goal_slice = goal_slice
         self.low, self.high = low, high
-        self.generator = torch.Generator().manual_seed(seed)
+        self.device = torch.device(device)
+        self.generator = torch.Generator(device=self.device).manual_seed(seed)
         self.tie_break = tie_break
         self.nominal: torch.Tensor | None = None  # (B, H, A)
 
@@ -111,17 +115,18 @@ class MPPI(Planner):
 
     @torch.inference_mode()
     def plan(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32))
-        goal_t = torch.as_tensor(np.asarray(goal, dtype=np.float32))
+        obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32), device=self.device)
+        goal_t = torch.as_tensor(np.asarray(goal, dtype=np.float32), device=self.device)
         if self.nominal is None or self.nominal.shape[0] != obs_t.shape[0]:
             self.nominal = self._roll_prior(obs_t, goal_t)
         nominal = self.nominal
         for _ in range(self.iterations):
-            noise = torch.randn((obs_t.shape[0], self.samples, self.horizon, self.action_dim), generator=self.generator)
+            noise = torch.randn((obs_t.shape[0], self.samples, self.horizon, self.action_dim), generator=self.generator, device=self.device)
             sequences = (nominal[:, None] + self.noise_std * noise).clamp(self.low, self.high)
             weights = self._weights(obs_t, goal_t, sequences)
             nominal = (weights[:, :, None, None] * sequences).sum(dim=1)
         action = nominal[:, 0].clone()
         last = self.prior(self._final_state(obs_t, nominal), goal_t).clamp(self.low, self.high)
         self.nominal = torch.cat([nominal[:, 1:], last[:, None]], dim=1)
-        return action.numpy()
+        # `.cpu()` returns the tensor itself on the CPU: no copy there.
+        return action.cpu().numpy()

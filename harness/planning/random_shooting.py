@@ -30,6 +30,8 @@ class RandomShooting(Planner):
     :param max_rows: rows per forward pass; a large batch of envs is planned in chunks of
         whole envs so that memory stays bounded (results do not depend on it)
     :param tie_break: "none" (the first of the tied sequences) or "distance"
+    :param device: where the candidates are drawn and rolled out (that of `dynamics`);
+        its generator lives there, so a cuda planner draws other candidates than a cpu one
     """
 
     def __init__(
@@ -45,6 +47,7 @@ class RandomShooting(Planner):
         seed: int = 0,
         max_rows: int = 16_384,
         tie_break: TieBreak = "none",
+        device: torch.device | str = "cpu",
     ) -> None:
         check_tie_break(tie_break)
         self.dynamics = dynamics
@@ -54,16 +57,17 @@ class RandomShooting(Planner):
         self.horizon = horizon
         self.goal_slice = goal_slice
         self.low, self.high = low, high
-        self.generator = torch.Generator().manual_seed(seed)
+        self.device = torch.device(device)
+        self.generator = torch.Generator(device=self.device).manual_seed(seed)
         self.max_rows = max_rows
         self.tie_break = tie_break
 
     @torch.inference_mode()
     def plan(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32))
-        goal_t = torch.as_tensor(np.asarray(goal, dtype=np.float32))
+        obs_t = torch.as_tensor(np.asarray(obs, dtype=np.float32), device=self.device)
+        goal_t = torch.as_tensor(np.asarray(goal, dtype=np.float32), device=self.device)
         batch, n = obs_t.shape[0], self.candidates
-        sequences = torch.rand((batch, n, self.horizon, self.action_dim), generator=self.generator)
+        sequences = torch.rand((batch, n, self.horizon, self.action_dim), generator=self.generator, device=self.device)
         sequences = self.low + (self.high - self.low) * sequences
         chunk = max(1, self.max_rows // n)
         return np.concatenate([
@@ -78,4 +82,5 @@ class RandomShooting(Planner):
         else:
             total = rollout_costs(self.dynamics, self.cost, self.goal_slice, obs_t, goal_t, sequences)
             best = total.argmin(dim=1)
-        return sequences[torch.arange(obs_t.shape[0]), best, 0].numpy()
+        # `.cpu()` returns the tensor itself on the CPU: no copy there.
+        return sequences[torch.arange(obs_t.shape[0], device=self.device), best, 0].cpu().numpy()

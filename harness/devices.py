@@ -1,0 +1,71 @@
+"""Where an algorithm's networks run: the `device` param (cpu | cuda | auto) and its resolution.
+
+`cpu` is the default and is invisible in a config's dump, so every run id from before the
+param existed is unchanged; `cuda` and `auto` appear in the dump and so make a different
+run (GPU floating point differs from the CPU's). `auto` is stored as written and resolved
+where the run executes (a Ray worker may have a GPU that the driver lacks).
+
+torch is imported only inside the functions: the CLI and the config layer load without it.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Literal, get_args
+
+from pydantic import Field, SerializationInfo, SerializerFunctionWrapHandler, model_serializer
+
+from harness.algorithm import AlgorithmConfig
+from harness.errors import ReachbenchError
+
+if TYPE_CHECKING:
+    import torch
+
+Device = Literal["cpu", "cuda", "auto"]
+DEVICES: tuple[str, ...] = get_args(Device)
+#: The value that is left out of a config's dump (run ids from before `device` existed).
+DEFAULT_DEVICE: Device = "cpu"
+
+
+def unavailable(key: str) -> ReachbenchError:
+    return ReachbenchError(
+        f"{key}: 'cuda' asked for but torch.cuda.is_available() is False (allowed: {', '.join(DEVICES)})"
+    )
+
+
+def check_device(device: str, key: str = "params.device") -> None:
+    """Raise a `ReachbenchError` naming `key` unless `device` is allowed and usable here."""
+    if device not in DEVICES:
+        raise ReachbenchError(f"{key}: unknown device {device!r} (allowed: {', '.join(DEVICES)})")
+    if device == "cuda":
+        import torch
+
+        if not torch.cuda.is_available():
+            raise unavailable(key)
+
+
+def resolve(device: str, key: str = "params.device") -> "torch.device":
+    """The torch device for `device`: `auto` is cuda where available, else cpu."""
+    import torch
+
+    check_device(device, key)
+    if device == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(device)
+
+
+class DeviceConfig(AlgorithmConfig):
+    """The `device` field of every algorithm config that owns a network (mixed in once)."""
+
+    device: Device = Field(
+        default=DEFAULT_DEVICE,
+        description="where the networks, models and planners run: cpu, cuda, or auto (cuda if available); cpu keeps the run ids of before",
+    )
+
+    @model_serializer(mode="wrap")
+    def _omit_default_device(self, handler: SerializerFunctionWrapHandler, info: SerializationInfo) -> Any:
+        # Run ids hash the full dump: a cpu config must dump exactly as before `device`
+        # existed, while cuda/auto are part of what the run is and so stay in it.
+        data = handler(self)
+        if isinstance(data, dict) and self.device == DEFAULT_DEVICE:
+            data.pop("device", None)
+        return data
