@@ -285,12 +285,18 @@ class MBMFMPC(_WithTD3):
         c = self.config
         if not self.agent.ready:
             return
+        # literal and real virtual batches are a function of the replayed batch and T_phi
+        # alone (neither moves between the P updates), so one prediction serves all P.
+        reuse = c.virtual_action in ("literal", "real")
         for _ in range(c.updates_per_step):
             batch = self.agent.sample()
             self.agent.update(batch)
             if self.model_accurate:
+                virtual = None
                 for _ in range(c.virtual_updates):
-                    self.agent.update(self.virtual_batch(batch))
+                    if virtual is None or not reuse:
+                        virtual = self.virtual_batch(batch)
+                    self.agent.update(virtual)
                     self.env.count_virtual(len(batch["obs"]))
 
     def _learn_from_td3_step(self, obs: Obs, action: np.ndarray, next_obs: Obs) -> None:
