@@ -240,3 +240,27 @@ def test_virtual_start_any_draws_from_all_real_states():
     reset_states = algo.reset_states()
     off_reset = [np.min(np.abs(reset_states - s).max(axis=1)) > 1e-6 for s in starts]
     assert sum(off_reset) >= 15
+
+
+@pytest.mark.parametrize("mode, predictions_per_round", [("literal", 1), ("real", 1), ("actor", 3), ("random", 3)])
+def test_a_deterministic_virtual_batch_is_predicted_once_for_all_p_updates(mode, predictions_per_round):
+    # P = 3: literal and real batches depend only on the replayed batch and T_phi, so one
+    # prediction feeds all three updates; actor and random draw a new action each time.
+    params = {**FAST_TD3, "experience": "both", "virtual_updates": 3, "learning_starts": 8, "gate_threshold": 10.0, "virtual_action": mode}
+    algo, _, _ = _build(MBMFMPC, params, horizon=20)
+    algo.warmup()
+    algo.fit_model()
+    algo.mpc_episode()
+    assert algo.model_accurate
+    predicted, updated = [], []
+    predict, update = algo.model.predict, algo.agent.update
+    algo.model.predict = lambda obs, action: predicted.append(1) or predict(obs, action)
+    algo.agent.update = lambda batch: updated.append(batch) or update(batch)
+    algo.after_real_step()
+    rounds = algo.config.updates_per_step
+    assert len(updated) == rounds * 4 and len(predicted) == rounds * predictions_per_round
+    if predictions_per_round == 1:
+        # The three virtual updates of a round see the very same transitions.
+        for r in range(rounds):
+            first, *rest = updated[4 * r + 1: 4 * r + 4]
+            assert all(all(np.array_equal(first[k], other[k]) for k in first) for other in rest)
