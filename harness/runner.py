@@ -90,9 +90,11 @@ def run_suites(
     tasks = [RunTask(r.run_id, r.title, r.config.model_dump_json()) for r in to_run.values() if r.broken is None]
     report.started = list(to_run)
     report.progress = accounting = _suite_progress(to_run, store, executor)
+    # Into a log file (nohup, CI) a redraw every 0.1 s would fill it: redraw every 30 s there.
+    interactive = getattr(out, "isatty", lambda: False)()
     bar = tqdm(
         total=accounting.total, desc=name, unit="step", file=out, dynamic_ncols=True,
-        disable=not progress,
+        disable=not progress, mininterval=0.1 if interactive else 30.0,
     )
     bar.set_postfix_str(accounting.postfix(), refresh=False)
     started = time.perf_counter()
