@@ -87,7 +87,7 @@ class SB3OffPolicyAlgorithm(Algorithm):
             gamma=c.gamma,
             tau=c.tau,
             batch_size=c.batch_size,
-            buffer_size=c.buffer_size,
+            buffer_size=self._buffer_size(),
             learning_starts=c.learning_starts,
             train_freq=c.train_freq,
             gradient_steps=c.gradient_steps,
@@ -104,6 +104,12 @@ class SB3OffPolicyAlgorithm(Algorithm):
                 "goal_selection_strategy": c.goal_selection_strategy,
             }
         return kwargs
+
+    def _buffer_size(self) -> int:
+        """`buffer_size`, but no more than the run can fill: SB3 allocates its buffer up front,
+        and a buffer that never wraps samples the same transitions whatever its capacity."""
+        budget = getattr(self.env, "budget_steps", None)
+        return min(self.config.buffer_size, budget + 1) if budget else self.config.buffer_size
 
     def train(self, total_steps: int) -> None:
         self.model.learn(total_timesteps=total_steps, callback=_LossRecorder(self.log.losses), log_interval=None)
