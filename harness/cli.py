@@ -104,10 +104,14 @@ def _run_suites(args: argparse.Namespace) -> int:
     suites = _load_suites(args)  # every file is validated before any run starts
     store = ResultStore(Path(args.results))
     workers = args.jobs or os.cpu_count() or 1
+    if args.probe and not args.dry_run:
+        raise ReachbenchError("run: --probe goes with --dry-run (it prices the runs, it does not run them)")
     if args.dry_run:
         plans = [plan_suite(suite, store) for suite in suites]
         for plan in plans:
             _print_status(plan)
+        if args.probe:
+            _probe_families(plans, store, workers, args.retry_failed)
         print(_cost_estimate(plans, store, workers, args.retry_failed))
         return 0
     if args.executor != "ray":
@@ -148,13 +152,47 @@ def _print_status(plan) -> None:
     print("  " + ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "corrupt"))
 
 
+def _missing_configs(plans: list, retry_failed: bool) -> list:
+    to_run = {"missing", "corrupt", "failed"} if retry_failed else {"missing", "corrupt"}
+    return list({run.run_id: run.config for plan in plans for run in plan.suite.runs if plan.status[run.run_id] in to_run}.values())
+
+
 def _cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = False) -> str:
     """One line: the estimated wall time of the runs `run` would start (each run id once)."""
     from harness.estimate import CostModel, estimate
 
-    to_run = {"missing", "corrupt", "failed"} if retry_failed else {"missing", "corrupt"}
-    missing = {run.run_id: run.config for plan in plans for run in plan.suite.runs if plan.status[run.run_id] in to_run}
-    return "  " + estimate(missing.values(), CostModel.from_results(store.root), workers).describe()
+    return "  " + estimate(_missing_configs(plans, retry_failed), CostModel.from_results(store.root), workers).describe()
+
+
+def _probe_families(plans: list, store: Any, workers: int, retry_failed: bool) -> None:
+    """Run a short probe of every run family that no finished log prices yet, in parallel, and
+    keep each one's rate under `<results>/.probes/` (the probes' own logs are thrown away)."""
+    import tempfile
+
+    from harness.estimate import CostModel, families_to_probe, probe_config, write_probe
+    from harness.executors import LocalProcessExecutor, RunOutcome, RunTask
+    from harness.runlog.reader import read_run
+
+    configs = families_to_probe(_missing_configs(plans, retry_failed), CostModel.from_results(store.root))
+    if not configs:
+        print("  every run family is priced already (finished logs or probes)")
+        return
+    probes = {config.run_id: config for config in map(probe_config, configs)}
+    print(f"  probing {len(probes)} run famil{'y' if len(probes) == 1 else 'ies'} without a finished log "
+          f"(each at most {max(c.budget.max_steps(c.env.horizon) for c in probes.values())} real steps) on {workers} worker(s)", flush=True)
+    tasks = [RunTask(run_id, config.label(), config.model_dump_json()) for run_id, config in probes.items()]
+
+    def on_outcome(outcome: RunOutcome) -> None:
+        config = probes[outcome.run_id]
+        if not outcome.ok or outcome.log is None:
+            last = (outcome.error or "").strip().splitlines()[-1:] or ["unknown error"]
+            print(f"  probe FAILED {config.label()}: {last[0]}", flush=True)
+            return
+        rate = write_probe(store.root, config, read_run(Path(outcome.log)).summary)
+        print(f"  probe {config.label()}: {1 / rate:.1f} real steps/s" if rate else f"  probe {config.label()}: no rate", flush=True)
+
+    with tempfile.TemporaryDirectory(prefix="reachbench-probes-") as scratch:
+        LocalProcessExecutor(workers).run(tasks, Path(scratch), on_outcome)
 
 
 def cmd_status(args: argparse.Namespace) -> int:
@@ -337,6 +375,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--profile", help="suite profile overriding seeds and budgets (e.g. quick, paper)")
     run.add_argument("--jobs", type=int, help="parallel worker processes (default: number of cores)")
     run.add_argument("--dry-run", action="store_true", help="print the expanded runs and their status; run nothing")
+    run.add_argument(
+        "--probe", action="store_true",
+        help="with --dry-run: first run a short probe (up to 2000 real steps) of each run family that no finished log prices, to calibrate the estimate",
+    )
     run.add_argument("--retry-failed", action="store_true", help="rerun only the runs that failed before")
     run.add_argument("--executor", choices=["local", "ray"], default="local",
                      help="where suite runs execute: a local process pool (default) or a Ray cluster")

@@ -6,6 +6,10 @@ run takes the median rate of the most specific group with finished logs: its run
 same algorithm, params, env and evaluation: other seeds or budgets of the same run), else its
 algorithm on its simulator, else its algorithm. It costs its budget's upper bound on real
 steps times that rate; runs are packed onto the workers longest first.
+
+A family with no finished log can be priced by a probe (`run --dry-run --probe`): a short
+run of its first missing config whose second half (past warm-up and learning_starts) gives
+the rate, kept in `<results>/.probes/` and never mistaken for a run.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from typing import Iterable
 
 from mcap.reader import make_reader
 
-from harness.config import RunConfig
+from harness.config import Budget, RunConfig
 from harness.runlog.schema import RUN_METADATA, SUMMARY_METADATA
 from harness.runlog.writer import FINISHED_SUFFIX
 
@@ -32,6 +36,15 @@ def _keys(config: dict) -> tuple[str, str, str]:
     digest = hashlib.sha256(json.dumps(family, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:16]
     algorithm = str(config["algorithm"])
     return f"family:{digest}", f"{algorithm}@{config['env']['sim']}", algorithm
+
+
+PROBE_DIR = ".probes"
+#: Real steps of a probe (or the run's whole budget when it is shorter).
+PROBE_STEPS = 2000
+
+
+def family_key(config: RunConfig) -> str:
+    return _keys(config.model_dump(mode="json"))[0]
 
 
 def _log_cost(path: Path) -> tuple[tuple[str, str, str], float] | None:
@@ -57,6 +70,7 @@ class CostModel:
     seconds_per_step: dict[str, float] = field(default_factory=dict)
     logs: dict[str, int] = field(default_factory=dict)
     calibration_logs: int = 0
+    probes: int = 0
 
     @classmethod
     def from_results(cls, root: Path) -> "CostModel":
@@ -70,7 +84,18 @@ class CostModel:
             counted += 1
             for key in keys:
                 rates.setdefault(key, []).append(rate)
-        return cls({k: statistics.median(v) for k, v in rates.items()}, {k: len(v) for k, v in rates.items()}, counted)
+        # A probe prices its family only where no finished log of the family exists.
+        probes = 0
+        for path in sorted((Path(root) / PROBE_DIR).glob("*.json")):
+            try:
+                probe = json.loads(path.read_text())
+                family, rate = str(probe["family"]), float(probe["seconds_per_step"])
+            except (OSError, ValueError, KeyError, TypeError):
+                continue
+            if family not in rates and rate > 0:
+                rates[family] = [rate]
+                probes += 1
+        return cls({k: statistics.median(v) for k, v in rates.items()}, {k: len(v) for k, v in rates.items()}, counted, probes)
 
     def run_seconds(self, config: RunConfig) -> float | None:
         """Estimated wall time of one run, or None when no finished log of its algorithm exists."""
@@ -98,6 +123,7 @@ class Estimate:
     workers: int
     without_data: tuple[str, ...]
     calibration_logs: int
+    probes: int = 0
 
     def describe(self) -> str:
         if self.runs == 0:
@@ -109,7 +135,8 @@ class Estimate:
             )
         hours, rest = divmod(int(round(self.wall_seconds)), 3600)
         text = f"estimated wall time of {self.runs} missing run(s) on {self.workers} worker(s): {hours} h {rest // 60:02d} min"
-        text += f" (from {self.calibration_logs} finished log(s) on this machine"
+        probes = f" and {self.probes} probe(s)" if self.probes else ""
+        text += f" (from {self.calibration_logs} finished log(s){probes} on this machine"
         if self.without_data:
             text += f"; no finished run yet of {', '.join(self.without_data)}, not counted"
         return text + ")"
@@ -126,4 +153,40 @@ def estimate(configs: Iterable[RunConfig], model: CostModel, workers: int) -> Es
         else:
             durations.append(seconds)
     wall = pack_onto_workers(durations, workers) if durations else 0.0
-    return Estimate(len(configs), wall, workers, tuple(sorted(unknown)), model.calibration_logs)
+    return Estimate(len(configs), wall, workers, tuple(sorted(unknown)), model.calibration_logs, model.probes)
+
+
+def probe_config(config: RunConfig, steps: int = PROBE_STEPS) -> RunConfig:
+    """A short copy of `config` (at most `steps` real steps, same seed and evaluation)."""
+    return config.model_copy(update={"budget": Budget(steps=min(steps, config.budget.max_steps(config.env.horizon)))})
+
+
+def probe_rate(summary: dict) -> float | None:
+    """Seconds per real step of a probe's second half (its whole run if it has no halves)."""
+    if summary.get("second_half_steps", 0) > 0:
+        return float(summary["second_half_seconds"]) / float(summary["second_half_steps"])
+    steps, seconds = float(summary.get("real_steps", 0)), float(summary.get("wall_seconds", 0))
+    return seconds / steps if steps > 0 and seconds > 0 else None
+
+
+def families_to_probe(configs: Iterable[RunConfig], model: CostModel) -> list[RunConfig]:
+    """One config per run family that neither a finished log nor a probe prices yet."""
+    chosen: dict[str, RunConfig] = {}
+    for config in configs:
+        key = family_key(config)
+        if key not in model.seconds_per_step and key not in chosen:
+            chosen[key] = config
+    return list(chosen.values())
+
+
+def write_probe(root: Path, config: RunConfig, summary: dict) -> float | None:
+    """Keep a finished probe's rate for its family; returns the rate (None if it has none)."""
+    rate = probe_rate(summary)
+    if rate is None:
+        return None
+    folder = Path(root) / PROBE_DIR
+    folder.mkdir(parents=True, exist_ok=True)
+    key = family_key(config)
+    record = {"family": key, "algorithm": config.algorithm, "seconds_per_step": rate, "summary": summary}
+    (folder / f"{key.removeprefix('family:')}.json").write_text(json.dumps(record, indent=1, sort_keys=True))
+    return rate

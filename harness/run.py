@@ -93,6 +93,10 @@ def execute_run(
         if on_steps is not None:
             recorder.on_step(on_steps)
         recorder.every(config.evaluation.every, evaluate)
+        # When the second half of the budget starts: its rate is the run's steady cost, past
+        # warm-up and learning_starts (what a short probe of the run measures).
+        halfway: list[float] = []
+        recorder.on_step(lambda step: halfway.append(time.perf_counter()) if step == max_steps // 2 else None)
         started = time.perf_counter()
         evaluate(0)
         try:
@@ -102,7 +106,8 @@ def execute_run(
         recorder.finish_episode(complete=False)
         if evaluations[-1].step != recorder.real_steps:
             evaluate(recorder.real_steps)
-        wall = time.perf_counter() - started
+        ended = time.perf_counter()
+        wall = ended - started
         summary = {
             "real_steps": recorder.real_steps,
             "virtual_steps": recorder.virtual_steps,
@@ -112,6 +117,9 @@ def execute_run(
             "real_steps_per_second": round(recorder.real_steps / wall, 3) if wall > 0 else 0.0,
             "peak_rss_mb": peak_rss_mb(),
         }
+        if halfway:
+            summary["second_half_seconds"] = round(ended - halfway[0], 3)
+            summary["second_half_steps"] = recorder.real_steps - max_steps // 2
         return writer.finish(summary)
     except BaseException:
         writer.abort()

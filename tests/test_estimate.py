@@ -79,3 +79,38 @@ def test_a_runs_own_family_calibrates_it_before_its_algorithm(results_dir):
     # A family never run falls back to the algorithm's median over both families.
     other = resolve_run_config("oracle", {}, {"horizon": 25}, 0, {"steps": 100}, {"every": 50, "episodes": 1})
     assert model.run_seconds(other) == pytest.approx(100 * model.seconds_per_step["oracle"], rel=1e-3)
+
+
+def test_a_probe_prices_a_family_until_a_finished_log_of_it_exists(tmp_path, capsys):
+    suite = tmp_path / "s.yaml"
+    suite.write_text(
+        "name: s\nalgorithms: [{name: oracle}, {name: random}]\nenv: {horizon: 25}\nseeds: [0, 1, 2]\n"
+        "budget: {steps: 3000}\nevaluation: {every: 1000, episodes: 2}\n"
+    )
+    results = tmp_path / "r"
+    assert main(["run", str(suite), "--probe", "--results", str(results)]) == 2  # --probe needs --dry-run
+    assert main(["run", str(suite), "--dry-run", "--probe", "--results", str(results), "--jobs", "2"]) == 0
+    out = capsys.readouterr().out
+    # Two families (oracle, random), one probe each of the probe length, none of the 6 runs done.
+    assert "probing 2 run families" in out and "at most 2000 real steps" in out
+    assert "estimated wall time of 6 missing run(s) on 2 worker(s)" in out and "from 0 finished log(s) and 2 probe(s)" in out
+    probes = sorted((results / ".probes").glob("*.json"))
+    assert len(probes) == 2 and not list(results.glob("*.mcap"))
+    model = CostModel.from_results(results)
+    config = resolve_run_config("oracle", {}, {"horizon": 25}, 1, {"steps": 3000}, {"every": 1000, "episodes": 2})
+    probed = model.run_seconds(config)
+    assert probed is not None and probed > 0
+    # A second --probe finds nothing left to price.
+    assert main(["run", str(suite), "--dry-run", "--probe", "--results", str(results)]) == 0
+    assert "every run family is priced already" in capsys.readouterr().out
+    # A finished log of the family replaces its probe.
+    log = read_run(execute_run(config.model_copy(update={"seed": 7}), results))
+    model = CostModel.from_results(results)
+    assert model.run_seconds(config) == pytest.approx(3000 * log.summary["wall_seconds"] / log.summary["real_steps"], rel=1e-3)
+    assert model.probes == 1 and model.calibration_logs == 1
+
+
+def test_a_log_records_the_rate_of_its_second_half(results_dir):
+    log = read_run(execute_run(_oracle(101, 0), results_dir))
+    assert log.summary["second_half_steps"] == 51
+    assert 0 < log.summary["second_half_seconds"] < log.summary["wall_seconds"]
