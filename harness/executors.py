@@ -11,9 +11,12 @@ queue in a manager process that outlives the pool rebuilds (`harness.progress`).
 
 from __future__ import annotations
 
+import ctypes
+import gc
 import multiprocessing
 import os
 import signal
+import sys
 import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -67,7 +70,22 @@ def execute_task(task: RunTask, results_dir: str, reports: Any = None) -> RunOut
     finally:
         if reporter is not None:
             reporter.flush()  # before the outcome: the driver reads the last report first
+        release_freed_memory()
     return RunOutcome(task.run_id, task.label, True, time.perf_counter() - started, log=str(path))
+
+
+def release_freed_memory() -> None:
+    """Give the memory a finished run freed back to the OS (glibc keeps it otherwise).
+
+    A pool worker runs many runs; without this its resident size ratchets up run after run
+    (fragmented arenas), so `--jobs N` would need far more memory than one run does.
+    """
+    gc.collect()
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL("libc.so.6").malloc_trim(0)
+        except (OSError, AttributeError):  # not glibc (musl): nothing to trim
+            pass
 
 
 class Executor(Protocol):
