@@ -3,8 +3,10 @@
 Each row is one short run of the row's paper config through the same `execute_run` a
 suite uses (evaluation included, two evaluations of 10 goals), into a throwaway results
 directory. The budget is long enough for the learners to be updating for most of it
-(SB3 learns after 1,000 steps, the model-based rows refit T_phi every iteration).
-`REACHBENCH_BENCH_STEPS` scales every budget for a quicker look.
+(SB3 learns after 1,000 steps, the model-based rows refit T_phi every iteration). Each row
+also reports the rate of the run's second half, past warm-up and learning_starts: its steady
+cost. `REACHBENCH_BENCH_STEPS` scales every budget for a quicker look;
+`REACHBENCH_BENCH_ROWS=text` keeps only the rows whose name contains `text`.
 """
 
 from __future__ import annotations
@@ -43,9 +45,12 @@ def _summary(log: Path) -> dict[str, float]:
 
 def run() -> list[Row]:
     scale = float(os.environ.get("REACHBENCH_BENCH_STEPS", "1"))
+    only = os.environ.get("REACHBENCH_BENCH_ROWS", "")
     rows: list[Row] = []
     with tempfile.TemporaryDirectory() as results:
         for name, algorithm, params, env, steps in ROWS:
+            if only not in name:
+                continue
             budget = max(100, int(steps * scale))
             config = resolve_run_config(
                 algorithm, params, {"goal": "random", **env}, 0, {"steps": budget},
@@ -53,4 +58,7 @@ def run() -> list[Row]:
             )
             summary = _summary(execute_run(config, Path(results)))
             rows.append(Row("algorithms", name, float(summary["real_steps_per_second"]), "real steps/s", f"{budget} steps, seed 0, 1 thread"))
+            if summary.get("second_half_steps"):
+                steady = summary["second_half_steps"] / summary["second_half_seconds"]
+                rows.append(Row("algorithms", f"{name}, second half", steady, "real steps/s", "its steady rate"))
     return rows
