@@ -167,13 +167,16 @@ def _cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = F
 def _probe_families(plans: list, store: Any, workers: int, retry_failed: bool) -> None:
     """Run a short probe of every run family that no finished log prices yet, in parallel, and
     keep each one's rate under `<results>/.probes/` (the probes' own logs are thrown away)."""
+    import shutil
     import tempfile
 
     from harness.estimate import CostModel, families_to_probe, probe_config, write_probe
     from harness.executors import LocalProcessExecutor, RunOutcome, RunTask
     from harness.runlog.reader import read_run
 
-    configs = families_to_probe(_missing_configs(plans, retry_failed), CostModel.from_results(store.root))
+    missing = _missing_configs(plans, retry_failed)
+    configs = families_to_probe(missing, CostModel.from_results(store.root))
+    missing_ids = {config.run_id for config in missing}
     if not configs:
         print("  every run family is priced already (finished logs or probes)")
         return
@@ -187,6 +190,15 @@ def _probe_families(plans: list, store: Any, workers: int, retry_failed: bool) -
         if not outcome.ok or outcome.log is None:
             last = (outcome.error or "").strip().splitlines()[-1:] or ["unknown error"]
             print(f"  probe FAILED {config.label()}: {last[0]}", flush=True)
+            return
+        if config.run_id in missing_ids:
+            # A run no longer than a probe is its own probe: keep it as the run's finished log
+            # (copied under a temporary name, then renamed: a finished log only ever appears whole).
+            store.root.mkdir(parents=True, exist_ok=True)
+            partial = store.root / f"{config.run_id}.probe-partial"
+            shutil.copyfile(outcome.log, partial)
+            os.replace(partial, store.log(config.run_id))
+            print(f"  probe {config.label()}: the whole run, kept as its log", flush=True)
             return
         rate = write_probe(store.root, config, read_run(Path(outcome.log)).summary)
         print(f"  probe {config.label()}: {1 / rate:.1f} real steps/s" if rate else f"  probe {config.label()}: no rate", flush=True)

@@ -42,13 +42,17 @@ def test_the_cost_model_is_calibrated_on_finished_logs(results_dir):
     assert "3 missing run(s) on 2 worker(s)" in result.describe() and "no finished run yet of random" in result.describe()
 
 
-def test_dry_run_and_status_print_the_estimate(tmp_path, capsys):
+def _suite_file(tmp_path, algorithms: str, seeds: str, steps: int, every: int):
     suite = tmp_path / "s.yaml"
     suite.write_text(
-        "name: s\nalgorithms: [{name: oracle}]\nenv: {horizon: 25}\nseeds: [0, 1]\n"
-        "budget: {steps: 50}\nevaluation: {every: 0, episodes: 2}\n"
+        f"name: s\nalgorithms: {algorithms}\nenv: {{horizon: 25}}\nseeds: {seeds}\n"
+        f"budget: {{steps: {steps}}}\nevaluation: {{every: {every}, episodes: 2}}\n"
     )
-    results = tmp_path / "r"
+    return suite, tmp_path / "r"
+
+
+def test_dry_run_and_status_print_the_estimate(tmp_path, capsys):
+    suite, results = _suite_file(tmp_path, "[{name: oracle}]", "[0, 1]", 50, 0)
     assert main(["run", str(suite), "--dry-run", "--results", str(results), "--jobs", "2"]) == 0
     assert "no estimate yet for 2 missing run(s): no finished run of oracle" in capsys.readouterr().out
     assert main(["run", str(suite), "--results", str(results), "--jobs", "1"]) == 0
@@ -82,12 +86,7 @@ def test_a_runs_own_family_calibrates_it_before_its_algorithm(results_dir):
 
 
 def test_a_probe_prices_a_family_until_a_finished_log_of_it_exists(tmp_path, capsys):
-    suite = tmp_path / "s.yaml"
-    suite.write_text(
-        "name: s\nalgorithms: [{name: oracle}, {name: random}]\nenv: {horizon: 25}\nseeds: [0, 1, 2]\n"
-        "budget: {steps: 3000}\nevaluation: {every: 1000, episodes: 2}\n"
-    )
-    results = tmp_path / "r"
+    suite, results = _suite_file(tmp_path, "[{name: oracle}, {name: random}]", "[0, 1, 2]", 3000, 1000)
     assert main(["run", str(suite), "--probe", "--results", str(results)]) == 2  # --probe needs --dry-run
     assert main(["run", str(suite), "--dry-run", "--probe", "--results", str(results), "--jobs", "2"]) == 0
     out = capsys.readouterr().out
@@ -114,3 +113,13 @@ def test_a_log_records_the_rate_of_its_second_half(results_dir):
     log = read_run(execute_run(_oracle(101, 0), results_dir))
     assert log.summary["second_half_steps"] == 51
     assert 0 < log.summary["second_half_seconds"] < log.summary["wall_seconds"]
+
+
+def test_a_run_no_longer_than_a_probe_is_kept_as_its_own_finished_log(tmp_path, capsys):
+    suite, results = _suite_file(tmp_path, "[{name: oracle}]", "[0, 1]", 60, 0)
+    assert main(["run", str(suite), "--dry-run", "--probe", "--results", str(results), "--jobs", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "the whole run, kept as its log" in out and "from 1 finished log(s) on this machine" in out
+    assert len(list(results.glob("*.mcap"))) == 1 and not (results / ".probes").exists()
+    assert main(["status", str(suite), "--results", str(results)]) == 0
+    assert "1 done, 1 missing" in capsys.readouterr().out
