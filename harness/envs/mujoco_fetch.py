@@ -8,6 +8,10 @@ directly with the same arithmetic in the same order, so observations, rewards, i
 are bit-for-bit those of `UpstreamTaskFetchReachEnv` (the unmodified upstream path, kept as the
 reference the tests compare against). Physics (mj_step, substeps, mj_forward), resets and goal
 sampling are upstream's, untouched.
+
+The compiled MjModel (mostly the Fetch robot's meshes, ~11 MB) is loaded once per process and XML
+path and shared by every `TaskFetchReachEnv` built without a `render_mode`; each env has its own
+MjData (see `_shared_model` for why that is safe).
 """
 
 from __future__ import annotations
@@ -25,6 +29,41 @@ from harness.envs.task import ReachTask
 _ONE_DOF_JOINTS = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
 # The fingers upstream's `_step_callback` pins to 0 when the gripper is blocked (always, in Reach).
 _FINGER_JOINTS = ("robot0:l_gripper_finger_joint", "robot0:r_gripper_finger_joint")
+
+# One compiled model per XML path, shared by the envs of this process that do not render.
+_SHARED_MODELS: dict[str, mujoco.MjModel] = {}
+
+
+def _shared_model(fullpath: str) -> mujoco.MjModel:
+    """The process's MjModel for `fullpath`, loaded from XML on first use.
+
+    Why sharing is safe: MuJoCo only reads the model while simulating (mj_step, mj_forward,
+    mj_jacSite, mj_resetData take it const); all simulation state is in each env's own MjData.
+    The only writes upstream FetchReach-v4 (gymnasium-robotics 1.4.2) makes into the model are
+      - `_initialize_simulation`: `model.vis.global_.offwidth/offheight = width/height`, the
+        offscreen buffer size -- read only by rendering;
+      - `_env_setup` -> `mujoco_utils.reset_mocap_welds`: `eq_data[weld, :7] = [0,0,0,0,0,0,1]`,
+        the same constants for every env, so idempotent (a second env writing them changes nothing,
+        and a fresh XML load followed by that write gives the same model: the tests compare the
+        shared envs with upstream's own, unshared path bit for bit);
+      - `_render_callback` (called only by `render()`, or by a renderer such as
+        harness/render/mujoco_replay.py): `model.site_pos[target0] = goal - offset`, the target
+        marker -- per-env state. target0 is a visual site (no sensor, tendon or contact uses it),
+        so it never changes physics or observations of other envs, but two envs rendering
+        interleaved on one model would draw each other's target (the offset is computed from the
+        env's data against the model's current site_pos). Hence an env built with a `render_mode`
+        gets a private model (not from this cache), and only `render_mode=None` envs share.
+    Our fast path (`_FastFetchReachSteps`) writes nothing into the model.
+    Caveat: harness/render/mujoco_replay.py builds its env through `make_env` (no render_mode), so
+    it shares, and it also writes the visual-only `site_size[target0]`, `vis.global_` offscreen
+    size and `fovy`. That is correct as it is used: each replay runs in a rendering process of its
+    own, one replay at a time (the next one's reset re-runs mj_forward against the model's current
+    site_pos before it draws); none of those fields affects physics.
+    """
+    model = _SHARED_MODELS.get(fullpath)
+    if model is None:
+        model = _SHARED_MODELS[fullpath] = mujoco.MjModel.from_xml_path(fullpath)
+    return model
 
 
 class UpstreamTaskFetchReachEnv(MujocoFetchReachEnv):
@@ -52,10 +91,32 @@ class _FastFetchReachSteps:
     Each override below says which upstream code it replaces; the numbers are the same.
     """
 
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        # Read here: BaseRobotEnv sets self.render_mode only after _initialize_simulation.
+        # An env that renders writes its target into the model: it gets a private one.
+        self._shares_model = kwargs.get("render_mode") is None
+        super().__init__(*args, **kwargs)
+
     def _initialize_simulation(self) -> None:
-        # The model is loaded here, and BaseRobotEnv.__init__ calls _get_obs right after:
-        # resolve the ids now so that the very first observation takes the fast path too.
-        super()._initialize_simulation()  # type: ignore[misc]
+        # MujocoRobotEnv._initialize_simulation (gymnasium-robotics 1.4.2), line for line, but for
+        # the model: the process's shared one (`_shared_model`) unless this env renders. Everything
+        # else is per env as upstream has it: its own MjData, name tables, offscreen size, the
+        # _env_setup on its own data and the copies of the initial state.
+        if self._shares_model:
+            self.model = _shared_model(self.fullpath)
+        else:
+            self.model = self._mujoco.MjModel.from_xml_path(self.fullpath)
+        self.data = self._mujoco.MjData(self.model)
+        self._model_names = self._utils.MujocoModelNames(self.model)
+        self.model.vis.global_.offwidth = self.width
+        self.model.vis.global_.offheight = self.height
+        self._env_setup(initial_qpos=self.initial_qpos)
+        self.initial_time = self.data.time
+        self.initial_qpos = np.copy(self.data.qpos)
+        self.initial_qvel = np.copy(self.data.qvel)
+
+        # BaseRobotEnv.__init__ calls _get_obs right after this: resolve the ids now so that the
+        # very first observation takes the fast path too.
         model, names = self.model, self._model_names
         # The fast path covers FetchReach's model only (the object parts of the obs are empty).
         assert not self.has_object, "the fast Fetch path has no object observations"
