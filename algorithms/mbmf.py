@@ -33,6 +33,7 @@ from harness.envs.task import ReachTask
 from harness.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, TransitionData
 from harness.models.training import FitResult
 from harness.planning import Planner, RandomShooting, make_goal_cost
+from harness.planning.ties import TieBreak
 
 TaskSetting = Literal["reach-break", "reach-stop", "reach-next"]
 Obs = dict[str, np.ndarray]
@@ -60,6 +61,10 @@ class ModelBasedConfig(DynamicsModelFields):
     gate_threshold: float = Field(default=0.1, gt=0, description="'T_phi accurate' when its validation MSE is below this fraction of predicting 'no change'")
     candidates: int = Field(default=1000, gt=0, description="random shooting: N action sequences")
     plan_horizon: int = Field(default=10, gt=0, description="random shooting: H steps")
+    tie_break: TieBreak = Field(
+        default="none",
+        description="random shooting: among the sequences tied at the lowest cost (sparse reward), none takes the first; distance the one of least summed predicted distance to the goal (beyond the paper)",
+    )
     cost_shaping: float = Field(default=0.0, ge=0, description="sparse reward: weight of the distance added to the planning cost")
     warmup_steps: int = Field(default=200, gt=0, description="random-action real steps before T_phi is first fit")
     task: TaskSetting = Field(default="reach-next", description="what an MPC episode does on reaching the goal (section 4.3.1; reach-next was the paper's best)")
@@ -93,6 +98,7 @@ class _ModelBased(Algorithm):
         self.planner: Planner = RandomShooting(
             self.model, make_goal_cost(self.task, c.cost_shaping), self.act_dim,
             candidates=c.candidates, horizon=c.plan_horizon, goal_slice=GOAL_SLICE, seed=self.seed, device=self.device,
+            tie_break=c.tie_break,
         )
         self.model_accurate = False
         self.fits = 0

@@ -23,10 +23,13 @@ from harness.registry import available_names, load_algorithm
 from harness.suite import load_suite
 
 REPO = Path(__file__).resolve().parents[1]
-#: Every built-in algorithm's default `model_dump(mode="json")`, written before `device` existed.
+#: Every built-in algorithm's default `model_dump(mode="json")`, written before `device` existed
+#: (since then `tie_break` joined the model-based family's defaults, a deliberate change of
+#: their run ids: a default that changes must change here too).
 BEFORE = json.loads((REPO / "tests/data/default_params_before_device.json").read_text())
-#: Run ids that `reachbench run suites/paper/fig8.yaml --profile paper --dry-run` printed before `device` existed.
-FIG8_IDS = {("mppi", 0): "02a585733de8721a", ("mbmf-mpc", 0): "e9d6840d3df6a3e1", ("td3-her", 0): "ca618c2720bfe1e1"}
+#: Run ids that `reachbench run suites/paper/fig8.yaml --profile paper --dry-run` prints (the
+#: same with or without `device`; the model-based ones as of `tie_break`).
+FIG8_IDS = {("mppi", 0): "daa854b599ffa4fd", ("mbmf-mpc", 0): "c8c186cc56afe74f", ("td3-her", 0): "ca618c2720bfe1e1"}
 NO_CUDA = "'cuda' asked for but torch.cuda.is_available() is False (allowed: cpu, cuda, auto)"
 WITH_DEVICE = ["ddpg", "td3", "mpc", "mbmf-mpc", "virtual", "mbmf-mppi", "mf-td3", "planner-bench"]
 

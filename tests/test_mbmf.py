@@ -264,3 +264,11 @@ def test_a_deterministic_virtual_batch_is_predicted_once_for_all_p_updates(mode,
         for r in range(rounds):
             first, *rest = updated[4 * r + 1: 4 * r + 4]
             assert all(all(np.array_equal(first[k], other[k]) for k in first) for other in rest)
+
+
+@pytest.mark.parametrize("tie_break", ["none", "distance"])
+def test_the_mpc_actor_takes_the_configured_tie_break(tie_break):
+    algo, _, _ = _build(MBMFMPC, {**FAST_TD3, "tie_break": tie_break})
+    assert algo.planner.tie_break == tie_break
+    with pytest.raises(Exception, match="tie_break"):
+        MBMFMPC.Config.model_validate({"tie_break": "nearest"})
