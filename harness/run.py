@@ -33,7 +33,7 @@ EvaluationHook = Callable[[list[EvalResult]], None]
 
 
 def peak_rss_mb() -> float:
-    """This process's peak resident memory so far, in MiB (a suite worker runs one run per process)."""
+    """This process's peak resident memory so far, in MiB (for a suite worker: over every run it has run)."""
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     # Linux reports KiB, macOS bytes.
     return round(peak / (1024 * 1024 if sys.platform == "darwin" else 1024), 1)
