@@ -12,6 +12,10 @@ from typing import Any, Sequence
 import yaml
 
 from harness.errors import ReachbenchError
+from harness.time_limit import parse_duration
+
+#: `run`'s exit status when a time limit held runs back (EX_TEMPFAIL: call again to go on).
+TIME_LIMIT_EXIT = 75
 
 
 def parse_assignments(text: str, flag: str) -> dict[str, Any]:
@@ -106,6 +110,11 @@ def _run_suites(args: argparse.Namespace) -> int:
     workers = args.jobs or os.cpu_count() or 1
     if args.probe and not args.dry_run:
         raise ReachbenchError("run: --probe goes with --dry-run (it prices the runs, it does not run them)")
+    time_limit = parse_duration(args.time_limit) if args.time_limit is not None else None
+    if time_limit is not None and args.dry_run:
+        raise ReachbenchError("run: --time-limit goes with a run, not with --dry-run (which starts nothing)")
+    if time_limit is not None and args.executor == "ray":
+        raise ReachbenchError("run: --time-limit is for the local executor (Ray is handed every run at once)")
     if args.dry_run:
         plans = [plan_suite(suite, store) for suite in suites]
         for plan in plans:
@@ -127,7 +136,9 @@ def _run_suites(args: argparse.Namespace) -> int:
             raise ReachbenchError("run: --address needs --executor ray")
         executor = LocalProcessExecutor(args.jobs)
     try:
-        report = run_suites(suites, store, executor, retry_failed=args.retry_failed, progress=not args.quiet)
+        report = run_suites(
+            suites, store, executor, retry_failed=args.retry_failed, progress=not args.quiet, time_limit=time_limit
+        )
         failed = [(o.run_id, o.label) for o in report.failed] + [(r.run_id, r.title) for r in report.skipped_failed]
     except KeyboardInterrupt:
         print("reachbench: interrupted; finished logs are kept, the next `run` redoes only unfinished runs", file=sys.stderr)
@@ -137,7 +148,7 @@ def _run_suites(args: argparse.Namespace) -> int:
         for run_id, label in failed:
             print(f"  {run_id}  {label}")
         return 1
-    return 0
+    return TIME_LIMIT_EXIT if report.deferred else 0
 
 
 def _print_status(plan) -> None:
@@ -406,6 +417,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--eval-episodes", type=int, help="evaluation goals (default 20)")
     _add_results_flag(run, deprecated_out=True)
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument(
+        "--time-limit", metavar="DURATION",
+        help="start a run only if the cost model expects it to end within DURATION from now (e.g. 2h30m, 90m, "
+        f"5400); the others stay missing for the next call, and the exit status is then {TIME_LIMIT_EXIT}",
+    )
     run.set_defaults(handler=cmd_run)
 
     status = sub.add_parser(

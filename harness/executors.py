@@ -50,6 +50,10 @@ class RunOutcome:
 StepsHook = Callable[[str, int], None]
 """Called with a run id and its real steps so far, while the run is in flight."""
 
+AdmitHook = Callable[[RunTask], bool]
+"""Called just before a task would start: False passes it over for good (it is not run and
+gets no outcome); the caller keeps account of what it passed over."""
+
 
 def execute_task(task: RunTask, results_dir: str, reports: Any = None) -> RunOutcome:
     """Run one task in this process; never raises for a failing run (only on interrupt).
@@ -90,11 +94,13 @@ def release_freed_memory() -> None:
 
 class Executor(Protocol):
     """Runs tasks and reports each outcome as soon as it is known; where it can, it also
-    calls `on_steps` with runs' real steps so far while they are in flight."""
+    calls `on_steps` with runs' real steps so far while they are in flight. With `admit`,
+    a task starts only if `admit` says so when its turn comes (an executor that hands out
+    all tasks at once cannot ask and refuses it)."""
 
     def run(
         self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
-        on_steps: StepsHook | None = None,
+        on_steps: StepsHook | None = None, admit: AdmitHook | None = None,
     ) -> None: ...
 
 
@@ -161,10 +167,10 @@ class LocalProcessExecutor:
 
     def run(
         self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
-        on_steps: StepsHook | None = None,
+        on_steps: StepsHook | None = None, admit: AdmitHook | None = None,
     ) -> None:
         if on_steps is None:
-            self._run(list(tasks), results_dir, on_outcome, None, None)
+            self._run(list(tasks), results_dir, on_outcome, None, None, admit)
             return
         # The reports travel through a manager process, not a multiprocessing.Queue: a worker
         # killed mid-put cannot leave a lock held that would block every other worker. The
@@ -173,13 +179,13 @@ class LocalProcessExecutor:
         manager = SyncManager(ctx=multiprocessing.get_context("spawn"))
         manager.start(signal.signal, (signal.SIGINT, signal.SIG_IGN))
         try:
-            self._run(list(tasks), results_dir, on_outcome, manager.Queue(), on_steps)
+            self._run(list(tasks), results_dir, on_outcome, manager.Queue(), on_steps, admit)
         finally:
             manager.shutdown()
 
     def _run(
         self, queue: list[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
-        reports: Any, on_steps: StepsHook | None,
+        reports: Any, on_steps: StepsHook | None, admit: AdmitHook | None = None,
     ) -> None:
         os.environ.setdefault("OMP_NUM_THREADS", "1")
         # Runs that were in flight beside others when a worker died: which one killed it is
@@ -194,6 +200,8 @@ class LocalProcessExecutor:
             workers: list[multiprocessing.process.BaseProcess] = []
 
             def submit(task: RunTask, put_back: list[RunTask]) -> None:
+                if admit is not None and not admit(task):
+                    return
                 try:
                     pending[pool.submit(execute_task, task, str(results_dir), reports)] = task
                 except BrokenProcessPool:  # a worker died since the last wait

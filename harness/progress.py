@@ -48,6 +48,7 @@ class SuiteProgress:
         self.reports = 0
         self.finished = 0
         self.failed = 0
+        self.deferred = 0
 
     def report(self, run_id: str, real_steps: int) -> int:
         """Take a worker's report of a run's real steps so far; return the steps newly credited
@@ -69,6 +70,17 @@ class SuiteProgress:
         self.finished += ok
         self.failed += not ok
         return self._credit(run, run.max_steps - run.credited)
+
+    def defer(self, run_id: str) -> int:
+        """Take a run that will not start this time out of the total; return the steps taken out."""
+        run = self._runs[run_id]
+        if run.ended:
+            return 0
+        run.ended = True
+        self.deferred += 1
+        removed = run.max_steps - run.credited
+        self.total -= removed
+        return removed
 
     def reports_of(self, run_id: str) -> int:
         """How many step reports arrived for a run (those after its end included)."""
@@ -92,15 +104,23 @@ class SuiteProgress:
         return pack_onto_workers(costs, self.workers), len(costs) == len(open_runs)
 
     def postfix(self) -> str:
-        """`runs=ended/all done=N failed=N` and, where the cost model knows, `est=H:MM:SS`
+        """`runs=ended/all done=N failed=N` (`later=N`: runs a time limit holds back for a
+        later call) and, where the cost model knows, `est=H:MM:SS`
         (with a `+` where some open runs have no calibration and are not counted)."""
-        text = f"runs={self.finished + self.failed}/{len(self._runs)} done={self.finished} failed={self.failed}"
+        text = f"runs={self.finished + self.failed}/{len(self._runs) - self.deferred} done={self.finished} failed={self.failed}"
+        if self.deferred:
+            text += f" later={self.deferred}"
         left = self.model_seconds_left()
         if left is not None:
             seconds, complete = left
-            hours, rest = divmod(int(round(seconds)), 3600)
-            text += f" est={hours}:{rest // 60:02d}:{rest % 60:02d}" + ("" if complete else "+")
+            text += f" est={clock_text(seconds)}" + ("" if complete else "+")
         return text
+
+
+def clock_text(seconds: float) -> str:
+    """`H:MM:SS`."""
+    hours, rest = divmod(int(round(seconds)), 3600)
+    return f"{hours}:{rest // 60:02d}:{rest % 60:02d}"
 
 
 class StepReporter:

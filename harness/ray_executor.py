@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from harness.errors import ReachbenchError
-from harness.executors import RunOutcome, RunTask, StepsHook, execute_task
+from harness.executors import AdmitHook, RunOutcome, RunTask, StepsHook, execute_task
 from harness.runlog.writer import log_path, partial_path_for, publish, write_durably
 
 INSTALL_HINT = "pip install 'reachbench[ray]' (or `.venv/bin/pip install ray`)"
@@ -57,10 +57,13 @@ class RayExecutor:
 
     def run(
         self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
-        on_steps: StepsHook | None = None,
+        on_steps: StepsHook | None = None, admit: AdmitHook | None = None,
     ) -> None:
         """`on_steps` is not called: runs on remote nodes do not report their steps as they
-        go, so a suite's progress bar advances by a run's steps when it ends."""
+        go, so a suite's progress bar advances by a run's steps when it ends. Every task is
+        handed to the cluster at once, so there is no turn at which to ask `admit`."""
+        if admit is not None:
+            raise ReachbenchError("the Ray executor hands every run to the cluster at once: it cannot hold runs back (--time-limit)")
         ray = self.ray
         self._connect()
         remote = ray.remote(

@@ -11,7 +11,8 @@ from tqdm import tqdm
 
 from harness.estimate import CostModel
 from harness.executors import Executor, RunOutcome, RunTask
-from harness.progress import SuiteProgress
+from harness.progress import SuiteProgress, clock_text
+from harness.time_limit import TimeLimit
 from harness.store import ResultStore, RunStatus
 from harness.suite import Suite, SuiteRun
 
@@ -35,6 +36,7 @@ class SuiteReport:
     finished: list[str] = field(default_factory=list)
     failed: list[RunOutcome] = field(default_factory=list)
     skipped_failed: list[SuiteRun] = field(default_factory=list)
+    deferred: list[str] = field(default_factory=list)  # not started: they would not end within the time limit
     progress: SuiteProgress | None = None  # the bar's accounting, None when nothing ran
 
 
@@ -52,6 +54,7 @@ def run_suites(
     retry_failed: bool = False,
     out: TextIO | None = None,
     progress: bool = True,
+    time_limit: float | None = None,
 ) -> SuiteReport:
     """Run every missing run of the suites (or, with `retry_failed`, only the failed ones).
 
@@ -60,6 +63,10 @@ def run_suites(
     all the runs (as workers report them; a run that ends short of its budget's upper bound
     is credited the rest) with tqdm's rate-based ETA, the runs ended and the cost model's
     estimate of the time left; each ended run gets a line either way.
+
+    With `time_limit` (seconds from now), a run starts only if the cost model, re-read from
+    the finished logs at each start, expects it to end within the time left
+    (`harness.time_limit`); the others stay missing and are listed in `deferred`.
     """
     out = out or sys.stdout
     report = SuiteReport()
@@ -123,15 +130,34 @@ def run_suites(
     for run in to_run.values():
         if run.broken is not None:
             on_outcome(RunOutcome(run.run_id, run.title, False, 0.0, error=run.broken))
+    admit = None
+    if time_limit is not None:
+        limit = TimeLimit(time_limit, lambda run_id: CostModel.from_results(store.root).run_seconds(to_run[run_id].config))
+
+        def admit(task: RunTask) -> bool:
+            if limit.admits(task.run_id):
+                return True
+            report.deferred.append(task.run_id)
+            bar.total -= accounting.defer(task.run_id)
+            bar.set_postfix_str(accounting.postfix(), refresh=False)
+            bar.refresh()
+            return False
+
     try:
         # Without a bar nobody reads the reports: the workers then send none.
-        executor.run(tasks, store.root, on_outcome, on_steps if progress else None)
+        executor.run(tasks, store.root, on_outcome, on_steps if progress else None, admit)
     finally:
         bar.close()
     print(
         f"{name}: {len(report.finished)} finished, {len(report.failed)} failed in {time.perf_counter() - started:.0f}s",
         file=out,
     )
+    if report.deferred:
+        print(
+            f"{name}: {len(report.deferred)} run(s) not started: the cost model expects them to end after the "
+            f"time limit ({clock_text(time_limit or 0)}); the next `run` starts them",
+            file=out,
+        )
     return report
 
 

@@ -1,0 +1,79 @@
+import pytest
+import yaml
+
+from harness.cli import TIME_LIMIT_EXIT, main
+from harness.errors import ReachbenchError
+from harness.estimate import write_probe
+from harness.store import ResultStore
+from harness.suite import load_suite
+from harness.time_limit import TimeLimit, parse_duration
+
+
+@pytest.mark.parametrize(("text", "seconds"), [("5400", 5400), ("2h30m", 9000), ("90m", 5400), ("1.5h", 5400), ("45s", 45), ("1h2m3s", 3723)])
+def test_durations_in_seconds_or_hms_parts(text, seconds):
+    assert parse_duration(text) == seconds
+
+
+@pytest.mark.parametrize("text", ["", "0", "-5", "2x", "30m2h", "1h1h", "h", "2h 30m", "1e3"])
+def test_a_bad_duration_names_the_flag_and_what_is_allowed(text):
+    with pytest.raises(ReachbenchError, match=r"--time-limit: .* is not a positive duration \(allowed: seconds"):
+        parse_duration(text)
+
+
+def test_a_run_is_admitted_while_its_estimate_fits_in_the_time_left():
+    now = [0.0]
+    costs = {"short": 10.0, "long": 100.0, "unpriced": None}
+    limit = TimeLimit(60.0, costs.__getitem__, clock=lambda: now[0])
+    assert limit.admits("short") and not limit.admits("long")
+    now[0] = 45.0
+    assert limit.admits("short") and limit.seconds_left() == 15.0
+    now[0] = 55.0
+    assert not limit.admits("short")
+    assert limit.admits("unpriced") and limit.unpriced == ["unpriced"]
+    now[0] = 60.0
+    assert not limit.admits("unpriced") and not limit.admits("short")
+
+
+def _suite(tmp_path, steps: int):
+    path = tmp_path / "limit.yaml"
+    path.write_text(yaml.safe_dump({
+        "name": "limit", "algorithms": [{"name": "random"}, {"name": "oracle"}], "env": {"horizon": 20},
+        "seeds": [0, 1], "budget": {"steps": steps}, "evaluation": {"every": 0, "episodes": 1},
+    }))
+    return path
+
+
+def test_runs_that_would_end_after_the_limit_stay_missing_for_the_next_call(tmp_path, capsys):
+    path = _suite(tmp_path, steps=40)
+    results = tmp_path / "r"
+    runs = load_suite(path).runs
+    random_runs = [r for r in runs if r.config.algorithm == "random"]
+    oracle_runs = [r for r in runs if r.config.algorithm == "oracle"]
+    # The random family costs 10 s a step (400 s a run), oracle 1 ms a step: under a 2-minute
+    # limit both random runs, first in the queue, are passed over for the oracle runs.
+    write_probe(results, random_runs[0].config, {"real_steps": 40, "wall_seconds": 400.0})
+    write_probe(results, oracle_runs[0].config, {"real_steps": 40, "wall_seconds": 0.04})
+    argv = ["run", str(path), "--results", str(results), "--jobs", "1"]
+    assert main([*argv, "--time-limit", "2m"]) == TIME_LIMIT_EXIT
+    out = capsys.readouterr().out
+    store = ResultStore(results)
+    assert [store.status(r.run_id) for r in oracle_runs] == ["done", "done"]
+    assert [store.status(r.run_id) for r in random_runs] == ["missing", "missing"]
+    assert "2 finished, 0 failed" in out
+    assert "2 run(s) not started: the cost model expects them to end after the time limit (0:02:00)" in out
+    assert "runs=2/2 done=2 failed=0 later=2" in out
+    assert "80/80 [" in out  # the bar's total lost the runs held back
+    # Without a limit the next call runs only what was held back.
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "2 already done" in out and "2 finished, 0 failed" in out
+    assert [store.status(r.run_id) for r in random_runs] == ["done", "done"]
+
+
+def test_the_limit_is_refused_where_it_cannot_act(tmp_path, capsys):
+    path = str(_suite(tmp_path, steps=20))
+    assert main(["run", path, "--dry-run", "--time-limit", "1h", "--results", str(tmp_path)]) == 2
+    assert main(["run", path, "--executor", "ray", "--time-limit", "1h", "--results", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "--time-limit goes with a run, not with --dry-run" in err
+    assert "--time-limit is for the local executor" in err
