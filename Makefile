@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup test bench replicate clean lock
+.PHONY: setup test bench replicate reference-report clean lock
 
 # `make replicate PROFILE=quick` for a first look in minutes; `paper` is the full replication.
 PROFILE ?= paper
@@ -36,6 +36,12 @@ replicate: setup
 	echo "open reports/$(PROFILE)/index.html"; \
 	exit $$status
 
+# The committed reference replication: reports/paper and README's claims table, from the
+# paper profile's logs in RESULTS (kept outside the work tree; logs are not committed).
+RESULTS ?= results
+reference-report: setup
+	$(BIN)/reachbench report $(PAPER_SUITES) --profile paper --results $(RESULTS) --out reports/paper --no-log-links --readme README.md
+
 bench: setup
 	$(BIN)/python -m benchmarks
 
@@ -43,5 +49,6 @@ bench: setup
 lock: setup
 	$(BIN)/python -m pip list --format=freeze --exclude-editable | grep -v -e '^reachbench=' -e '^pip=' | sed 's/+cpu$$//' > requirements.lock
 
+# Keeps reports/paper, the committed reference replication.
 clean:
-	rm -rf $(VENV) results reports
+	rm -rf $(VENV) results $(filter-out reports/paper,$(wildcard reports/*))

@@ -65,7 +65,10 @@ def cmd_report(args: argparse.Namespace) -> int:
     from harness.store import ResultStore
 
     suites = _load_suites(args)
-    index = build_report(suites, ResultStore(Path(args.results)), Path(args.out), pictures=not args.no_pictures)
+    index = build_report(
+        suites, ResultStore(Path(args.results)), Path(args.out), pictures=not args.no_pictures,
+        link_logs=not args.no_log_links, readme=Path(args.readme) if args.readme else None,
+    )
     print(f"report: {index.resolve()}")
     print(f"        {index.with_suffix('.md').resolve()}")
     return 0
@@ -446,6 +449,16 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument(
         "--no-pictures", action="store_true",
         help="leave out the rendered pictures of each curve's final policy (rendering takes seconds per curve)",
+    )
+    report.add_argument(
+        "--no-log-links", action="store_true",
+        help="name each run's MCAP log by its id instead of linking it (for a report kept without its logs, "
+        "such as one committed to a repository; data/logs.csv gives every log's sha256 either way)",
+    )
+    report.add_argument(
+        "--readme", metavar="README.md",
+        help="also write the claims table (\"Does it replicate?\") into this file, between the lines "
+        "<!-- replication-table:start --> and <!-- replication-table:end -->, its links relative to the file",
     )
     report.set_defaults(handler=cmd_report)
 

@@ -23,6 +23,7 @@ from harness.reports.stats import (
     probability_of_improvement_ci,
     ratio_ci,
     seeded_rng,
+    seeds_to_settle,
 )
 
 Verdict = Literal["holds", "fails", "inconclusive"]
@@ -55,6 +56,10 @@ class CheckResult:
     mean: Interval | None = None
     ratio: Interval | None = None
     comparison: bool = False
+    #: Of an inconclusive check whose interval spans its bound: the seeds per side at which
+    #: an interval as wide per 1/sqrt(seeds) would settle it (inf: the estimate sits on the
+    #: bound). None: settled, or not a matter of seeds (too few seeds, censored values).
+    settle_seeds: float | None = None
 
 
 @dataclass(frozen=True)
@@ -148,7 +153,8 @@ def _threshold(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> C
         verdict = "inconclusive"
         notes.append("no verdict that censored seeds could reverse: their true values are larger")
     reason = _with_notes(f"mean {mean.fmt()} (95% CI over seeds)", notes)
-    return CheckResult(description, verdict, reason, seeds, mean=mean)
+    settle = seeds_to_settle(mean, bound, len(values)) if verdict == "inconclusive" and not sample.censored else None
+    return CheckResult(description, verdict, reason, seeds, mean=mean, settle_seeds=settle)
 
 
 def margin_in_units(check: CheckSpec, data: SuiteData, worse: np.ndarray) -> float:
@@ -200,6 +206,21 @@ def _margin_verdict(check: CheckSpec, improvement: Interval, difference: Interva
     return "inconclusive"
 
 
+def _margin_settle(check: CheckSpec, improvement: Interval, difference: Interval, margin: float, seeds: int) -> float:
+    """`seeds_to_settle` of an inconclusive `better` / `not_worse`, toward the verdict its
+    estimates point to (see `_margin_verdict`)."""
+    if check.relation == "not_worse":
+        return seeds_to_settle(difference, -margin, seeds)
+    if improvement.estimate > 0.5 and difference.estimate > margin:
+        return seeds_to_settle(improvement, 0.5, seeds)  # a hold needs P(improvement) surely above 0.5
+    toward_fail = []
+    if improvement.estimate < 0.5:
+        toward_fail.append(seeds_to_settle(improvement, 0.5, seeds))
+    if margin > 0 and difference.estimate < margin:
+        toward_fail.append(seeds_to_settle(difference, margin, seeds))
+    return min(toward_fail, default=float("inf"))
+
+
 def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
     assert check.better is not None and check.worse is not None
     better_sample = metric_sample(data.select(check.better), check.metric)
@@ -216,18 +237,30 @@ def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> 
     improvement = probability_of_improvement_ci(sign * better, sign * worse, rng)
     difference = difference_ci(sign * better, sign * worse, rng)
     reason = f"P(improvement) {improvement.fmt()}, oriented difference {difference.fmt(3)}"
-    ratio = None
+    ratio, settle = None, None
+    per_side = max(len(better), len(worse))
     if check.relation == "ratio":
         verdict, ratio_reason, ratio = _ratio_verdict(check, better, worse, rng)
         reason = f"{ratio_reason}; {reason}"
+        if verdict == "inconclusive" and ratio is not None:
+            bound = check.max_ratio if check.max_ratio is not None else check.min_ratio
+            assert bound is not None
+            settle = seeds_to_settle(ratio, bound, per_side)
     else:
         margin = margin_in_units(check, data, worse)
         if check.margin_scale != "absolute" and check.margin:
             reason += f", margin {check.margin:g} x {check.margin_scale} = {margin:.3g}"
         verdict = _margin_verdict(check, improvement, difference, margin)
+        if verdict == "inconclusive":
+            settle = _margin_settle(check, improvement, difference, margin, per_side)
     verdict, caveat = _respect_censoring(verdict, better_sample.censored, worse_sample.censored)
+    if caveat:
+        settle = None  # censored values, not the interval's width, keep it open
     notes += caveat
-    return CheckResult(description, verdict, _with_notes(reason, notes), seeds, improvement, difference, ratio=ratio, comparison=True)
+    return CheckResult(
+        description, verdict, _with_notes(reason, notes), seeds, improvement, difference, ratio=ratio, comparison=True,
+        settle_seeds=settle,
+    )
 
 
 def _respect_censoring(verdict: Verdict, better_censored: int, worse_censored: int) -> tuple[Verdict, list[str]]:

@@ -1,10 +1,13 @@
 """A figure's numbers as CSV files, for whoever wants to redo a plot or a test elsewhere:
 `<id>-seeds.csv`, one row per run of each curve with every per-run metric of the figure's
-table, and `<id>-curves.csv`, every run's curve in long format."""
+table, and `<id>-curves.csv`, every run's curve in long format; and the report's log
+manifest, `logs.csv`: every run with its seed, commit and its log's sha256, so whoever reruns
+can compare run by run."""
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import math
 from pathlib import Path
 
@@ -13,6 +16,7 @@ from harness.reports.data import SuiteData
 from harness.reports.metrics import MetricSpec, compute_metric, is_censored
 from harness.reports.spec import FigureSpec
 from harness.reports.tables import AUC, FINAL, FINAL_REACHED, STEPS_TO_90
+from harness.store import ResultStore
 
 CURVE_COLUMNS = ("figure", "panel", "curve", "seed", "run_id", "x", "y")
 RUN_COLUMNS = ("figure", "panel", "curve", "run_id", "seed", "status")
@@ -96,3 +100,39 @@ def write_figure_csvs(figure: FigureSpec, data: SuiteData, out_dir: Path) -> lis
     out_dir.mkdir(parents=True, exist_ok=True)
     return [write_seed_table(figure, data, out_dir / f"{figure.id}-seeds.csv"),
             write_curves(figure, data, out_dir / f"{figure.id}-curves.csv")]
+
+
+LOG_COLUMNS = ("run_id", "suites", "run", "algorithm", "env", "seed", "status", "git_commit", "sha256", "bytes")
+
+
+def file_sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def write_log_manifest(suites: list[SuiteData], store: ResultStore, path: Path) -> Path:
+    """One row per run of the suites (a run shared by suites once, naming them all): done runs
+    with their log's git commit, sha256 and size, missing runs with empty cells."""
+    rows: dict[str, list] = {}
+    for data in suites:
+        for loaded in data.runs:
+            run = loaded.run
+            if run.run_id in rows:
+                rows[run.run_id][1] += f" {data.suite.name}"
+                continue
+            log = store.log(run.run_id)
+            done = loaded.data is not None
+            rows[run.run_id] = [
+                run.run_id, data.suite.name, run.title, run.config.algorithm, run.config.env.label(), run.config.seed,
+                "done" if done else "missing", loaded.provenance.get("git_commit", "") if done else "",
+                file_sha256(log) if done else "", log.stat().st_size if done else "",
+            ]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="", encoding="utf-8") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(LOG_COLUMNS)
+        writer.writerows(rows.values())
+    return path

@@ -9,10 +9,11 @@ import html
 from pathlib import Path
 
 from harness.reports.claims import ClaimResult
+from harness.reports.replication import HEADER, ClaimRow, check_interval, claim_rows, claim_seeds, diagnosis_text
 from harness.reports.runs import CurveRuns
 from harness.reports.sections import (
-    CURVE_RUNS_HEADER, RUNS_HEADER, FigureSection, SuiteSection, picture_note, provenance_lines, runs_table,
-    verdict_counts,
+    CURVE_RUNS_HEADER, LOG_MANIFEST, RUNS_HEADER, FigureSection, SuiteSection, claim_notes, picture_note, provenance_lines,
+    runs_table, settle_note, verdict_counts,
 )
 
 IMAGE_TYPES = {".png": "image/png", ".gif": "image/gif"}
@@ -69,9 +70,9 @@ def _claims(claims: list[ClaimResult], plots: dict[str, Path]) -> str:
         c = result.claim
         checks = "".join(
             f"<li>{_h(k.description)}: <span class='{k.verdict}'>{k.verdict}</span>; {_h(k.reason)}; "
-            f"seeds: {_h(', '.join(f'{a} {b}' for a, b in k.seeds.items()))}</li>"
+            f"seeds: {_h(', '.join(f'{a} {b}' for a, b in k.seeds.items()))}{_h(settle_note(k))}</li>"
             for k in result.checks
-        )
+        ) + "".join(f"<li>{_h(note)}</li>" for note in claim_notes(result))
         missing = f"<li class='missing'>missing runs: {_h(', '.join(result.missing_runs))}</li>" if result.missing_runs else ""
         plot = "<br>" + _img(plots[c.id], f"{c.id} probability of improvement") if c.id in plots else ""
         items.append(
@@ -81,8 +82,32 @@ def _claims(claims: list[ClaimResult], plots: dict[str, Path]) -> str:
     return "<h4>Claims</h4><ul>" + "".join(items) + "</ul>"
 
 
+def _replication(sections: list[SuiteSection]) -> str:
+    """The claims table at the top: each claim's figure links to its place in the page."""
+    rows = claim_rows(sections)
+
+    def table(chosen: list[ClaimRow]) -> str:
+        cells = [
+            (f"<b>{_h(r.result.claim.id)}</b> <small>({_h(r.result.claim.section)})</small>", _h(r.result.claim.text),
+             f"<span class='{r.result.verdict}'>{r.result.verdict}</span> {_h(diagnosis_text(r))}",
+             _h("; ".join(check_interval(c) for c in r.result.checks)), _h(claim_seeds(r.result)),
+             _link(f"#fig-{r.figure.stem}", r.figure.stem) if r.figure is not None else "")
+            for r in chosen
+        ]
+        return _table(HEADER, cells, raw_columns=(0, 1, 2, 3, 4, 5))
+
+    paper, own = [r for r in rows if r.is_paper], [r for r in rows if not r.is_paper]
+    parts = ["<h2>Does it replicate?</h2>", table(paper) if paper else "<p>No paper claim in these suites.</p>"]
+    if own:
+        parts += ["<h3>The project's own claims (beyond the paper)</h3>", table(own)]
+    return "".join(parts)
+
+
 def _curve_runs_row(entry: CurveRuns, links: dict[str, str]) -> tuple[str, ...]:
-    logs = ", ".join(_link(links[r.run.run_id], f"seed {r.run.config.seed} ({r.run.run_id})") for r in entry.found)
+    logs = ", ".join(
+        _link(links[r.run.run_id], name) if r.run.run_id in links else _h(name)
+        for r in entry.found for name in [f"seed {r.run.config.seed} ({r.run.run_id})"]
+    )
     done = f"{len(entry.found)}/{len(entry.found) + entry.missing}"
     return (entry.panel, entry.curve, ", ".join(entry.algorithms), ", ".join(entry.envs), entry.params_cell(), done, logs)
 
@@ -105,7 +130,7 @@ def _pictures(f: FigureSection, embedded: set[str]) -> str:
 
 
 def _figure(f: FigureSection, section: SuiteSection, out_dir: Path, embedded: set[str]) -> list[str]:
-    parts = [f"<h3>{_h(f.figure.title)}</h3>", _img(f.images[0], f.figure.id)]
+    parts = [f"<h3 id='fig-{_h(f.images[0].stem)}'>{_h(f.figure.title)}</h3>", _img(f.images[0], f.figure.id)]
     if f.provenance_note:
         parts.append(f"<p class='mixed'>{_h(f.provenance_note)}</p>")
     if f.caption:
@@ -124,7 +149,8 @@ def _figure(f: FigureSection, section: SuiteSection, out_dir: Path, embedded: se
 def html_page(sections: list[SuiteSection], out_dir: Path) -> str:
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>reachbench report</title><style>{_STYLE}</style></head><body>"]
     parts.append("<h1>reachbench report</h1>")
-    parts.append(f"<p>Claims: {_h(verdict_counts(sections))}.</p><ul>" + "".join(f"<li>{_h(line)}</li>" for line in provenance_lines(sections)) + "</ul>")
+    parts.append(f"<p>Claims: {_h(verdict_counts(sections))}.</p><ul>" + "".join(f"<li>{_h(line)}</li>".replace(LOG_MANIFEST, _link(LOG_MANIFEST, LOG_MANIFEST)) for line in provenance_lines(sections)) + "</ul>")
+    parts.append(_replication(sections))
     embedded: set[str] = set()  # run ids whose animation the page already carries
     for section in sections:
         suite = section.suite

@@ -6,10 +6,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from harness.reports.claims import ClaimResult
+from harness.reports.replication import replication_table
 from harness.reports.runs import CurveRuns
 from harness.reports.sections import (
-    CURVE_RUNS_HEADER, RUNS_HEADER, FigureSection, SuiteSection, picture_note, provenance_lines, runs_table,
-    verdict_counts,
+    CURVE_RUNS_HEADER, LOG_MANIFEST, RUNS_HEADER, FigureSection, SuiteSection, claim_notes, picture_note, provenance_lines,
+    runs_table, settle_note, verdict_counts,
 )
 
 
@@ -32,14 +33,18 @@ def _claims(claims: list[ClaimResult], plots: dict[str, Path], out_dir: Path) ->
             out.append(f"  - ![{c.id} probability of improvement]({_rel(plots[c.id], out_dir)})")
         for check in result.checks:
             seeds = ", ".join(f"{k} {v}" for k, v in check.seeds.items())
-            out.append(f"  - {check.description}: {check.verdict}; {check.reason}; seeds: {seeds}")
+            out.append(f"  - {check.description}: {check.verdict}; {check.reason}; seeds: {seeds}{settle_note(check)}")
+        out += [f"  - {note}" for note in claim_notes(result)]
         if result.missing_runs:
             out.append(f"  - missing runs: {', '.join(result.missing_runs)}")
     return out
 
 
 def _curve_runs_row(entry: CurveRuns, links: dict[str, str]) -> tuple[str, ...]:
-    logs = ", ".join(f"[seed {r.run.config.seed} ({r.run.run_id})]({links[r.run.run_id]})" for r in entry.found)
+    logs = ", ".join(
+        f"[{name}]({links[r.run.run_id]})" if r.run.run_id in links else name
+        for r in entry.found for name in [f"seed {r.run.config.seed} ({r.run.run_id})"]
+    )
     done = f"{len(entry.found)}/{len(entry.found) + entry.missing}"
     return (entry.panel, entry.curve, ", ".join(entry.algorithms), ", ".join(entry.envs), entry.params_cell(), done, logs)
 
@@ -73,7 +78,8 @@ def _figure(f: FigureSection, section: SuiteSection, out_dir: Path) -> list[str]
 
 def markdown_page(sections: list[SuiteSection], out_dir: Path) -> str:
     lines = ["# reachbench report", "", f"Claims: {verdict_counts(sections)}.", ""]
-    lines += [f"- {line}" for line in provenance_lines(sections)] + [""]
+    lines += [f"- {line}".replace(LOG_MANIFEST, f"[{LOG_MANIFEST}]({LOG_MANIFEST})") for line in provenance_lines(sections)] + [""]
+    lines += ["## Does it replicate?", "", replication_table(sections, out_dir), ""]
     for section in sections:
         suite = section.suite
         lines += [f"## Suite `{suite.name}` ({suite.path}{', profile ' + suite.profile if suite.profile else ''})", ""]

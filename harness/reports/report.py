@@ -15,13 +15,14 @@ import numpy as np
 
 from harness.reports.claims import evaluate_claim
 from harness.reports.data import SuiteData
-from harness.reports.export import write_figure_csvs
+from harness.reports.export import write_figure_csvs, write_log_manifest
 from harness.reports.page_html import html_page
 from harness.reports.page_markdown import markdown_page
 from harness.reports.pictures import render_pictures
 from harness.reports.render import render_figure, render_improvement, render_profile
+from harness.reports.replication import replication_table, update_readme
 from harness.reports.runs import curve_runs, log_link, mixed_provenance_note
-from harness.reports.sections import FigureSection, SuiteSection
+from harness.reports.sections import LOG_MANIFEST, FigureSection, SuiteSection
 from harness.reports.spec import FigureSpec, load_declarations
 from harness.reports.stats import seeded_rng
 from harness.reports.tables import figure_table
@@ -47,9 +48,13 @@ def _figure_section(suite: Suite, figure: FigureSpec, data: SuiteData, out_dir: 
     )
 
 
-def build_sections(suites: list[Suite], store: ResultStore, out_dir: Path, pictures: bool = False) -> list[SuiteSection]:
+def build_sections(
+    suites: list[Suite], store: ResultStore, out_dir: Path, pictures: bool = False, link_logs: bool = True,
+) -> list[SuiteSection]:
     """Evaluate and draw everything of `suites` under `out_dir` (figures/, data/, and
-    pictures/ when `pictures`: rendering takes seconds per curve, so library callers ask for it)."""
+    pictures/ when `pictures`: rendering takes seconds per curve, so library callers ask for it).
+    Without `link_logs` the pages name each run's log by its id and link none (for a report
+    kept where its logs are not, such as one committed without them)."""
     sections = []
     for suite in suites:
         declarations = load_declarations(suite)
@@ -62,7 +67,7 @@ def build_sections(suites: list[Suite], store: ResultStore, out_dir: Path, pictu
             section.claims = [c for c in claims if c.claim.figure == figure.id]
             figures.append(section)
         attached_ids = {id(c) for f in figures for c in f.claims}
-        links = {r.run.run_id: log_link(store, r.run.run_id, out_dir) for r in data.runs if r.data is not None}
+        links = {r.run.run_id: log_link(store, r.run.run_id, out_dir) for r in data.runs if r.data is not None and link_logs}
         sections.append(SuiteSection(suite, data, figures, [c for c in claims if id(c) not in attached_ids], plots, links))
     if pictures:
         wanted = [(f.figure, s.data) for s in sections for f in s.figures]
@@ -73,10 +78,18 @@ def build_sections(suites: list[Suite], store: ResultStore, out_dir: Path, pictu
     return sections
 
 
-def build_report(suites: list[Suite], store: ResultStore, out_dir: Path, pictures: bool = False) -> Path:
-    """Render everything into `out_dir`; returns the path of `index.html`."""
+def build_report(
+    suites: list[Suite], store: ResultStore, out_dir: Path, pictures: bool = False, link_logs: bool = True,
+    readme: Path | None = None,
+) -> Path:
+    """Render everything into `out_dir`, with the log manifest `data/logs.csv`; with `readme`,
+    put the claims table between its markers (`harness.reports.replication`). Returns the
+    path of `index.html`."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    sections = build_sections(suites, store, out_dir, pictures)
+    sections = build_sections(suites, store, out_dir, pictures, link_logs)
+    write_log_manifest([s.data for s in sections], store, out_dir / LOG_MANIFEST)
+    if readme is not None:
+        update_readme(readme, replication_table(sections, readme.parent))
     (out_dir / "index.md").write_text(markdown_page(sections, out_dir), encoding="utf-8")
     index = out_dir / "index.html"
     index.write_text(html_page(sections, out_dir), encoding="utf-8")

@@ -8,7 +8,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from harness.provenance import provenance
-from harness.reports.claims import ClaimResult
+from harness.reports.claims import CheckResult, ClaimResult
+from harness.reports.diagnosis import diagnose
 from harness.reports.data import SuiteData
 from harness.reports.pictures import CurvePicture
 from harness.reports.render import RAGGED_NOTE
@@ -47,6 +48,10 @@ class SuiteSection:
     log_links: dict[str, str] = field(default_factory=dict)  # done run id -> its MCAP file, relative to the report
 
 
+#: The log manifest (`harness.reports.export.write_log_manifest`), relative to the report.
+LOG_MANIFEST = "data/logs.csv"
+
+
 def provenance_lines(sections: list[SuiteSection]) -> list[str]:
     versions: dict[str, set[str]] = {}
     commits: set[str] = set()
@@ -57,11 +62,36 @@ def provenance_lines(sections: list[SuiteSection]) -> list[str]:
             if run.provenance.get("git_commit"):
                 commits.add(run.provenance["git_commit"])
     made = provenance()
+    runs = {r.run.run_id: r for section in sections for r in section.data.runs}
+    seeds = sorted({r.run.config.seed for r in runs.values()})
+    done = sum(r.data is not None for r in runs.values())
     return [
         f"Made {time.strftime('%Y-%m-%d %H:%M:%S %Z')} at git commit {made['git_commit']} (Python {made['python']}).",
         f"Runs were made at git commit(s): {', '.join(sorted(commits)) or 'none'}.",
         "Versions in the run logs: " + (", ".join(f"{k} {'/'.join(sorted(v))}" for k, v in sorted(versions.items())) or "none") + ".",
+        f"{done} of {len(runs)} runs done (a run shared by suites counted once); seeds {', '.join(map(str, seeds)) or 'none'}; "
+        f"every run's id, seed, commit and the sha256 of its log: {LOG_MANIFEST}.",
     ]
+
+
+def claim_notes(result: ClaimResult) -> list[str]:
+    """Why a claim that does not hold does not, and the setup differences its suite names."""
+    notes = []
+    diagnosis = diagnose(result)
+    if diagnosis is not None:
+        notes.append(f"why not holds: {diagnosis.label}: {diagnosis.text}")
+    if result.claim.setup_differences:
+        notes.append("setup differences from the paper: " + "; ".join(result.claim.setup_differences))
+    return notes
+
+
+def settle_note(check: CheckResult) -> str:
+    """`; about N seeds per side would settle this check`, for an open check, else empty."""
+    if check.settle_seeds is None:
+        return ""
+    if check.settle_seeds == float("inf"):
+        return "; the estimate sits on the bound: no number of seeds settles it"
+    return f"; about {int(check.settle_seeds)} seeds per side would settle this check"
 
 
 def verdict_counts(sections: list[SuiteSection]) -> str:

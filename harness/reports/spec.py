@@ -193,6 +193,11 @@ class ClaimSpec(BaseModel):
     text: str
     figure: str | None = Field(default=None, description="id of the figure the claim is about")
     checks: list[CheckSpec] = Field(min_length=1, description="all must hold")
+    setup_differences: list[str] = Field(
+        default_factory=list,
+        description="what differs from the paper's setup and could change this claim's outcome; "
+        "a verdict that is not `holds` names them (harness.reports.diagnosis)",
+    )
 
 
 class Declarations(BaseModel):

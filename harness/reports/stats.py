@@ -7,6 +7,7 @@ results are reproducible and nothing depends on hidden state.
 from __future__ import annotations
 
 import hashlib
+import math
 import warnings
 from dataclasses import dataclass
 from typing import Callable
@@ -189,3 +190,18 @@ def ratio_ci(
     tail = (1.0 - confidence) / 2.0 * 100.0
     low, high = np.percentile(boot, [tail, 100.0 - tail])
     return Interval(float(x.mean() / y.mean()), float(low), float(high))
+
+
+def seeds_to_settle(interval: Interval, bound: float, seeds: int) -> float:
+    """Seeds (per side) at which an interval around the same estimate would leave `bound`
+    out, its width shrinking as 1/sqrt(seeds): ``seeds * (reach / gap)^2``, with `gap` the
+    estimate's distance to the bound and `reach` the interval's extent from the estimate
+    toward it. inf when the estimate sits on the bound; `seeds` when the bound is out already.
+    A rough guide (a percentile bootstrap over a handful of seeds is itself noisy)."""
+    gap = interval.estimate - bound
+    if gap == 0 or math.isnan(gap):
+        return math.inf
+    reach = interval.estimate - interval.low if gap > 0 else interval.high - interval.estimate
+    if reach < abs(gap):
+        return float(seeds)
+    return float(max(seeds + 1, math.ceil(round(seeds * (reach / abs(gap)) ** 2, 9))))  # round: 0.15 / 0.05 is 3 + 4e-16

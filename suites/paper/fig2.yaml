@@ -74,6 +74,8 @@ claims:
     section: "4.2, Fig. 2"
     text: With a fixed goal (dense reward) and with random goals and dense reward, both DDPG and TD3 converge within 200 episodes.
     figure: fig2-success
+    setup_differences:
+      - "the paper reads convergence off its training-reward curves and gives no DDPG/TD3 hyperparameters; here it is at least 90% evaluation success at episode 200, with stable-baselines3's defaults"
     checks:
       - {metric: {name: eval_success_at_episode, episode: 200}, select: {label: ddpg, env.goal: fixed}, at_least: 0.9}
       - {metric: {name: eval_success_at_episode, episode: 200}, select: {label: ddpg, env.goal: random, env.reward: dense}, at_least: 0.9}
@@ -97,6 +99,8 @@ claims:
     section: "4.2, Fig. 2"
     text: With HER, TD3 converges much faster than DDPG.
     figure: fig2-success
+    setup_differences:
+      - "the paper gives no DDPG/TD3 hyperparameters: both run stable-baselines3's defaults here, and their relative speed depends on them"
     checks:
       # "Much faster": TD3 + HER reaches 90% evaluation success in at most 2/3 of DDPG + HER's
       # real steps (ratio of the seed means, with a bootstrap interval). A seed that never gets

@@ -66,6 +66,9 @@ claims:
     section: "4.3.1, Fig. 4a"
     text: With reach-next, the TD3 actor's reward is stable after 100 episodes and higher than the MPC actor's.
     figure: fig4
+    setup_differences:
+      - "the paper gives no MPC horizon, sample count, T_phi size or refit length: the project's defaults (README, Fidelity)"
+      - "every task setting gets the same 40,000 real steps, where the paper counts episodes"
     checks:
       # Stable after 100 episodes: over the TD3 actor's own episodes 100-200 (the figure's x),
       # its final-step success varies little (std over those episodes at most 0.3).
@@ -82,6 +85,9 @@ claims:
     section: "4.3.1, Fig. 4b"
     text: With reach-stop and reach-break, the TD3 actor's reward is unstable (larger episode-to-episode variation than with reach-next).
     figure: fig4
+    setup_differences:
+      - "the paper gives no MPC horizon, sample count, T_phi size or refit length: the project's defaults (README, Fidelity)"
+      - "every task setting gets the same 40,000 real steps, where the paper counts episodes"
     checks:
       # Variation of a quantity that does not scale with the goal's distance (the TD3 actor's
       # final-step success: std of its episode-to-episode changes), over the TD3 episodes that

@@ -58,6 +58,8 @@ claims:
     section: "4.3.2, Fig. 5"
     text: TD3 updated with MPC and TD3 experience together beats TD3 updated with only one of them.
     figure: fig5-success
+    setup_differences:
+      - "T_phi learns from every real transition, both actors' (the paper has one dataset D); only TD3's replay follows the experience setting"
     checks:
       - {metric: eval_success_auc, better: {params.experience: both}, worse: {params.experience: mpc}}
       - {metric: eval_success_auc, better: {params.experience: both}, worse: {params.experience: td3}}
@@ -65,5 +67,7 @@ claims:
     section: "4.3.2, Fig. 5"
     text: TD3 updated with only TD3 experience beats TD3 updated with only MPC experience.
     figure: fig5-success
+    setup_differences:
+      - "T_phi learns from every real transition, both actors' (the paper has one dataset D); only TD3's replay follows the experience setting"
     checks:
       - {metric: eval_success_auc, better: {params.experience: td3}, worse: {params.experience: mpc}}

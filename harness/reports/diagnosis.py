@@ -1,0 +1,72 @@
+"""Why a claim does not hold: which of the things a replication can tell apart it is.
+
+- `incomplete`: runs are missing, so the verdict waits for them;
+- `too_few_seeds`: an interval spans the claim's bound; about how many seeds per side would
+  settle it follows from the interval's width (`CheckResult.settle_seeds`);
+- `too_short`: seeds that never reached the level within the budget keep it open (their
+  true values are bounds), which longer runs would settle, not more seeds;
+- `setup_difference`: the claim fails and its suite names differences from the paper's
+  setup that could change its outcome (`ClaimSpec.setup_differences`);
+- `not_reproduced`: the claim fails with no such difference named, or the two sides are so
+  alike that no practical number of seeds would tell them apart.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+from harness.reports.claims import MIN_SEEDS, ClaimResult
+
+Category = Literal["incomplete", "too_few_seeds", "too_short", "setup_difference", "not_reproduced"]
+
+#: Beyond this many seeds per side a difference is too small to matter at this scale.
+PRACTICAL_SEEDS = 100
+
+LABELS: dict[Category, str] = {
+    "incomplete": "runs missing",
+    "too_few_seeds": "too few seeds to tell",
+    "too_short": "runs too short to tell",
+    "setup_difference": "a difference of setup",
+    "not_reproduced": "the paper's result does not reproduce",
+}
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    category: Category
+    text: str
+    seeds_to_settle: int | None = None  # per side, for too_few_seeds
+
+    @property
+    def label(self) -> str:
+        return LABELS[self.category]
+
+
+def _setup(result: ClaimResult) -> str:
+    return "; ".join(result.claim.setup_differences)
+
+
+def diagnose(result: ClaimResult) -> Diagnosis | None:
+    """The diagnosis of a claim that fails or is inconclusive; None when it holds."""
+    if result.verdict == "holds":
+        return None
+    too_few = [c for c in result.checks if c.reason.startswith(f"needs >= {MIN_SEEDS} seeds")]
+    if result.missing_runs or too_few:
+        return Diagnosis("incomplete", f"{len(result.missing_runs)} run(s) missing; the verdict waits for them")
+    if result.verdict == "fails":
+        failing = "; ".join(c.description for c in result.checks if c.verdict == "fails")
+        if result.claim.setup_differences:
+            return Diagnosis("setup_difference", f"fails ({failing}) where the setup differs from the paper's: {_setup(result)}")
+        return Diagnosis("not_reproduced", f"fails ({failing}) with no difference of setup known to explain it")
+    open_checks = [c for c in result.checks if c.verdict == "inconclusive"]
+    if any(c.settle_seeds is None for c in open_checks):
+        return Diagnosis("too_short", "seeds that never reached the level within the budget keep it open: "
+                         "longer runs, not more seeds, would settle it")
+    needed = max(c.settle_seeds or math.inf for c in open_checks)
+    if needed > PRACTICAL_SEEDS:
+        return Diagnosis("not_reproduced", f"the estimate sits at the bound: more than {PRACTICAL_SEEDS} seeds per side "
+                         "would be needed to settle it, so the effect the paper reports is not visible here")
+    seeds = int(needed)
+    return Diagnosis("too_few_seeds", f"about {seeds} seeds per side would settle it (from the width of its interval)", seeds)

@@ -1,0 +1,163 @@
+"""Why a claim does not hold (harness.reports.diagnosis), the "Does it replicate?" table and
+the log manifest: on synthetic logs of the paper's own suite files, in each direction."""
+
+import csv
+import hashlib
+import math
+from pathlib import Path
+
+import pytest
+
+from harness.errors import ReachbenchError
+from harness.reports.claims import CheckResult, ClaimResult
+from harness.reports.diagnosis import diagnose
+from harness.reports.replication import README_END, README_START, update_readme
+from harness.reports.report import build_report
+from harness.reports.spec import ClaimSpec
+from harness.reports.stats import Interval, seeds_to_settle
+from harness.reports.synthetic import evaluation, write_suite_logs
+from harness.store import ResultStore
+from harness.suite import load_suite
+from tests.test_claims_paper import PAPER, claim_on, jitter, reaching_90_at
+
+
+def test_seeds_to_settle_scales_the_interval_as_one_over_root_seeds():
+    # Estimate 0.8 below a bound of 0.85; the interval reaches 0.15 up: 5 * (0.15 / 0.05)^2 = 45.
+    assert seeds_to_settle(Interval(0.8, 0.7, 0.95), 0.85, 5) == 45
+    # Above the bound, the reach downward counts: 4 * (0.3 / 0.1)^2 = 36.
+    assert seeds_to_settle(Interval(0.6, 0.3, 0.65), 0.5, 4) == 36
+    assert seeds_to_settle(Interval(0.5, 0.2, 0.8), 0.5, 5) == math.inf
+    assert seeds_to_settle(Interval(0.9, 0.88, 0.95), 0.5, 5) == 5  # settled already
+    assert seeds_to_settle(Interval(0.8, 0.699, 0.95), 0.7, 5) == 6  # never fewer than one more seed
+
+
+def _check(verdict, settle=None, reason="mean 0.5 [0.2, 0.8] (95% CI over seeds)"):
+    return CheckResult("a check", verdict, reason, {"select": 5}, settle_seeds=settle)
+
+
+def _claim(verdict, checks, setup=(), missing=()):
+    spec = ClaimSpec(id="X1", section="t", text="t", checks=[{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}],
+                     setup_differences=list(setup))
+    return ClaimResult(spec, verdict, checks, list(missing))
+
+
+@pytest.mark.parametrize(("claim", "category", "seeds"), [
+    (_claim("holds", [_check("holds")]), None, None),
+    (_claim("inconclusive", [_check("inconclusive", 12.0)], missing=["abc (t, seed 1)"]), "incomplete", None),
+    (_claim("inconclusive", [_check("inconclusive", reason="needs >= 2 seeds per side (select: 1 seed(s))")]), "incomplete", None),
+    (_claim("fails", [_check("fails"), _check("holds")]), "not_reproduced", None),
+    (_claim("fails", [_check("fails")], setup=["50-step episodes"]), "setup_difference", None),
+    (_claim("inconclusive", [_check("inconclusive", 12.0), _check("inconclusive", 30.0), _check("holds")]), "too_few_seeds", 30),
+    (_claim("inconclusive", [_check("inconclusive", 12.0), _check("inconclusive", None)]), "too_short", None),
+    (_claim("inconclusive", [_check("inconclusive", math.inf)]), "not_reproduced", None),
+    (_claim("inconclusive", [_check("inconclusive", 500.0)]), "not_reproduced", None),
+])
+def test_each_way_a_claim_can_fall_short_gets_its_own_diagnosis(claim, category, seeds):
+    diagnosis = diagnose(claim)
+    assert (diagnosis.category if diagnosis else None) == category
+    assert (diagnosis.seeds_to_settle if diagnosis else None) == seeds
+    if category == "setup_difference":
+        assert "50-step episodes" in diagnosis.text
+
+
+def _c4(tmp_path, td3_at, spread):
+    def make(run):
+        if run.label not in ("td3-her", "ddpg-her"):
+            return None
+        base = td3_at if run.label == "td3-her" else 6000
+        return [], reaching_90_at(base + 1000 * round(jitter(run, spread)))
+
+    return claim_on(tmp_path, "fig2", "C4", make)
+
+
+def test_an_interval_across_the_bound_says_how_many_seeds_would_settle_it(tmp_path):
+    # TD3 + HER at 3000 +- 2000 steps against DDPG + HER at 6000 +- 2000: the ratio's interval
+    # spans the bound of 2/3.
+    result = _c4(tmp_path, td3_at=3000, spread=2)
+    check = result.checks[0]
+    assert result.verdict == "inconclusive" and check.ratio is not None
+    assert check.ratio.low < 0.6667 < check.ratio.high
+    assert check.settle_seeds == seeds_to_settle(check.ratio, 0.6667, 5) > 5
+    diagnosis = diagnose(result)
+    assert diagnosis is not None and diagnosis.category == "too_few_seeds"
+    assert diagnosis.seeds_to_settle == int(check.settle_seeds)
+
+
+def test_a_fail_is_a_setup_difference_only_where_the_suite_names_one(tmp_path):
+    c4 = _c4(tmp_path, td3_at=5000, spread=1)  # C4 names the hyperparameters the paper leaves out
+    assert c4.verdict == "fails" and diagnose(c4).category == "setup_difference"
+    assert "stable-baselines3's defaults" in diagnose(c4).text
+
+    def c3_make(run):  # HER makes no difference under sparse reward: C3 fails, and names no difference
+        if run.config.env.reward != "sparse":
+            return None
+        return [], [evaluation(s, s // 100, 0.1) for s in range(0, 30001, 1000)]
+
+    c3 = claim_on(tmp_path, "fig2", "C3", c3_make)
+    assert c3.verdict == "fails" and diagnose(c3).category == "not_reproduced"
+
+
+def _fig3_logs(results: Path, dense_success: float, missing_seed: int | None = None):
+    suite = load_suite(PAPER / "fig3.yaml")
+
+    def make(run):
+        if run.config.seed == missing_seed:
+            return None
+        success = dense_success if run.config.env.reward == "dense" else 0.1
+        return [], [evaluation(s, s // 100, success) for s in range(0, 30001, 1000)]
+
+    write_suite_logs(suite, results, make)
+    return suite
+
+
+def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_every_log(tmp_path):
+    results, out = tmp_path / "results", tmp_path / "repo" / "reports" / "paper"
+    suite = _fig3_logs(results, dense_success=0.95, missing_seed=4)  # one run per curve stays missing
+    readme = tmp_path / "repo" / "README.md"
+    readme.parent.mkdir(parents=True)
+    readme.write_text(f"# title\n\n{README_START}\nold table\n{README_END}\n\nrest\n")
+    build_report([suite], ResultStore(results), out, link_logs=False, readme=readme)
+
+    text = readme.read_text()
+    assert "old table" not in text and text.startswith("# title\n") and text.endswith("rest\n")
+    row = next(line for line in text.splitlines() if line.startswith("| **C5**"))
+    assert "**holds**" in row and "| 4 |" in row
+    assert "[fig3-success](reports/paper/figures/fig3-success.png)" in row
+    assert (readme.parent / "reports/paper/figures/fig3-success.png").is_file()
+    index = (out / "index.md").read_text()
+    assert "## Does it replicate?" in index and "[fig3-success](figures/fig3-success.png)" in index
+    assert ".mcap" not in index  # no link to a log the report is kept without
+
+    with open(out / "data" / "logs.csv", newline="") as stream:
+        rows = list(csv.DictReader(stream))
+    assert len(rows) == len(suite.runs) == 10
+    store = ResultStore(results)
+    for row in rows:
+        if row["seed"] == "4":
+            assert row["status"] == "missing" and row["sha256"] == ""
+        else:
+            log = store.log(row["run_id"])
+            assert row["status"] == "done" and row["suites"] == "fig3"
+            assert row["sha256"] == hashlib.sha256(log.read_bytes()).hexdigest()
+            assert int(row["bytes"]) == log.stat().st_size
+
+
+def test_the_table_reports_a_claim_that_fails_with_its_diagnosis(tmp_path):
+    results, out = tmp_path / "results", tmp_path / "out"
+    suite = _fig3_logs(results, dense_success=0.1)  # dense no better than sparse: every pair ties
+    build_report([suite], ResultStore(results), out)
+    index = (out / "index.md").read_text()
+    row = next(line for line in index.splitlines() if line.startswith("| **C5**"))
+    assert "| **inconclusive** (the paper's result does not reproduce) | P(improvement) 0.50 [0.50, 0.50] | 5 |" in row
+    assert "why not holds: the paper's result does not reproduce: the estimate sits at the bound" in index
+    assert "the estimate sits on the bound: no number of seeds settles it" in index
+    assert ".mcap)" in index  # by default the logs are linked
+
+
+def test_a_readme_without_the_markers_is_refused_with_what_it_needs(tmp_path):
+    readme = tmp_path / "README.md"
+    readme.write_text("# no markers\n")
+    with pytest.raises(ReachbenchError, match=r"README.md: needs the lines <!-- replication-table:start --> and"):
+        update_readme(readme, "| table |")
+    with pytest.raises(ReachbenchError, match=r"cannot read it"):
+        update_readme(tmp_path / "absent.md", "| table |")
