@@ -40,13 +40,13 @@ figures:
           - {label: td3+HER, select: {label: td3-her}}
           - {label: oracle, select: {algorithm: oracle}}
 claims:
-  - id: S1
+  - id: SM1
     section: smoke
     text: The oracle beats a barely trained td3+HER.
     figure: smoke-success
     checks:
       - {metric: eval_success_auc, better: {algorithm: oracle}, worse: {label: td3-her}}
-  - id: S2
+  - id: SM2
     section: smoke
     text: The oracle reaches at least 95% success.
     checks:

@@ -166,3 +166,18 @@ def test_the_readme_suite_example_is_valid(tmp_path):
     suite = load_suite(path, "quick")
     assert len(suite.runs) == 2 * 2 + 2 * 2 * 2 - 2 * 2 + 1  # td3, td3-her minus dense, oracle
     assert load_declarations(suite).claims[0].id == "C3"
+
+
+def test_two_suites_declaring_one_figure_or_claim_id_are_refused_before_anything_is_written(tmp_path, capsys):
+    first = write_suite(tmp_path)
+    (tmp_path / "other").mkdir()
+    second = write_suite(tmp_path / "other", figures=FIGURES[1:], claims=[])  # its figure "succ" is first's too
+    out = tmp_path / "report"
+    argv = ["report", str(first), str(second), "--results", str(tmp_path / "results"), "--out", str(out), "--no-pictures"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert f"{second}: figure id 'succ' is also declared in {first}; a report of both needs distinct ids" in err
+    assert not (out / "index.md").exists()
+    third = write_suite(tmp_path / "other", figures=[], claims=CLAIMS[2:3])  # claim K3
+    assert main(["report", str(first), str(third), "--results", str(tmp_path / "results"), "--out", str(out)]) == 2
+    assert "claim id 'K3' is also declared in" in capsys.readouterr().err

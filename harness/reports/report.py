@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.errors import ReachbenchError
+
 from harness.reports.claims import evaluate_claim
 from harness.reports.data import SuiteData
 from harness.reports.export import write_figure_csvs, write_log_manifest
@@ -23,7 +25,7 @@ from harness.reports.render import render_figure, render_improvement, render_pro
 from harness.reports.replication import replication_table, update_readme
 from harness.reports.runs import curve_runs, log_link, mixed_provenance_note
 from harness.reports.sections import LOG_MANIFEST, FigureSection, SuiteSection
-from harness.reports.spec import FigureSpec, load_declarations
+from harness.reports.spec import Declarations, FigureSpec, load_declarations
 from harness.reports.stats import seeded_rng
 from harness.reports.tables import figure_table
 from harness.store import ResultStore
@@ -48,6 +50,23 @@ def _figure_section(suite: Suite, figure: FigureSpec, data: SuiteData, out_dir: 
     )
 
 
+def _unique_ids(suites: list[Suite]) -> dict[Path, Declarations]:
+    """Each suite's declarations, refusing a figure or claim id that two suites declare: their
+    images and CSV files share one directory and would overwrite each other."""
+    declared: dict[Path, Declarations] = {}
+    owners: dict[tuple[str, str], Path] = {}
+    for suite in suites:
+        declared[suite.path] = declarations = load_declarations(suite)
+        ids = [("figure", f.id) for f in declarations.figures] + [("claim", c.id) for c in declarations.claims]
+        for kind, name in ids:
+            first = owners.setdefault((kind, name), suite.path)
+            if first != suite.path:
+                raise ReachbenchError(
+                    f"{suite.path}: {kind} id {name!r} is also declared in {first}; a report of both needs distinct ids"
+                )
+    return declared
+
+
 def build_sections(
     suites: list[Suite], store: ResultStore, out_dir: Path, pictures: bool = False, link_logs: bool = True,
 ) -> list[SuiteSection]:
@@ -56,8 +75,9 @@ def build_sections(
     Without `link_logs` the pages name each run's log by its id and link none (for a report
     kept where its logs are not, such as one committed without them)."""
     sections = []
+    declared = _unique_ids(suites)
     for suite in suites:
-        declarations = load_declarations(suite)
+        declarations = declared[suite.path]
         data = SuiteData(suite, store)
         claims = [evaluate_claim(claim, data) for claim in declarations.claims]
         plots = {c.claim.id: paths[0] for c in claims if (paths := render_improvement(c, out_dir / "figures"))}
