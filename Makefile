@@ -27,20 +27,25 @@ $(STAMP): requirements.lock pyproject.toml
 test: setup
 	$(BIN)/python -m pytest -q tests
 
+# reports/paper is committed (the reference replication): PROFILE=paper re-renders it in the
+# form it is committed in, so `git diff reports/paper` compares a rerun with the reference.
+REFERENCE_FORM := --no-log-links --no-pictures
+
 # Runs every paper suite (resuming where it stopped), then renders the report even if some
 # runs failed, so the failures show as missing; exits non-zero if any run failed.
 replicate: setup
 	@status=0; \
 	$(BIN)/reachbench run $(PAPER_SUITES) --profile $(PROFILE) $(if $(JOBS),--jobs $(JOBS)) || status=$$?; \
-	$(BIN)/reachbench report $(PAPER_SUITES) --profile $(PROFILE) --out reports/$(PROFILE) || status=$$?; \
+	$(BIN)/reachbench report $(PAPER_SUITES) --profile $(PROFILE) --out reports/$(PROFILE) $(if $(filter paper,$(PROFILE)),$(REFERENCE_FORM)) || status=$$?; \
 	echo "open reports/$(PROFILE)/index.html"; \
 	exit $$status
 
 # The committed reference replication: reports/paper and README's claims table, from the
-# paper profile's logs in RESULTS (kept outside the work tree; logs are not committed).
+# paper profile's logs in RESULTS (kept outside the work tree; logs are not committed). No
+# pictures: their GIFs would double the report (a quick report with them is 16 MB).
 RESULTS ?= results
 reference-report: setup
-	$(BIN)/reachbench report $(PAPER_SUITES) --profile paper --results $(RESULTS) --out reports/paper --no-log-links --readme README.md
+	$(BIN)/reachbench report $(PAPER_SUITES) --profile paper --results $(RESULTS) --out reports/paper $(REFERENCE_FORM) --readme README.md
 
 bench: setup
 	$(BIN)/python -m benchmarks
