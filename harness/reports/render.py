@@ -74,12 +74,18 @@ def _draw_sweep(axis: Axes, figure: FigureSpec, curve: CurveSpec, data: SuiteDat
     axis.errorbar(result.x, result.mean, yerr=errors, marker="o", markersize=4, capsize=3, linewidth=1.4, label=curve.label + note)
 
 
+def _legend(axis: Axes) -> None:
+    """Below the axes: a legend inside them covers curves (labels here are long: variant
+    names, missing-run counts); the saved image grows to hold it."""
+    axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
+
+
 def _save(fig: Figure, out_dir: Path, name: str, formats: tuple[str, ...] = ("png", "pdf")) -> list[Path]:
     fig.tight_layout()
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / f"{name}.{suffix}" for suffix in formats]
     for path in paths:
-        fig.savefig(path, dpi=120)
+        fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return paths
 
@@ -107,7 +113,7 @@ def render_figure(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.ra
         axis.set_xlabel(figure.x if figure.sweep_param is not None else X_LABELS[figure.x])
         axis.set_xscale(figure.xscale)
         axis.grid(alpha=0.3)
-        axis.legend(fontsize=8, loc="best")
+        _legend(axis)
     if figure.sweep_param is not None:
         axes[0].set_ylabel(figure.metric.describe())
     else:
@@ -136,7 +142,7 @@ def render_profile(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.r
         axis.set_xlabel("final evaluation success level tau")
         axis.set_ylim(-0.03, 1.03)
         axis.grid(alpha=0.3)
-        axis.legend(fontsize=8, loc="best")
+        _legend(axis)
     axes[0].set_ylabel("fraction of runs with final success > tau")
     return _save(fig, out_dir, f"{figure.id}-profile", formats=("png",))
 
