@@ -18,6 +18,7 @@ class LoadedRun:
     run: SuiteRun
     data: RunData | None
     provenance: dict[str, Any]
+    wall_seconds: float | None = None  # the run's own wall time, where its log's summary says
 
 
 @dataclass(frozen=True)
@@ -42,7 +43,10 @@ class SuiteData:
                 continue
             log = read_run(store.log(run.run_id))
             data = RunData(log.episodes, log.evaluations, run.config.budget.max_steps(run.config.env.horizon))
-            self.runs.append(LoadedRun(run, data, json.loads(log.meta.get("provenance", "{}"))))
+            wall = log.summary.get("wall_seconds")
+            self.runs.append(LoadedRun(
+                run, data, json.loads(log.meta.get("provenance", "{}")), float(wall) if wall is not None else None,
+            ))
 
     def select(self, selection: Selection) -> Selected:
         chosen = [r for r in self.runs if matches(r.run.selectors(), selection)]

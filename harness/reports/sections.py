@@ -10,7 +10,7 @@ from pathlib import Path
 from harness.provenance import provenance
 from harness.reports.claims import CheckResult, ClaimResult
 from harness.reports.diagnosis import diagnose
-from harness.reports.data import SuiteData
+from harness.reports.data import LoadedRun, SuiteData
 from harness.reports.pictures import CurvePicture
 from harness.reports.render import RAGGED_NOTE
 from harness.reports.runs import CurveRuns
@@ -71,7 +71,16 @@ def provenance_lines(sections: list[SuiteSection]) -> list[str]:
         "Versions in the run logs: " + (", ".join(f"{k} {'/'.join(sorted(v))}" for k, v in sorted(versions.items())) or "none") + ".",
         f"{done} of {len(runs)} runs done (a run shared by suites counted once); seeds {', '.join(map(str, seeds)) or 'none'}; "
         f"every run's id, seed, commit and the sha256 of its log: {LOG_MANIFEST}.",
+        _run_time(list(runs.values())),
     ]
+
+
+def _run_time(runs: list[LoadedRun]) -> str:
+    walls = [r.wall_seconds for r in runs if r.wall_seconds is not None]
+    if not walls:
+        return "Run time: no log of these runs records its wall time."
+    return (f"Run time: {sum(walls) / 3600:.1f} h summed over the {len(walls)} logs that record it "
+            f"(each run's wall time as its worker saw it; the longest {max(walls) / 3600:.2f} h).")
 
 
 def claim_notes(result: ClaimResult) -> list[str]:
