@@ -12,9 +12,9 @@ from tqdm import tqdm
 from harness.estimate import CostModel
 from harness.executors import Executor, RunOutcome, RunTask
 from harness.progress import SuiteProgress, clock_text
-from harness.time_limit import TimeLimit
 from harness.store import ResultStore, RunStatus
 from harness.suite import Suite, SuiteRun
+from harness.time_limit import TimeLimit
 
 
 @dataclass

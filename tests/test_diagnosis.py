@@ -127,6 +127,9 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     index = (out / "index.md").read_text()
     assert "## Does it replicate?" in index and "[fig3-success](figures/fig3-success.png)" in index
     assert ".mcap" not in index  # no link to a log the report is kept without
+    page = (out / "index.html").read_text()
+    assert "<h2>Does it replicate?</h2>" in page and "href='#fig-fig3-success'" in page and "id='fig-fig3-success'" in page
+    assert ".mcap" not in page
 
     with open(out / "data" / "logs.csv", newline="") as stream:
         rows = list(csv.DictReader(stream))

@@ -91,7 +91,7 @@ def _replication(sections: list[SuiteSection]) -> str:
             (f"<b>{_h(r.result.claim.id)}</b> <small>({_h(r.result.claim.section)})</small>", _h(r.result.claim.text),
              f"<span class='{r.result.verdict}'>{r.result.verdict}</span> {_h(diagnosis_text(r))}",
              _h("; ".join(check_interval(c) for c in r.result.checks)), _h(claim_seeds(r.result)),
-             _link(f"#fig-{r.figure.stem}", r.figure.stem) if r.figure is not None else "")
+             _link(f"#fig-{r.result.claim.figure}", r.result.claim.figure) if r.result.claim.figure else "")
             for r in chosen
         ]
         return _table(HEADER, cells, raw_columns=(0, 1, 2, 3, 4, 5))
@@ -130,7 +130,7 @@ def _pictures(f: FigureSection, embedded: set[str]) -> str:
 
 
 def _figure(f: FigureSection, section: SuiteSection, out_dir: Path, embedded: set[str]) -> list[str]:
-    parts = [f"<h3 id='fig-{_h(f.images[0].stem)}'>{_h(f.figure.title)}</h3>", _img(f.images[0], f.figure.id)]
+    parts = [f"<h3 id='fig-{_h(f.figure.id)}'>{_h(f.figure.title)}</h3>", _img(f.images[0], f.figure.id)]
     if f.provenance_note:
         parts.append(f"<p class='mixed'>{_h(f.provenance_note)}</p>")
     if f.caption:
@@ -149,7 +149,10 @@ def _figure(f: FigureSection, section: SuiteSection, out_dir: Path, embedded: se
 def html_page(sections: list[SuiteSection], out_dir: Path) -> str:
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>reachbench report</title><style>{_STYLE}</style></head><body>"]
     parts.append("<h1>reachbench report</h1>")
-    parts.append(f"<p>Claims: {_h(verdict_counts(sections))}.</p><ul>" + "".join(f"<li>{_h(line)}</li>".replace(LOG_MANIFEST, _link(LOG_MANIFEST, LOG_MANIFEST)) for line in provenance_lines(sections)) + "</ul>")
+    provenance = "".join(
+        f"<li>{_h(line)}</li>".replace(LOG_MANIFEST, _link(LOG_MANIFEST, LOG_MANIFEST)) for line in provenance_lines(sections)
+    )
+    parts.append(f"<p>Claims: {_h(verdict_counts(sections))}.</p><ul>{provenance}</ul>")
     parts.append(_replication(sections))
     embedded: set[str] = set()  # run ids whose animation the page already carries
     for section in sections:

@@ -14,7 +14,6 @@ from pathlib import Path
 import numpy as np
 
 from harness.errors import ReachbenchError
-
 from harness.reports.claims import evaluate_claim
 from harness.reports.data import SuiteData
 from harness.reports.export import write_figure_csvs, write_log_manifest
