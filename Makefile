@@ -7,8 +7,13 @@ STAMP := $(VENV)/.installed-stamp
 .PHONY: setup test bench replicate reference-report clean lock
 
 # `make replicate PROFILE=quick` for a first look in minutes; `paper` is the full replication.
+# RESULTS: where the run logs go (keep a long replication's outside the work tree);
+# TIME_LIMIT (e.g. 2h30m): start only runs expected to end in time, for a machine lent for
+# a while (`reachbench run --time-limit`); call again to go on.
 PROFILE ?= paper
 JOBS ?=
+RESULTS ?= results
+TIME_LIMIT ?=
 PAPER_SUITES := $(sort $(wildcard suites/paper/*.yaml))
 
 setup: $(STAMP)
@@ -35,15 +40,14 @@ REFERENCE_FORM := --no-log-links --no-pictures
 # runs failed, so the failures show as missing; exits non-zero if any run failed.
 replicate: setup
 	@status=0; \
-	$(BIN)/reachbench run $(PAPER_SUITES) --profile $(PROFILE) $(if $(JOBS),--jobs $(JOBS)) || status=$$?; \
-	$(BIN)/reachbench report $(PAPER_SUITES) --profile $(PROFILE) --out reports/$(PROFILE) $(if $(filter paper,$(PROFILE)),$(REFERENCE_FORM)) || status=$$?; \
+	$(BIN)/reachbench run $(PAPER_SUITES) --profile $(PROFILE) --results $(RESULTS) $(if $(JOBS),--jobs $(JOBS)) $(if $(TIME_LIMIT),--time-limit $(TIME_LIMIT)) || status=$$?; \
+	$(BIN)/reachbench report $(PAPER_SUITES) --profile $(PROFILE) --results $(RESULTS) --out reports/$(PROFILE) $(if $(filter paper,$(PROFILE)),$(REFERENCE_FORM)) || status=$$?; \
 	echo "open reports/$(PROFILE)/index.html"; \
 	exit $$status
 
 # The committed reference replication: reports/paper and README's claims table, from the
 # paper profile's logs in RESULTS (kept outside the work tree; logs are not committed). No
 # pictures: their GIFs would double the report (a quick report with them is 16 MB).
-RESULTS ?= results
 reference-report: setup
 	$(BIN)/reachbench report $(PAPER_SUITES) --profile paper --results $(RESULTS) --out reports/paper $(REFERENCE_FORM) --readme README.md
 
