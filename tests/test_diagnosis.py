@@ -19,6 +19,7 @@ from harness.reports.synthetic import evaluation, write_suite_logs
 from harness.store import ResultStore
 from harness.suite import load_suite
 from tests.test_claims_paper import PAPER, claim_on, jitter, reaching_90_at
+from tests.test_reference_report import unresolved
 
 
 def test_seeds_to_settle_scales_the_interval_as_one_over_root_seeds():
@@ -127,6 +128,7 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     index = (out / "index.md").read_text()
     assert "## Does it replicate?" in index and "[fig3-success](figures/fig3-success.png)" in index
     assert ".mcap" not in index  # no link to a log the report is kept without
+    assert unresolved(out / "index.md") == [] and unresolved(readme) == []
     page = (out / "index.html").read_text()
     assert "<h2>Does it replicate?</h2>" in page and "href='#fig-fig3-success'" in page and "id='fig-fig3-success'" in page
     assert ".mcap" not in page
