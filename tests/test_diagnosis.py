@@ -32,8 +32,8 @@ def test_seeds_to_settle_scales_the_interval_as_one_over_root_seeds():
     assert seeds_to_settle(Interval(0.8, 0.699, 0.95), 0.7, 5) == 6  # never fewer than one more seed
 
 
-def _check(verdict, settle=None, reason="mean 0.5 [0.2, 0.8] (95% CI over seeds)"):
-    return CheckResult("a check", verdict, reason, {"select": 5}, settle_seeds=settle)
+def _check(verdict, settle=None, seeds=5):
+    return CheckResult("a check", verdict, "mean 0.5 [0.2, 0.8] (95% CI over seeds)", {"select": seeds}, settle_seeds=settle)
 
 
 def _claim(verdict, checks, setup=(), missing=()):
@@ -45,7 +45,8 @@ def _claim(verdict, checks, setup=(), missing=()):
 @pytest.mark.parametrize(("claim", "category", "seeds"), [
     (_claim("holds", [_check("holds")]), None, None),
     (_claim("inconclusive", [_check("inconclusive", 12.0)], missing=["abc (t, seed 1)"]), "incomplete", None),
-    (_claim("inconclusive", [_check("inconclusive", reason="needs >= 2 seeds per side (select: 1 seed(s))")]), "incomplete", None),
+    (_claim("inconclusive", [_check("inconclusive", seeds=1)], missing=["abc (t, seed 1)"]), "incomplete", None),
+    (_claim("inconclusive", [_check("inconclusive", seeds=1)]), "too_short", None),
     (_claim("fails", [_check("fails"), _check("holds")]), "not_reproduced", None),
     (_claim("fails", [_check("fails")], setup=["50-step episodes"]), "setup_difference", None),
     (_claim("inconclusive", [_check("inconclusive", 12.0), _check("inconclusive", 30.0), _check("holds")]), "too_few_seeds", 30),

@@ -4,7 +4,8 @@
 - `too_few_seeds`: an interval spans the claim's bound; about how many seeds per side would
   settle it follows from the interval's width (`CheckResult.settle_seeds`);
 - `too_short`: seeds that never reached the level within the budget keep it open (their
-  true values are bounds), which longer runs would settle, not more seeds;
+  true values are bounds), or runs too short for a metric's window have no value: longer
+  runs would settle it, not more seeds;
 - `setup_difference`: the claim fails and its suite names differences from the paper's
   setup that could change its outcome (`ClaimSpec.setup_differences`);
 - `not_reproduced`: the claim fails with no such difference named, or the two sides are so
@@ -52,9 +53,11 @@ def diagnose(result: ClaimResult) -> Diagnosis | None:
     """The diagnosis of a claim that fails or is inconclusive; None when it holds."""
     if result.verdict == "holds":
         return None
-    too_few = [c for c in result.checks if c.reason.startswith(f"needs >= {MIN_SEEDS} seeds")]
-    if result.missing_runs or too_few:
+    if result.missing_runs:
         return Diagnosis("incomplete", f"{len(result.missing_runs)} run(s) missing; the verdict waits for them")
+    if any(min(c.seeds.values(), default=0) < MIN_SEEDS for c in result.checks):
+        return Diagnosis("too_short", f"fewer than {MIN_SEEDS} seeds on a side have a value: runs too short for the "
+                         "metric's window, or logs that predate the metric")
     if result.verdict == "fails":
         failing = "; ".join(c.description for c in result.checks if c.verdict == "fails")
         if result.claim.setup_differences:
