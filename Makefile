@@ -40,8 +40,8 @@ REFERENCE_FORM := --no-log-links --no-pictures
 # runs failed, so the failures show as missing; exits non-zero if any run failed.
 replicate: setup
 	@status=0; \
-	$(BIN)/reachbench run $(PAPER_SUITES) --profile $(PROFILE) --results $(RESULTS) $(if $(JOBS),--jobs $(JOBS)) $(if $(TIME_LIMIT),--time-limit $(TIME_LIMIT)) || status=$$?; \
-	$(BIN)/reachbench report $(PAPER_SUITES) --profile $(PROFILE) --results $(RESULTS) --out reports/$(PROFILE) $(if $(filter paper,$(PROFILE)),$(REFERENCE_FORM)) || status=$$?; \
+	$(BIN)/reachbench run $(PAPER_SUITES) --profile $(PROFILE) --results '$(RESULTS)' $(if $(JOBS),--jobs $(JOBS)) $(if $(TIME_LIMIT),--time-limit '$(TIME_LIMIT)') || status=$$?; \
+	$(BIN)/reachbench report $(PAPER_SUITES) --profile $(PROFILE) --results '$(RESULTS)' --out reports/$(PROFILE) $(if $(filter paper,$(PROFILE)),$(REFERENCE_FORM)) || status=$$?; \
 	echo "open reports/$(PROFILE)/index.html"; \
 	exit $$status
 
@@ -49,7 +49,8 @@ replicate: setup
 # paper profile's logs in RESULTS (kept outside the work tree; logs are not committed). No
 # pictures: their GIFs would double the report (a quick report with them is 16 MB).
 reference-report: setup
-	$(BIN)/reachbench report $(PAPER_SUITES) --profile paper --results $(RESULTS) --out reports/paper $(REFERENCE_FORM) --readme README.md
+	$(if $(filter command line,$(origin RESULTS)),,$(error reference-report renders the paper profile's logs: give their directory, make reference-report RESULTS=dir))
+	$(BIN)/reachbench report $(PAPER_SUITES) --profile paper --results '$(RESULTS)' --out reports/paper $(REFERENCE_FORM) --readme README.md
 
 bench: setup
 	$(BIN)/python -m benchmarks

@@ -150,8 +150,11 @@ def _run_suites(args: argparse.Namespace) -> int:
         print(f"{len(failed)} run(s) failed (details in {store.root}/<run_id>.failed.json; rerun them with --retry-failed):")
         for run_id, label in failed:
             print(f"  {run_id}  {label}")
-        return 1
-    return TIME_LIMIT_EXIT if report.deferred else 0
+    # Runs left for later come first: a job script calls again while it gets 75, and the
+    # last call, with nothing left, reports the failures.
+    if report.deferred:
+        return TIME_LIMIT_EXIT
+    return 1 if failed else 0
 
 
 def _print_status(plan) -> None:
@@ -423,7 +426,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--time-limit", metavar="DURATION",
         help="start a run only if the cost model expects it to end within DURATION from now (e.g. 2h30m, 90m, "
-        f"5400); the others stay missing for the next call, and the exit status is then {TIME_LIMIT_EXIT}",
+        f"5400); the others stay missing for the next call, and the exit status is then {TIME_LIMIT_EXIT} (even "
+        "if some run failed: the last call, with nothing held back, reports failures with 1)",
     )
     run.set_defaults(handler=cmd_run)
 

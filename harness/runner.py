@@ -12,6 +12,7 @@ from tqdm import tqdm
 from harness.estimate import CostModel
 from harness.executors import Executor, RunOutcome, RunTask
 from harness.progress import SuiteProgress, clock_text
+from harness.runlog.writer import FINISHED_SUFFIX
 from harness.store import ResultStore, RunStatus
 from harness.suite import Suite, SuiteRun
 from harness.time_limit import TimeLimit
@@ -130,9 +131,9 @@ def run_suites(
     for run in to_run.values():
         if run.broken is not None:
             on_outcome(RunOutcome(run.run_id, run.title, False, 0.0, error=run.broken))
-    admit = None
+    admit, limit = None, None
     if time_limit is not None:
-        limit = TimeLimit(time_limit, lambda run_id: CostModel.from_results(store.root).run_seconds(to_run[run_id].config))
+        limit = TimeLimit(time_limit, _FreshEstimates(store, to_run))
 
         def admit(task: RunTask) -> bool:
             if limit.admits(task.run_id):
@@ -153,12 +154,35 @@ def run_suites(
         file=out,
     )
     if report.deferred:
+        report.started = [run_id for run_id in report.started if run_id not in set(report.deferred)]
         print(
             f"{name}: {len(report.deferred)} run(s) not started: the cost model expects them to end after the "
             f"time limit ({clock_text(time_limit or 0)}); the next `run` starts them",
             file=out,
         )
+    if limit is not None and limit.unpriced:
+        print(
+            f"{name}: {len(limit.unpriced)} run(s) started without an estimate (no finished log or probe prices their "
+            "run family), so the time limit could not hold them back; `run --dry-run --probe` prices them",
+            file=out,
+        )
     return report
+
+
+class _FreshEstimates:
+    """A run's estimated wall time by run id, from a cost model re-read whenever the number of
+    finished logs has changed (a run that just ended calibrates the next start)."""
+
+    def __init__(self, store: ResultStore, to_run: dict[str, SuiteRun]) -> None:
+        self.store, self.to_run = store, to_run
+        self._finished = -1
+        self._model = CostModel()
+
+    def __call__(self, run_id: str) -> float | None:
+        finished = sum(1 for _ in self.store.root.glob(f"*{FINISHED_SUFFIX}"))
+        if finished != self._finished:
+            self._finished, self._model = finished, CostModel.from_results(self.store.root)
+        return self._model.run_seconds(self.to_run[run_id].config)
 
 
 def _suite_progress(to_run: dict[str, SuiteRun], store: ResultStore, executor: Executor) -> SuiteProgress:

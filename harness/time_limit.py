@@ -53,7 +53,7 @@ class TimeLimit:
         self._estimate = estimate
         self._clock = clock
         self._deadline = clock() + seconds
-        self.unpriced: list[str] = []  # admitted without an estimate
+        self.unpriced: dict[str, None] = {}  # run ids admitted without an estimate, in order
 
     def seconds_left(self) -> float:
         return self._deadline - self._clock()
@@ -66,6 +66,6 @@ class TimeLimit:
             return False
         cost = self._estimate(run_id)
         if cost is None:
-            self.unpriced.append(run_id)
+            self.unpriced[run_id] = None
             return True
         return cost <= left

@@ -9,11 +9,11 @@ from pathlib import Path
 import pytest
 
 from harness.errors import ReachbenchError
-from harness.reports.claims import CheckResult, ClaimResult
+from harness.reports.claims import CheckResult, ClaimResult, _margin_settle
 from harness.reports.diagnosis import diagnose
 from harness.reports.replication import README_END, README_START, update_readme
 from harness.reports.report import build_report
-from harness.reports.spec import ClaimSpec
+from harness.reports.spec import CheckSpec, ClaimSpec
 from harness.reports.stats import Interval, seeds_to_settle
 from harness.reports.synthetic import evaluation, write_suite_logs
 from harness.store import ResultStore
@@ -32,8 +32,9 @@ def test_seeds_to_settle_scales_the_interval_as_one_over_root_seeds():
     assert seeds_to_settle(Interval(0.8, 0.699, 0.95), 0.7, 5) == 6  # never fewer than one more seed
 
 
-def _check(verdict, settle=None, seeds=5):
-    return CheckResult("a check", verdict, "mean 0.5 [0.2, 0.8] (95% CI over seeds)", {"select": seeds}, settle_seeds=settle)
+def _check(verdict, settle=None, seeds=5, without_value=0):
+    return CheckResult("a check", verdict, "mean 0.5 [0.2, 0.8] (95% CI over seeds)", {"select": seeds}, settle_seeds=settle,
+                       without_value=without_value)
 
 
 def _claim(verdict, checks, setup=(), missing=()):
@@ -46,8 +47,11 @@ def _claim(verdict, checks, setup=(), missing=()):
     (_claim("holds", [_check("holds")]), None, None),
     (_claim("inconclusive", [_check("inconclusive", 12.0)], missing=["abc (t, seed 1)"]), "incomplete", None),
     (_claim("inconclusive", [_check("inconclusive", seeds=1)], missing=["abc (t, seed 1)"]), "incomplete", None),
-    (_claim("inconclusive", [_check("inconclusive", seeds=1)]), "too_short", None),
+    (_claim("inconclusive", [_check("inconclusive", seeds=1, without_value=4)]), "too_short", None),
+    (_claim("inconclusive", [_check("inconclusive", seeds=1)]), "too_few_seeds", None),  # a one-seed profile
     (_claim("fails", [_check("fails"), _check("holds")]), "not_reproduced", None),
+    # A surely failing check decides, whatever the others lack: every check must hold.
+    (_claim("fails", [_check("fails"), _check("inconclusive", seeds=1)], missing=["abc (t, seed 1)"]), "not_reproduced", None),
     (_claim("fails", [_check("fails")], setup=["50-step episodes"]), "setup_difference", None),
     (_claim("inconclusive", [_check("inconclusive", 12.0), _check("inconclusive", 30.0), _check("holds")]), "too_few_seeds", 30),
     (_claim("inconclusive", [_check("inconclusive", 12.0), _check("inconclusive", None)]), "too_short", None),
@@ -167,3 +171,22 @@ def test_a_readme_without_the_markers_is_refused_with_what_it_needs(tmp_path):
         update_readme(readme, "| table |")
     with pytest.raises(ReachbenchError, match=r"cannot read it"):
         update_readme(tmp_path / "absent.md", "| table |")
+
+
+def _comparison_spec(**extra):
+    return CheckSpec.model_validate({"metric": "eval_success_auc", "better": {"seed": 0}, "worse": {"seed": 1}, **extra})
+
+
+def test_an_open_comparison_settles_toward_the_verdict_its_estimates_point_to():
+    better = _comparison_spec()
+    # P(improvement) 0.7 [0.4, 0.9], difference above the margin: a hold needs P's low end
+    # above 0.5: 5 * ((0.7 - 0.4) / 0.2)^2 = 11.25 -> 12.
+    assert _margin_settle(better, Interval(0.7, 0.4, 0.9), Interval(0.1, -0.05, 0.2), 0.0, 5) == 12
+    # P(improvement) 0.4 [0.1, 0.6]: a fail needs P's high end below 0.5: 5 * (0.2 / 0.1)^2 = 20.
+    assert _margin_settle(better, Interval(0.4, 0.1, 0.6), Interval(-0.1, -0.3, 0.05), 0.0, 5) == 20
+    # A margin of 0.2 with a difference of 0.1 [-0.1, 0.3]: no hold is in sight, a fail needs the
+    # difference's high end below the margin: 5 * ((0.3 - 0.1) / 0.1)^2 = 20.
+    assert _margin_settle(better, Interval(0.7, 0.4, 0.9), Interval(0.1, -0.1, 0.3), 0.2, 5) == 20
+    not_worse = _comparison_spec(relation="not_worse", margin=0.1)
+    # not_worse holds when the difference's low end is above -margin: 5 * (0.2 / 0.05)^2 = 80.
+    assert _margin_settle(not_worse, Interval(0.5, 0.3, 0.9), Interval(-0.05, -0.25, 0.1), 0.1, 5) == 80

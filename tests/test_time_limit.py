@@ -29,7 +29,7 @@ def test_a_run_is_admitted_while_its_estimate_fits_in_the_time_left():
     assert limit.admits("short") and limit.seconds_left() == 15.0
     now[0] = 55.0
     assert not limit.admits("short")
-    assert limit.admits("unpriced") and limit.unpriced == ["unpriced"]
+    assert limit.admits("unpriced") and limit.admits("unpriced") and list(limit.unpriced) == ["unpriced"]
     now[0] = 60.0
     assert not limit.admits("unpriced") and not limit.admits("short")
 
@@ -77,3 +77,31 @@ def test_the_limit_is_refused_where_it_cannot_act(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "--time-limit goes with a run, not with --dry-run" in err
     assert "--time-limit is for the local executor" in err
+
+
+def test_runs_without_an_estimate_start_and_are_counted(tmp_path, capsys):
+    path = _suite(tmp_path, steps=20)  # no log, no probe: nothing prices either family at first
+    assert main(["run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1", "--time-limit", "1h"]) == 0
+    out = capsys.readouterr().out
+    assert "4 finished, 0 failed" in out
+    # One worker: each family's first run starts unpriced, and its log prices the second seed.
+    assert "2 run(s) started without an estimate (no finished log or probe prices their run family)" in out
+
+
+def test_runs_held_back_make_the_exit_75_even_when_a_run_failed(tmp_path, capsys):
+    path = tmp_path / "mixed.yaml"
+    path.write_text(yaml.safe_dump({
+        "name": "mixed", "env": {"horizon": 20}, "seeds": [0], "budget": {"steps": 40},
+        "evaluation": {"every": 0, "episodes": 1},
+        "algorithms": [{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 5}}],
+    }))
+    results = tmp_path / "r"
+    oracle, failing = load_suite(path).runs
+    write_probe(results, oracle.config, {"real_steps": 40, "wall_seconds": 4000.0})  # held back
+    write_probe(results, failing.config, {"real_steps": 40, "wall_seconds": 0.04})
+    argv = ["run", str(path), "--results", str(results), "--jobs", "1"]
+    assert main([*argv, "--time-limit", "10m"]) == TIME_LIMIT_EXIT
+    out = capsys.readouterr().out
+    assert "0 finished, 1 failed" in out and "1 run(s) failed" in out and "1 run(s) not started" in out
+    # The last call, with nothing held back, reports the failure.
+    assert main(argv) == 1

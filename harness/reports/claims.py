@@ -60,6 +60,7 @@ class CheckResult:
     #: an interval as wide per 1/sqrt(seeds) would settle it (inf: the estimate sits on the
     #: bound). None: settled, or not a matter of seeds (too few seeds, censored values).
     settle_seeds: float | None = None
+    without_value: int = 0  # runs (or seeds) of its selections whose logs give the metric no value
 
 
 @dataclass(frozen=True)
@@ -141,7 +142,8 @@ def _threshold(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> C
     too_few = _too_few({"select": values})
     if too_few:
         mean = mean_interval(values, rng) if len(values) else None
-        return CheckResult(description, "inconclusive", _with_notes(too_few, sample.notes("select")), seeds, mean=mean)
+        return CheckResult(description, "inconclusive", _with_notes(too_few, sample.notes("select")), seeds, mean=mean,
+                           without_value=sample.without_value)
     mean = mean_interval(values, rng)
     if check.at_least is not None:
         verdict: Verdict = "holds" if mean.low >= bound else "fails" if mean.high < bound else "inconclusive"
@@ -154,7 +156,7 @@ def _threshold(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> C
         notes.append("no verdict that censored seeds could reverse: their true values are larger")
     reason = _with_notes(f"mean {mean.fmt()} (95% CI over seeds)", notes)
     settle = seeds_to_settle(mean, bound, len(values)) if verdict == "inconclusive" and not sample.censored else None
-    return CheckResult(description, verdict, reason, seeds, mean=mean, settle_seeds=settle)
+    return CheckResult(description, verdict, reason, seeds, mean=mean, settle_seeds=settle, without_value=sample.without_value)
 
 
 def margin_in_units(check: CheckSpec, data: SuiteData, worse: np.ndarray) -> float:
@@ -231,7 +233,8 @@ def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> 
     notes = better_sample.notes("better") + worse_sample.notes("worse")
     too_few = _too_few({"better": better, "worse": worse})
     if too_few:
-        return CheckResult(description, "inconclusive", _with_notes(too_few, notes), seeds, comparison=True)
+        return CheckResult(description, "inconclusive", _with_notes(too_few, notes), seeds, comparison=True,
+                           without_value=better_sample.without_value + worse_sample.without_value)
     # Orient so that larger always means better, whatever the metric's direction.
     sign = 1.0 if higher_is_better(check.metric) else -1.0
     improvement = probability_of_improvement_ci(sign * better, sign * worse, rng)
@@ -254,12 +257,12 @@ def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> 
         if verdict == "inconclusive":
             settle = _margin_settle(check, improvement, difference, margin, per_side)
     verdict, caveat = _respect_censoring(verdict, better_sample.censored, worse_sample.censored)
-    if caveat:
-        settle = None  # censored values, not the interval's width, keep it open
+    if better_sample.censored or worse_sample.censored:
+        settle = None  # censored values (bounds), not only the interval's width, keep it open
     notes += caveat
     return CheckResult(
         description, verdict, _with_notes(reason, notes), seeds, improvement, difference, ratio=ratio, comparison=True,
-        settle_seeds=settle,
+        settle_seeds=settle, without_value=better_sample.without_value + worse_sample.without_value,
     )
 
 

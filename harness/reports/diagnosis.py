@@ -50,19 +50,26 @@ def _setup(result: ClaimResult) -> str:
 
 
 def diagnose(result: ClaimResult) -> Diagnosis | None:
-    """The diagnosis of a claim that fails or is inconclusive; None when it holds."""
+    """The diagnosis of a claim that fails or is inconclusive; None when it holds. A failing
+    check decides first (every check must hold, so the claim cannot hold whatever the rest
+    show), then missing runs, then sides with too few seeds, then the open checks."""
     if result.verdict == "holds":
         return None
-    if result.missing_runs:
-        return Diagnosis("incomplete", f"{len(result.missing_runs)} run(s) missing; the verdict waits for them")
-    if any(min(c.seeds.values(), default=0) < MIN_SEEDS for c in result.checks):
-        return Diagnosis("too_short", f"fewer than {MIN_SEEDS} seeds on a side have a value: runs too short for the "
-                         "metric's window, or logs that predate the metric")
     if result.verdict == "fails":
         failing = "; ".join(c.description for c in result.checks if c.verdict == "fails")
+        waiting = f" ({len(result.missing_runs)} run(s) still missing)" if result.missing_runs else ""
         if result.claim.setup_differences:
-            return Diagnosis("setup_difference", f"fails ({failing}) where the setup differs from the paper's: {_setup(result)}")
-        return Diagnosis("not_reproduced", f"fails ({failing}) with no difference of setup known to explain it")
+            return Diagnosis("setup_difference", f"fails ({failing}){waiting} where the setup differs from the paper's: {_setup(result)}")
+        return Diagnosis("not_reproduced", f"fails ({failing}){waiting} with no difference of setup known to explain it")
+    if result.missing_runs:
+        return Diagnosis("incomplete", f"{len(result.missing_runs)} run(s) missing; the verdict waits for them")
+    short = [c for c in result.checks if min(c.seeds.values(), default=0) < MIN_SEEDS]
+    if any(c.without_value for c in short):
+        return Diagnosis("too_short", f"fewer than {MIN_SEEDS} seeds on a side have a value: runs too short for the "
+                         "metric's window, or logs that predate the metric")
+    if short:
+        return Diagnosis("too_few_seeds", f"fewer than {MIN_SEEDS} seeds on a side: the suite (or its profile) runs too "
+                         "few seeds to test it at all")
     open_checks = [c for c in result.checks if c.verdict == "inconclusive"]
     if any(c.settle_seeds is None for c in open_checks):
         return Diagnosis("too_short", "seeds that never reached the level within the budget keep it open: "

@@ -1,8 +1,8 @@
 """A figure's numbers as CSV files, for whoever wants to redo a plot or a test elsewhere:
 `<id>-seeds.csv`, one row per run of each curve with every per-run metric of the figure's
 table, and `<id>-curves.csv`, every run's curve in long format; and the report's log
-manifest, `logs.csv`: every run with its seed, commit and its log's sha256, so whoever reruns
-can compare run by run."""
+manifest, `logs.csv`: every run with its seed, commit and its log's sha256, which names the
+exact file the report was made from (a rerun's log differs, if only in its wall times)."""
 
 from __future__ import annotations
 

@@ -85,7 +85,9 @@ def _save(fig: Figure, out_dir: Path, name: str, formats: tuple[str, ...] = ("pn
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / f"{name}.{suffix}" for suffix in formats]
     for path in paths:
-        fig.savefig(path, dpi=120, bbox_inches="tight")
+        # No creation date in a PDF: the same logs give the same bytes (a committed report diffs clean).
+        metadata = {"CreationDate": None} if path.suffix == ".pdf" else None
+        fig.savefig(path, dpi=120, bbox_inches="tight", metadata=metadata)
     plt.close(fig)
     return paths
 

@@ -8,7 +8,6 @@ the project's own claims (baselines, the PyBullet port, variants beyond the pape
 
 from __future__ import annotations
 
-import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,6 +15,7 @@ from pathlib import Path
 from harness.errors import ReachbenchError
 from harness.reports.claims import CheckResult, ClaimResult
 from harness.reports.diagnosis import Diagnosis, diagnose
+from harness.reports.runs import relative_href
 from harness.reports.sections import SuiteSection
 
 README_START = "<!-- replication-table:start -->"
@@ -71,10 +71,10 @@ def claim_seeds(result: ClaimResult) -> str:
 
 
 def diagnosis_text(row: ClaimRow) -> str:
-    """`(label)` or `(label: about N seeds would settle it)` beside a verdict; empty if it holds."""
+    """`(label)` or `(label: about N seeds per side would settle it)` beside a verdict; empty if it holds."""
     if row.diagnosis is None:
         return ""
-    settle = f": about {row.diagnosis.seeds_to_settle} seeds would settle it" if row.diagnosis.seeds_to_settle else ""
+    settle = f": about {row.diagnosis.seeds_to_settle} seeds per side would settle it" if row.diagnosis.seeds_to_settle else ""
     return f"({row.diagnosis.label}{settle})"
 
 
@@ -112,10 +112,6 @@ def replication_table(sections: list[SuiteSection], link_from: Path) -> str:
     if own:
         lines += ["", "The project's own claims (beyond the paper):", ""] + table(own)
     return "\n".join(lines)
-
-
-def relative_href(path: Path, link_from: Path) -> str:
-    return Path(os.path.relpath(path.resolve(), link_from.resolve())).as_posix()
 
 
 def update_readme(readme: Path, table: str) -> None:

@@ -84,9 +84,14 @@ def curve_runs(figure: FigureSpec, data: SuiteData) -> list[CurveRuns]:
     return entries
 
 
+def relative_href(path: Path, link_from: Path) -> str:
+    """`path` relative to the directory `link_from`, with forward slashes (for both pages)."""
+    return Path(os.path.relpath(path.resolve(), link_from.resolve())).as_posix()
+
+
 def log_link(store: ResultStore, run_id: str, out_dir: Path) -> str:
-    """The run's MCAP file relative to the report directory (forward slashes, for both pages)."""
-    return Path(os.path.relpath(store.log(run_id).resolve(), out_dir.resolve())).as_posix()
+    """The run's MCAP file relative to the report directory."""
+    return relative_href(store.log(run_id), out_dir)
 
 
 def _algorithm_version(run: LoadedRun) -> str | None:
