@@ -127,7 +127,8 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     text = readme.read_text()
     assert "old table" not in text and text.startswith("# title\n") and text.endswith("rest\n")
     row = next(line for line in text.splitlines() if line.startswith("| **C5**"))
-    assert "**holds**" in row and "| 4 |" in row
+    assert "**holds**" in row and "| 4 |" in row  # 4 seeds per side: the fifth is missing...
+    assert "(runs missing: 2)" in row  # ...and the verdict says so
     assert "[fig3-success](reports/paper/figures/fig3-success.png)" in row
     assert (readme.parent / "reports/paper/figures/fig3-success.png").is_file()
     index = (out / "index.md").read_text()

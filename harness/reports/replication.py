@@ -71,11 +71,16 @@ def claim_seeds(result: ClaimResult) -> str:
 
 
 def diagnosis_text(row: ClaimRow) -> str:
-    """`(label)` or `(label: about N seeds per side would settle it)` beside a verdict; empty if it holds."""
-    if row.diagnosis is None:
-        return ""
-    settle = f": about {row.diagnosis.seeds_to_settle} seeds per side would settle it" if row.diagnosis.seeds_to_settle else ""
-    return f"({row.diagnosis.label}{settle})"
+    """`(label)`, `(label: about N seeds per side would settle it)` or `(runs missing: N)` beside a
+    verdict; empty for a claim that holds on all its runs."""
+    if row.diagnosis is None:  # it holds, on the runs there are so far
+        return f"(runs missing: {len(row.result.missing_runs)})" if row.result.missing_runs else ""
+    detail = ""
+    if row.diagnosis.seeds_to_settle:
+        detail = f": about {row.diagnosis.seeds_to_settle} seeds per side would settle it"
+    elif row.diagnosis.category == "incomplete":
+        detail = f": {len(row.result.missing_runs)}"
+    return f"({row.diagnosis.label}{detail})"
 
 
 def _cell(text: str) -> str:
