@@ -15,6 +15,10 @@ JOBS ?=
 RESULTS ?= results
 TIME_LIMIT ?=
 PAPER_SUITES := $(sort $(wildcard suites/paper/*.yaml))
+# The reference replication adds the project's model-free baselines (claims B1-B3) at 5 seeds;
+# a quick first look leaves them out.
+REFERENCE_SUITES := $(PAPER_SUITES) suites/baselines.yaml
+SUITES = $(if $(filter paper,$(PROFILE)),$(REFERENCE_SUITES),$(PAPER_SUITES))
 
 setup: $(STAMP)
 
@@ -40,8 +44,8 @@ REFERENCE_FORM := --no-log-links --no-pictures
 # runs failed, so the failures show as missing; exits non-zero if any run failed.
 replicate: setup
 	@status=0; \
-	$(BIN)/reachbench run $(PAPER_SUITES) --profile $(PROFILE) --results '$(RESULTS)' $(if $(JOBS),--jobs $(JOBS)) $(if $(TIME_LIMIT),--time-limit '$(TIME_LIMIT)') || status=$$?; \
-	$(BIN)/reachbench report $(PAPER_SUITES) --profile $(PROFILE) --results '$(RESULTS)' --out reports/$(PROFILE) $(if $(filter paper,$(PROFILE)),$(REFERENCE_FORM)) || status=$$?; \
+	$(BIN)/reachbench run $(SUITES) --profile $(PROFILE) --results '$(RESULTS)' $(if $(JOBS),--jobs $(JOBS)) $(if $(TIME_LIMIT),--time-limit '$(TIME_LIMIT)') || status=$$?; \
+	$(BIN)/reachbench report $(SUITES) --profile $(PROFILE) --results '$(RESULTS)' --out reports/$(PROFILE) $(if $(filter paper,$(PROFILE)),$(REFERENCE_FORM)) || status=$$?; \
 	echo "open reports/$(PROFILE)/index.html"; \
 	exit $$status
 
@@ -50,7 +54,7 @@ replicate: setup
 # pictures: their GIFs would double the report (a quick report with them is 16 MB).
 reference-report: setup
 	$(if $(filter command line,$(origin RESULTS)),,$(error reference-report renders the paper profile's logs: give their directory, make reference-report RESULTS=dir))
-	$(BIN)/reachbench report $(PAPER_SUITES) --profile paper --results '$(RESULTS)' --out reports/paper $(REFERENCE_FORM) --readme README.md
+	$(BIN)/reachbench report $(REFERENCE_SUITES) --profile paper --results '$(RESULTS)' --out reports/paper $(REFERENCE_FORM) --readme README.md
 
 bench: setup
 	$(BIN)/python -m benchmarks
