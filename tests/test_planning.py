@@ -83,8 +83,6 @@ def test_learned_model_env_steps_with_the_model_and_keeps_the_task():
 
 # ---- the tie-break shared by random shooting and MPPI ------------------------------------
 
-import hashlib  # noqa: E402
-
 from harness.planning.mppi import MPPI  # noqa: E402
 from harness.planning.ties import lexicographic_argmin, tie_broken_weights  # noqa: E402
 
@@ -163,12 +161,40 @@ def test_with_every_cost_tied_both_planners_follow_the_distance(planner):
     assert (untied > 0.5 * start).all(), untied
 
 
-# Outputs of the planners before the tie-break existed (commit a939474), on fixed seeds:
-# three closed-loop steps of two envs on a nonlinear model; sha256 of the float32 actions.
+# Actions of the planners before the tie-break existed (commit a939474), on fixed seeds:
+# three closed-loop steps of two envs on a nonlinear model. MPPI's weighted sums round
+# differently on other CPUs (other SIMD kernels), so they are compared to 1e-6, not bit for bit.
 BEFORE_TIE_BREAK = {
-    "rs-sparse": "0780c60d0a8e8eebefe1ffc162498fac", "mppi-sparse": "959184e400aebfe8f312d29694c3bd48",
-    "mppi-prior-sparse": "8a48c185c8a4db274386842abd2048b2", "rs-dense": "c85f12cec52ce8427bd8e6d2bb853eb9",
-    "mppi-dense": "92b5464c0509fad7633ef65fe735c110", "mppi-prior-dense": "317ccca616620afa2de1114b63671687",
+    "rs-sparse": [
+        [[-0.70191658, -0.02689373, 0.97132301, -0.66319716], [-0.59285831, -0.41201115, 0.32941639, -0.78878701]],
+        [[-0.59307981, 0.90193844, 0.50765395, -0.50339329], [-0.66962326, 0.61162269, -0.94160020, 0.17284858]],
+        [[-0.48313379, 0.38182986, -0.03365767, -0.53103411], [0.84300160, -0.13714564, -0.23097003, 0.41044891]],
+    ],
+    "mppi-sparse": [
+        [[-0.05673357, -0.04986983, -0.00817071, 0.04701754], [-0.06213527, -0.06350284, -0.12616795, 0.00246612]],
+        [[0.06690659, -0.06666358, -0.07892251, 0.09001496], [-0.09394268, -0.03458651, 0.03386473, 0.08981096]],
+        [[-0.09221724, 0.03515030, 0.15338334, -0.00422372], [-0.22553235, 0.13065770, -0.01240572, 0.05522591]],
+    ],
+    "mppi-prior-sparse": [
+        [[0.88192666, 0.52277249, -0.94313306, -0.83822703], [-0.02081699, -0.24272519, 0.07724236, 0.09761840]],
+        [[0.92086756, 0.50587320, -0.05779497, -0.52773017], [-0.46789628, -0.06161169, -0.07852983, -0.10333740]],
+        [[0.76324338, 0.52321351, -0.44633362, -0.44334695], [-0.13641265, -0.03741287, -0.44814542, 0.25605527]],
+    ],
+    "rs-dense": [
+        [[0.12534463, 0.27188885, -0.49710059, -0.31862998], [-0.75213611, -0.55220819, 0.20785451, -0.56165922]],
+        [[0.37406111, 0.62463272, -0.03993809, 0.90387130], [-0.03056741, 0.33749914, -0.49529791, -0.73911595]],
+        [[0.82404494, 0.75969017, -0.58398771, -0.55097783], [0.79535580, 0.16698933, -0.66278636, 0.20675766]],
+    ],
+    "mppi-dense": [
+        [[0.13778977, 0.08097897, -0.10054675, 0.07890221], [-0.07059458, -0.07926550, -0.04076571, -0.08340570]],
+        [[0.44855115, 0.02657249, -0.20217164, 0.03076079], [-0.04412663, -0.08846638, -0.01269393, 0.02607955]],
+        [[0.37134618, 0.32639527, -0.04656795, 0.02812230], [-0.17809811, 0.12208901, 0.08853285, -0.01062773]],
+    ],
+    "mppi-prior-dense": [
+        [[0.58409739, 0.35590875, -0.34522429, 0.09846811], [0.01442620, -0.20532759, -0.02851778, 0.09432998]],
+        [[0.75128424, 0.38939109, -0.36951903, -0.19514424], [-0.50179660, -0.12640050, -0.09236491, -0.25368267]],
+        [[0.65222317, 0.28428924, -0.31322145, -0.22233774], [-0.19071488, 0.00084032, -0.35413378, 0.16392675]],
+    ],
 }
 
 
@@ -184,7 +210,7 @@ def _toward_goal(states: torch.Tensor, goals: torch.Tensor) -> torch.Tensor:
 
 
 @pytest.mark.parametrize("name", sorted(BEFORE_TIE_BREAK))
-def test_tie_break_none_computes_exactly_what_the_planners_did_before(name):
+def test_tie_break_none_computes_what_the_planners_did_before(name):
     kind, reward = name.rsplit("-", 1)
     cost = make_goal_cost(ReachTask(reward))
     planner = {
@@ -199,8 +225,7 @@ def test_tie_break_none_computes_exactly_what_the_planners_did_before(name):
     for _ in range(3):
         actions.append(planner.plan(obs, goals))
         obs = _nonlinear(torch.as_tensor(obs), torch.as_tensor(actions[-1])).numpy()
-    digest = hashlib.sha256(np.ascontiguousarray(np.stack(actions), dtype=np.float32).tobytes()).hexdigest()[:32]
-    assert digest == BEFORE_TIE_BREAK[name]
+    np.testing.assert_allclose(np.stack(actions), np.array(BEFORE_TIE_BREAK[name]), rtol=0, atol=1e-6)
 
 
 def test_an_unknown_tie_break_is_refused():
