@@ -103,11 +103,12 @@ def test_a_fail_is_a_setup_difference_only_where_the_suite_names_one(tmp_path):
     assert c3.verdict == "fails" and diagnose(c3).category == "not_reproduced"
 
 
-def _fig3_logs(results: Path, dense_success: float, missing_seed: int | None = None):
+def _fig3_logs(results: Path, dense_success: float, missing_seed: int | None = None, missing_reward: str | None = None):
+    """fig3's runs, without seed `missing_seed` (only of reward `missing_reward`, if given)."""
     suite = load_suite(PAPER / "fig3.yaml")
 
     def make(run):
-        if run.config.seed == missing_seed:
+        if run.config.seed == missing_seed and missing_reward in (None, run.config.env.reward):
             return None
         success = dense_success if run.config.env.reward == "dense" else 0.1
         return [], [evaluation(s, s // 100, success) for s in range(0, 30001, 1000)]
@@ -118,7 +119,7 @@ def _fig3_logs(results: Path, dense_success: float, missing_seed: int | None = N
 
 def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_every_log(tmp_path):
     results, out = tmp_path / "results", tmp_path / "repo" / "reports" / "paper"
-    suite = _fig3_logs(results, dense_success=0.95, missing_seed=4)  # one run per curve stays missing
+    suite = _fig3_logs(results, dense_success=0.95, missing_seed=4, missing_reward="sparse")  # the sparse side's fifth
     readme = tmp_path / "repo" / "README.md"
     readme.parent.mkdir(parents=True)
     readme.write_text(f"# title\n\n{README_START}\nold table\n{README_END}\n\nrest\n")
@@ -127,8 +128,8 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     text = readme.read_text()
     assert "old table" not in text and text.startswith("# title\n") and text.endswith("rest\n")
     row = next(line for line in text.splitlines() if line.startswith("| **C5**"))
-    assert "**holds**" in row and "| 4 |" in row  # 4 seeds per side: the fifth is missing...
-    assert "(runs missing: 2)" in row  # ...and the verdict says so
+    assert "**holds**" in row and "| 5 vs 4 |" in row  # the seeds of each side: sparse misses one...
+    assert "(runs missing: 1)" in row  # ...and the verdict says so
     assert "[fig3-success](reports/paper/figures/fig3-success.png)" in row
     assert (readme.parent / "reports/paper/figures/fig3-success.png").is_file()
     index = (out / "index.md").read_text()
@@ -143,10 +144,10 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
         rows = list(csv.DictReader(stream))
     assert len(rows) == len(suite.runs) == 10
     store = ResultStore(results)
+    missing = [row for row in rows if row["status"] == "missing"]
+    assert [(row["seed"], row["sha256"]) for row in missing] == [("4", "")]
     for row in rows:
-        if row["seed"] == "4":
-            assert row["status"] == "missing" and row["sha256"] == ""
-        else:
+        if row["status"] != "missing":
             log = store.log(row["run_id"])
             assert row["status"] == "done" and row["suites"] == "fig3"
             assert row["sha256"] == hashlib.sha256(log.read_bytes()).hexdigest()
@@ -159,7 +160,7 @@ def test_the_table_reports_a_claim_that_fails_with_its_diagnosis(tmp_path):
     build_report([suite], ResultStore(results), out)
     index = (out / "index.md").read_text()
     row = next(line for line in index.splitlines() if line.startswith("| **C5**"))
-    assert "| **inconclusive** (the paper's result does not reproduce) | P(improvement) 0.50 [0.50, 0.50] | 5 |" in row
+    assert "| **inconclusive** (the paper's result does not reproduce) | P(improvement) 0.50 [0.50, 0.50] | 5 vs 5 |" in row
     assert "why not holds: the paper's result does not reproduce: the estimate sits at the bound" in index
     assert "the estimate sits on the bound: no number of seeds settles it" in index
     assert ".mcap)" in index  # by default the logs are linked

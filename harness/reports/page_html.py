@@ -9,7 +9,7 @@ import html
 from pathlib import Path
 
 from harness.reports.claims import ClaimResult
-from harness.reports.replication import HEADER, ClaimRow, check_interval, claim_rows, claim_seeds, diagnosis_text
+from harness.reports.replication import HEADER, ClaimRow, check_interval, check_seeds, claim_rows, diagnosis_text
 from harness.reports.runs import CurveRuns
 from harness.reports.sections import (
     CURVE_RUNS_HEADER, LOG_MANIFEST, RUNS_HEADER, FigureSection, SuiteSection, claim_notes, picture_note, provenance_lines,
@@ -90,7 +90,7 @@ def _replication(sections: list[SuiteSection]) -> str:
         cells = [
             (f"<b>{_h(r.result.claim.id)}</b> <small>({_h(r.result.claim.section)})</small>", _h(r.result.claim.text),
              f"<span class='{r.result.verdict}'>{r.result.verdict}</span> {_h(diagnosis_text(r))}",
-             _h("; ".join(check_interval(c) for c in r.result.checks)), _h(claim_seeds(r.result)),
+             _h("; ".join(check_interval(c) for c in r.result.checks)), _h("; ".join(check_seeds(c) for c in r.result.checks)),
              _link(f"#fig-{r.result.claim.figure}", r.result.claim.figure) if r.result.claim.figure else "")
             for r in chosen
         ]

@@ -20,7 +20,7 @@ from harness.reports.sections import SuiteSection
 
 README_START = "<!-- replication-table:start -->"
 README_END = "<!-- replication-table:end -->"
-HEADER = ("claim", "what it says", "verdict", "interval (95%, per check)", "seeds", "figure")
+HEADER = ("claim", "what it says", "verdict", "interval (95%, per check)", "seeds (per check)", "figure")
 _PAPER_ID = re.compile(r"^C(\d+)(.*)$")
 
 
@@ -63,11 +63,10 @@ def check_interval(check: CheckResult) -> str:
     return "n/a"
 
 
-def claim_seeds(result: ClaimResult) -> str:
-    counts = sorted({n for check in result.checks for n in check.seeds.values()})
-    if not counts:
-        return "0"
-    return str(counts[0]) if len(counts) == 1 else f"{counts[0]}-{counts[-1]}"
+def check_seeds(check: CheckResult) -> str:
+    """The seeds with a value on each side of a check, in the order of its interval: `5` for
+    one side, `5 vs 3` for a comparison (better side first)."""
+    return " vs ".join(str(n) for n in check.seeds.values()) or "0"
 
 
 def diagnosis_text(row: ClaimRow) -> str:
@@ -100,7 +99,8 @@ def replication_table(sections: list[SuiteSection], link_from: Path) -> str:
             claim = row.result.claim
             cells = (
                 f"**{claim.id}** ({claim.section})", claim.text, f"**{row.result.verdict}** {diagnosis_text(row)}",
-                "; ".join(check_interval(c) for c in row.result.checks), claim_seeds(row.result), link(row.figure),
+                "; ".join(check_interval(c) for c in row.result.checks), "; ".join(check_seeds(c) for c in row.result.checks),
+                link(row.figure),
             )
             lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
         return lines
