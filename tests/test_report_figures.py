@@ -10,6 +10,7 @@ from harness.errors import ReachbenchError
 from harness.reports.curves import aggregate, run_curve
 from harness.reports.data import SuiteData
 from harness.reports.metrics import RunData
+from harness.reports import render
 from harness.reports.render import RAGGED_NOTE
 from harness.reports.report import build_report, build_sections
 from harness.reports.spec import load_declarations
@@ -154,3 +155,30 @@ def test_a_ragged_figure_says_so_in_its_caption(tmp_path):
     captions = {f.figure.id: f.caption for f in sections[0].figures}
     assert captions["ret"] == f"Mean over seeds. {RAGGED_NOTE}"
     assert captions["ret-sparse"] == ""
+
+
+def test_a_panel_without_runs_says_so_instead_of_drawing_an_empty_axis(tmp_path, monkeypatch):
+    figure = {"id": "ret", "title": "Return", "x": "episodes", "y": "return",
+              "panels": [{"title": "dense", "curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "dense"}}]},
+                         {"title": "sparse", "curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "sparse"}}]}]}
+    suite = sweep_suite(tmp_path, [figure])
+    store = ResultStore(tmp_path / "results")
+
+    def make(run):  # the sparse runs are not done yet
+        if run.config.env.reward == "sparse":
+            return None
+        return [episode(i, "random", -50.0 + i, False, length=5) for i in range(10)], [evaluation(0, 0, 0.0)]
+
+    write_suite_logs(suite, store.root, make)
+    saved = {}
+
+    def keep_texts(fig, out_dir, name, formats=("png", "pdf")):
+        saved[name] = {axis.get_title(): ([t.get_text() for t in axis.texts], len(axis.get_xticks())) for axis in fig.axes}
+        return []
+
+    monkeypatch.setattr(render, "_save", keep_texts)
+    build_sections([suite], store, tmp_path / "report")
+    for name in ("ret", "ret-profile"):
+        (dense_texts, dense_ticks), (sparse_texts, sparse_ticks) = saved[name]["dense"], saved[name]["sparse"]
+        assert dense_texts == [] and dense_ticks > 0, name
+        assert sparse_texts == ["no runs yet"] and sparse_ticks == 0, name

@@ -43,14 +43,14 @@ def _legend_note(selected: Selected, drawn: int) -> str:
     return f" (n={drawn})"
 
 
-def _draw_curve(axis: Axes, figure: FigureSpec, curve: CurveSpec, data: SuiteData, rng: np.random.Generator) -> bool:
-    """Draw one curve; returns whether part of it is ragged (drawn dashed)."""
+def _draw_curve(axis: Axes, figure: FigureSpec, curve: CurveSpec, data: SuiteData, rng: np.random.Generator) -> tuple[bool, bool]:
+    """Draw one curve; returns whether it has data and whether part of it is ragged (drawn dashed)."""
     selected = data.select(curve.select)
     series = [run_curve(r.data, figure, curve) for r in selected.found if r.data is not None]
     result = aggregate(series, rng)
     if result is None:
         axis.plot([], [], linestyle="--", label=f"{curve.label} — no runs yet")
-        return False
+        return False, False
     label = curve.label + _legend_note(selected, result.seeds)
     solid = np.where(result.complete, result.mean, np.nan)
     (line,) = axis.plot(result.x, solid, label=label, linewidth=1.6)
@@ -60,18 +60,27 @@ def _draw_curve(axis: Axes, figure: FigureSpec, curve: CurveSpec, data: SuiteDat
         partial = ~result.complete
         dashed = partial | np.concatenate([partial[1:], [False]]) | np.concatenate([[False], partial[:-1]])
         axis.plot(result.x, np.where(dashed, result.mean, np.nan), linestyle="--", linewidth=1.0, color=line.get_color())
-    return result.ragged
+    return True, result.ragged
 
 
-def _draw_sweep(axis: Axes, figure: FigureSpec, curve: CurveSpec, data: SuiteData, rng: np.random.Generator) -> None:
+def _draw_sweep(axis: Axes, figure: FigureSpec, curve: CurveSpec, data: SuiteData, rng: np.random.Generator) -> bool:
+    """Draw one sweep curve; returns whether it has data."""
     selected = data.select(curve.select)
     result = sweep_curve(selected.found, figure, rng)
     if result is None:
         axis.plot([], [], linestyle="--", label=f"{curve.label} — no runs yet")
-        return
+        return False
     note = f" (missing {len(selected.missing)}/{selected.expected} runs)" if selected.missing else f" (n={int(result.seeds.max())})"
     errors = np.vstack([result.mean - result.low, result.high - result.mean])
     axis.errorbar(result.x, result.mean, yerr=errors, marker="o", markersize=4, capsize=3, linewidth=1.4, label=curve.label + note)
+    return True
+
+
+def _mark_empty(axis: Axes) -> None:
+    """A panel none of whose curves has a run yet says so, instead of showing an axis around
+    nothing (matplotlib's default range of an empty axis looks like data near zero)."""
+    axis.text(0.5, 0.5, "no runs yet", transform=axis.transAxes, ha="center", va="center", fontsize=11, color="#777")
+    axis.set_xticks([])
 
 
 def _legend(axis: Axes) -> None:
@@ -106,16 +115,20 @@ def render_figure(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.ra
     fig, axes = _panels(figure)
     ragged = False
     for axis, panel in zip(axes, figure.panels):
+        drawn = False
         for curve in panel.curves:
             if figure.sweep_param is not None:
-                _draw_sweep(axis, figure, curve, data, rng)
+                drawn = _draw_sweep(axis, figure, curve, data, rng) or drawn
             else:
-                ragged = _draw_curve(axis, figure, curve, data, rng) or ragged
+                has_data, curve_ragged = _draw_curve(axis, figure, curve, data, rng)
+                drawn, ragged = drawn or has_data, ragged or curve_ragged
         axis.set_title(panel.title, fontsize=11)
         axis.set_xlabel(figure.x if figure.sweep_param is not None else X_LABELS[figure.x])
         axis.set_xscale(figure.xscale)
         axis.grid(alpha=0.3)
         _legend(axis)
+        if not drawn:
+            _mark_empty(axis)
     if figure.sweep_param is not None:
         axes[0].set_ylabel(figure.metric.describe())
     else:
@@ -132,11 +145,13 @@ def render_profile(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.r
     fig, axes = _panels(figure)
     fig.suptitle(textwrap.fill(f"Performance profile: {figure.title}", width=58 * len(figure.panels)), fontsize=11)
     for axis, panel in zip(axes, figure.panels):
+        drawn = False
         for curve in panel.curves:
             finals = metric_values(data.select(curve.select), FINAL)
             if not len(finals):
                 axis.plot([], [], linestyle="--", label=f"{curve.label} — no runs yet")
                 continue
+            drawn = True
             profile, low, high = performance_profile_ci(finals, PROFILE_TAUS, rng)
             (line,) = axis.step(PROFILE_TAUS, profile, where="post", label=f"{curve.label} (n={len(finals)})")
             axis.fill_between(PROFILE_TAUS, low, high, step="post", color=line.get_color(), alpha=0.15, linewidth=0)
@@ -145,6 +160,8 @@ def render_profile(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.r
         axis.set_ylim(-0.03, 1.03)
         axis.grid(alpha=0.3)
         _legend(axis)
+        if not drawn:
+            _mark_empty(axis)
     axes[0].set_ylabel("fraction of runs with final success > tau")
     return _save(fig, out_dir, f"{figure.id}-profile", formats=("png",))
 
