@@ -65,10 +65,11 @@ def _json(payload: Any) -> bytes:
 
 
 def write_log(results_dir: Path, config: RunConfig, episodes: list[dict[str, Any]], evaluations: list[dict[str, Any]],
-              reachability: bool = True, provenance: dict[str, Any] | None = None) -> Path:
+              reachability: bool = True, provenance: dict[str, Any] | None = None,
+              summary: dict[str, Any] | None = None) -> Path:
     """Write `config`'s finished log into `results_dir` and return its path. `provenance`
-    stands in for what a real run records (git_commit, algorithm_source, ...); by default
-    the log says only that it is synthetic."""
+    and `summary` stand in for what a real run records (git_commit, algorithm_source, ...;
+    wall_seconds, ...); by default the log says only that it is synthetic."""
     if not reachability:
         episodes = [{k: v for k, v in e.items() if k != "reached"} for e in episodes]
         evaluations = [{k: v for k, v in e.items() if k not in ("reached", "reached_rate")} for e in evaluations]
@@ -88,7 +89,7 @@ def write_log(results_dir: Path, config: RunConfig, episodes: list[dict[str, Any
             "run_id": config.run_id, "label": config.label(), "config": config.canonical_json(),
             "seed": str(config.seed), "algorithm": config.algorithm, "provenance": json.dumps({"synthetic": True, **(provenance or {})}),
         })
-        writer.add_metadata(SUMMARY_METADATA, {"episodes": json.dumps(len(episodes))})
+        writer.add_metadata(SUMMARY_METADATA, {k: json.dumps(v) for k, v in {"episodes": len(episodes), **(summary or {})}.items()})
         writer.finish()
     return path
 
