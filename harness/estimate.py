@@ -104,6 +104,13 @@ class CostModel:
                 return self.seconds_per_step[key] * config.budget.max_steps(config.env.horizon)
         return None
 
+    def slowest_rate_seconds(self, config: RunConfig) -> float | None:
+        """A cautious wall time for a run `run_seconds` cannot price: its steps at the slowest
+        rate of any group known (None when nothing is priced)."""
+        if not self.seconds_per_step:
+            return None
+        return max(self.seconds_per_step.values()) * config.budget.max_steps(config.env.horizon)
+
 
 def pack_onto_workers(durations: Iterable[float], workers: int) -> float:
     """Wall time of running `durations` on `workers` parallel workers, longest first, each

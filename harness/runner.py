@@ -133,7 +133,8 @@ def run_suites(
             on_outcome(RunOutcome(run.run_id, run.title, False, 0.0, error=run.broken))
     admit, limit = None, None
     if time_limit is not None:
-        limit = TimeLimit(time_limit, _FreshEstimates(store, to_run))
+        prices = _FreshEstimates(store, to_run)
+        limit = TimeLimit(time_limit, prices, prices.guess)
 
         def admit(task: RunTask) -> bool:
             if limit.admits(task.run_id):
@@ -166,6 +167,12 @@ def run_suites(
             "run family), so the time limit could not hold them back; `run --dry-run --probe` prices them",
             file=out,
         )
+    if limit is not None and limit.guessed:
+        print(
+            f"{name}: {len(limit.guessed)} run(s) of an algorithm no log or probe prices were started on a guess "
+            "(the slowest rate known); `run --dry-run --probe` prices them",
+            file=out,
+        )
     return report
 
 
@@ -178,11 +185,17 @@ class _FreshEstimates:
         self._finished = -1
         self._model = CostModel()
 
-    def __call__(self, run_id: str) -> float | None:
+    def _fresh_model(self) -> CostModel:
         finished = sum(1 for _ in self.store.root.glob(f"*{FINISHED_SUFFIX}"))
         if finished != self._finished:
             self._finished, self._model = finished, CostModel.from_results(self.store.root)
-        return self._model.run_seconds(self.to_run[run_id].config)
+        return self._model
+
+    def __call__(self, run_id: str) -> float | None:
+        return self._fresh_model().run_seconds(self.to_run[run_id].config)
+
+    def guess(self, run_id: str) -> float | None:
+        return self._fresh_model().slowest_rate_seconds(self.to_run[run_id].config)
 
 
 def _suite_progress(to_run: dict[str, SuiteRun], store: ResultStore, executor: Executor) -> SuiteProgress:

@@ -5,6 +5,13 @@ machine that is lent for a fixed time (a scheduler's job, a session) the last ru
 are lost. Under a time limit a run starts only if its estimated wall time fits in what is
 left; a longer one is passed over for a shorter one further down the queue, and every run
 not started stays missing for the next call, which resumes.
+
+A run whose algorithm has no finished log or probe has no estimate. If any other run is
+priced, it is guessed at the slowest rate known (seconds per real step) times its steps: the
+runs nobody has priced yet are, in this field, the expensive ones (a learned model, a
+planner), and the alternative, starting it whatever time is left, once cost two runs of 40
+minutes each started a minute before the limit. Only when nothing at all is priced does a run
+start unpriced.
 """
 
 from __future__ import annotations
@@ -45,27 +52,44 @@ class TimeLimit:
     :param seconds: the limit, counted from construction
     :param estimate: a run's estimated wall time in seconds by run id, None when the cost
         model cannot price it; asked at each start, so it may re-read the calibration
+    :param guess: a cautious wall time for a run `estimate` cannot price (None: nothing to
+        guess from either)
     :param clock: monotonic seconds (a parameter for tests)
     """
 
-    def __init__(self, seconds: float, estimate: Callable[[str], float | None], clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self,
+        seconds: float,
+        estimate: Callable[[str], float | None],
+        guess: Callable[[str], float | None] = lambda run_id: None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.seconds = seconds
         self._estimate = estimate
+        self._guess = guess
         self._clock = clock
         self._deadline = clock() + seconds
         self.unpriced: dict[str, None] = {}  # run ids admitted without an estimate, in order
+        self.guessed: dict[str, None] = {}  # run ids admitted on a guess, in order
 
     def seconds_left(self) -> float:
         return self._deadline - self._clock()
 
     def admits(self, run_id: str) -> bool:
-        """Whether the run may start now. A run the cost model cannot price starts while any
-        time is left (and is named in `unpriced`): without a price nothing says it will not fit."""
+        """Whether the run may start now: its estimate, else its guess (named in `guessed`
+        when admitted), fits in the time left. A run with neither starts while any time is
+        left (and is named in `unpriced`): then nothing says it will not fit."""
         left = self.seconds_left()
         if left <= 0:
             return False
         cost = self._estimate(run_id)
-        if cost is None:
+        if cost is not None:
+            return cost <= left
+        guess = self._guess(run_id)
+        if guess is None:
             self.unpriced[run_id] = None
             return True
-        return cost <= left
+        if guess <= left:
+            self.guessed[run_id] = None
+            return True
+        return False

@@ -3,7 +3,7 @@ import yaml
 
 from harness.cli import TIME_LIMIT_EXIT, main
 from harness.errors import ReachbenchError
-from harness.estimate import write_probe
+from harness.estimate import CostModel, write_probe
 from harness.store import ResultStore
 from harness.suite import load_suite
 from harness.time_limit import TimeLimit, parse_duration
@@ -32,6 +32,27 @@ def test_a_run_is_admitted_while_its_estimate_fits_in_the_time_left():
     assert limit.admits("unpriced") and limit.admits("unpriced") and list(limit.unpriced) == ["unpriced"]
     now[0] = 60.0
     assert not limit.admits("unpriced") and not limit.admits("short")
+
+
+def test_a_run_without_an_estimate_is_admitted_on_its_guess_while_the_guess_fits():
+    now = [0.0]
+    guesses = {"cheap": 30.0, "dear": 500.0, "unknown": None}
+    limit = TimeLimit(60.0, lambda run_id: None, guesses.__getitem__, clock=lambda: now[0])
+    assert limit.admits("cheap") and not limit.admits("dear") and limit.admits("unknown")
+    assert list(limit.guessed) == ["cheap"] and list(limit.unpriced) == ["unknown"]
+    now[0] = 40.0
+    assert not limit.admits("cheap") and limit.admits("unknown")
+
+
+def test_the_guess_is_the_runs_steps_at_the_slowest_rate_known(tmp_path):
+    runs = load_suite(_suite(tmp_path, steps=40)).runs
+    random_run = next(r for r in runs if r.config.algorithm == "random")
+    oracle_run = next(r for r in runs if r.config.algorithm == "oracle")
+    assert CostModel.from_results(tmp_path / "r").slowest_rate_seconds(oracle_run.config) is None
+    write_probe(tmp_path / "r", random_run.config, {"real_steps": 40, "wall_seconds": 400.0})
+    model = CostModel.from_results(tmp_path / "r")
+    assert model.run_seconds(oracle_run.config) is None
+    assert model.slowest_rate_seconds(oracle_run.config) == pytest.approx(400.0)
 
 
 def _suite(tmp_path, steps: int):
@@ -84,8 +105,33 @@ def test_runs_without_an_estimate_start_and_are_counted(tmp_path, capsys):
     assert main(["run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1", "--time-limit", "1h"]) == 0
     out = capsys.readouterr().out
     assert "4 finished, 0 failed" in out
-    # One worker: each family's first run starts unpriced, and its log prices the second seed.
-    assert "2 run(s) started without an estimate (no finished log or probe prices their run family)" in out
+    # One worker: the first run starts unpriced and its log prices its second seed; the other
+    # algorithm's first run is then guessed at that rate, and its log prices its second seed.
+    assert "1 run(s) started without an estimate (no finished log or probe prices their run family)" in out
+    assert "1 run(s) of an algorithm no log or probe prices were started on a guess (the slowest rate known)" in out
+
+
+def test_a_run_whose_guess_does_not_fit_stays_missing(tmp_path, capsys):
+    path = _suite(tmp_path, steps=40)
+    results = tmp_path / "r"
+    runs = load_suite(path).runs
+    random_runs = [r for r in runs if r.config.algorithm == "random"]
+    # Only the random family is priced, at 10 s a step: 400 s a run. The unpriced oracle runs
+    # are guessed at that rate too, so under a 5-minute limit nothing starts.
+    write_probe(results, random_runs[0].config, {"real_steps": 40, "wall_seconds": 400.0})
+    argv = ["run", str(path), "--results", str(results), "--jobs", "1"]
+    assert main([*argv, "--time-limit", "5m"]) == TIME_LIMIT_EXIT
+    out = capsys.readouterr().out
+    store = ResultStore(results)
+    assert [store.status(r.run_id) for r in runs] == ["missing"] * 4
+    assert "4 run(s) not started" in out and "started without an estimate" not in out
+    # With time for one run at the probe's rate, the first random run starts; its log
+    # re-prices random at its real (fast) rate, so the guess for oracle, re-read at the next
+    # start, falls with it: the first oracle run starts on a guess and its log prices the second.
+    assert main([*argv, "--time-limit", "7m"]) == 0
+    out = capsys.readouterr().out
+    assert [store.status(r.run_id) for r in runs] == ["done"] * 4
+    assert "1 run(s) of an algorithm no log or probe prices were started on a guess" in out
 
 
 def test_runs_held_back_make_the_exit_75_even_when_a_run_failed(tmp_path, capsys):
