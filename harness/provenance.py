@@ -1,7 +1,8 @@
-"""What produced a run: package versions, git commit, interpreter and host."""
+"""What produced a run: package versions, git commit, interpreter, host and CPU."""
 
 from __future__ import annotations
 
+import os
 import platform
 import subprocess
 from importlib.metadata import PackageNotFoundError, version
@@ -47,6 +48,35 @@ def git_commit() -> str:
     return head + ("+dirty" if dirty else "")
 
 
+def cpu_model() -> str:
+    """The CPU's model name ('unknown' where the OS does not say)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+#: Environment variables that choose the instruction set of torch's math kernels.
+KERNEL_DISPATCH_VARIABLES = ("MKL_ENABLE_INSTRUCTIONS", "MKL_CBWR", "ONEDNN_MAX_CPU_ISA", "ATEN_CPU_CAPABILITY")
+
+
+def cpu() -> dict[str, object]:
+    """The CPU, the instruction set torch dispatches to on it, and the variables that steer
+    that choice. A seeded run is bit-identical only where these match: on 2026-12-17 a TD3
+    run with its math kernels held to AVX2 (all four variables) instead of AVX512 diverged
+    after 10 episodes on the same machine (docs/replication.md)."""
+    import torch  # here, not at import: `import harness` stays light
+
+    return {
+        "model": cpu_model(),
+        "torch_capability": str(torch.backends.cpu.get_cpu_capability()),
+        "dispatch_variables": {name: os.environ[name] for name in KERNEL_DISPATCH_VARIABLES if name in os.environ},
+    }
+
+
 def provenance() -> dict[str, object]:
     return {
         "versions": package_versions(),
@@ -54,4 +84,5 @@ def provenance() -> dict[str, object]:
         "python": platform.python_version(),
         "platform": platform.platform(),
         "host": platform.node(),
+        "cpu": cpu(),
     }

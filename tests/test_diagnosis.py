@@ -125,7 +125,8 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     readme.write_text(f"# title\n\n{README_START}\nold table\n{README_END}\n\nrest\n")
     # One log records its wall time, as a real run's does (rewritten with the same curve).
     timed = next(r.config for r in suite.runs if r.config.env.reward == "dense")
-    write_log(results, timed, [], [evaluation(s, s // 100, 0.95) for s in range(0, 30001, 1000)], summary={"wall_seconds": 612.5})
+    write_log(results, timed, [], [evaluation(s, s // 100, 0.95) for s in range(0, 30001, 1000)], summary={"wall_seconds": 612.5},
+              provenance={"cpu": {"model": "Some CPU", "torch_capability": "AVX512"}})
     build_report([suite], ResultStore(results), out, link_logs=False, readme=readme)
 
     text = readme.read_text()
@@ -156,7 +157,9 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
             assert row["sha256"] == hashlib.sha256(log.read_bytes()).hexdigest()
             assert int(row["bytes"]) == log.stat().st_size
             assert row["wall_seconds"] == ("612.5" if row["run_id"] == timed.run_id else "")
+            assert row["cpu"] == ("Some CPU" if row["run_id"] == timed.run_id else "")
     assert "Run time: 0.2 h summed over the 1 logs that record it" in index
+    assert "CPUs in the run logs: Some CPU (1 runs), not recorded (8 runs);" in index
 
 
 def test_the_table_reports_a_claim_that_fails_with_its_diagnosis(tmp_path):

@@ -102,7 +102,8 @@ def write_figure_csvs(figure: FigureSpec, data: SuiteData, out_dir: Path) -> lis
             write_curves(figure, data, out_dir / f"{figure.id}-curves.csv")]
 
 
-LOG_COLUMNS = ("run_id", "suites", "run", "algorithm", "env", "seed", "status", "git_commit", "sha256", "bytes", "wall_seconds")
+LOG_COLUMNS = ("run_id", "suites", "run", "algorithm", "env", "seed", "status", "git_commit", "sha256", "bytes", "wall_seconds",
+               "cpu")
 
 
 def file_sha256(path: Path) -> str:
@@ -115,8 +116,9 @@ def file_sha256(path: Path) -> str:
 
 def write_log_manifest(suites: list[SuiteData], store: ResultStore, path: Path) -> Path:
     """One row per run of the suites (a run shared by suites once, naming them all): done runs
-    with their log's git commit, sha256, size and the run's wall time (where the log records
-    it), missing runs with empty cells."""
+    with their log's git commit, sha256, size, the run's wall time and its CPU (where the log
+    records them; a seeded run repeats bit for bit only on the same CPU), missing runs with
+    empty cells."""
     rows: dict[str, list] = {}
     for data in suites:
         for loaded in data.runs:
@@ -131,6 +133,7 @@ def write_log_manifest(suites: list[SuiteData], store: ResultStore, path: Path) 
                 "done" if done else "missing", loaded.provenance.get("git_commit", "") if done else "",
                 file_sha256(log) if done else "", log.stat().st_size if done else "",
                 "" if loaded.wall_seconds is None else f"{loaded.wall_seconds:.1f}",
+                loaded.provenance.get("cpu", {}).get("model", "") if done else "",
             ]
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="", encoding="utf-8") as stream:

@@ -4,6 +4,7 @@ CSV files, runs, pictures and claims; and the lines both pages print about them.
 from __future__ import annotations
 
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -71,8 +72,15 @@ def provenance_lines(sections: list[SuiteSection]) -> list[str]:
         "Versions in the run logs: " + (", ".join(f"{k} {'/'.join(sorted(v))}" for k, v in sorted(versions.items())) or "none") + ".",
         f"{done} of {len(runs)} runs done (a run shared by suites counted once); seeds {', '.join(map(str, seeds)) or 'none'}; "
         f"every run's id, seed, commit and the sha256 of its log: {LOG_MANIFEST}.",
+        _cpus(list(runs.values())),
         _run_time(list(runs.values())),
     ]
+
+
+def _cpus(runs: list[LoadedRun]) -> str:
+    counts = Counter(str(r.provenance.get("cpu", {}).get("model") or "not recorded") for r in runs if r.data is not None)
+    listed = ", ".join(f"{model} ({n} runs)" for model, n in sorted(counts.items())) or "none"
+    return f"CPUs in the run logs: {listed}; a seeded run repeats bit for bit only on the same CPU."
 
 
 def _run_time(runs: list[LoadedRun]) -> str:
