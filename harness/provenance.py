@@ -49,14 +49,21 @@ def git_commit() -> str:
 
 
 def cpu_model() -> str:
-    """The CPU's model name ('unknown' where the OS does not say)."""
+    """The CPU's model name with its family and model numbers (a virtual machine's name is
+    often generic: 'Intel(R) Xeon(R) Processor'); 'unknown' where the OS does not say."""
+    fields: dict[str, str] = {}
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
+            key, _, value = line.partition(":")
+            if not key.strip():
+                break  # the first processor's block is enough
+            fields.setdefault(key.strip(), value.strip())
     except OSError:
         pass
-    return platform.processor() or "unknown"
+    name = fields.get("model name") or platform.processor() or "unknown"
+    if "cpu family" in fields and "model" in fields:
+        name += f" (family {fields['cpu family']}, model {fields['model']})"
+    return name
 
 
 #: Environment variables that choose the instruction set of torch's math kernels.
@@ -66,7 +73,7 @@ KERNEL_DISPATCH_VARIABLES = ("MKL_ENABLE_INSTRUCTIONS", "MKL_CBWR", "ONEDNN_MAX_
 def cpu() -> dict[str, object]:
     """The CPU, the instruction set torch dispatches to on it, and the variables that steer
     that choice. A seeded run is bit-identical only where these match: on 2026-12-17 a TD3
-    run with its math kernels held to AVX2 (all four variables) instead of AVX512 diverged
+    run with MKL's, oneDNN's and torch's own kernels held to AVX2 instead of AVX512 diverged
     after 10 episodes on the same machine (docs/replication.md)."""
     import torch  # here, not at import: `import harness` stays light
 
