@@ -121,7 +121,7 @@ def _run_suites(args: argparse.Namespace) -> int:
     if args.dry_run:
         plans = [plan_suite(suite, store) for suite in suites]
         for plan in plans:
-            _print_status(plan)
+            _print_status(plan, store)
         if args.probe:
             _probe_families(plans, store, workers, args.retry_failed)
         print(_cost_estimate(plans, store, workers, args.retry_failed))
@@ -157,16 +157,22 @@ def _run_suites(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
-def _print_status(plan) -> None:
+def _print_status(plan, store: Any) -> None:
+    """A line per run; a missing run with a live partial log shows as `running` and how far it is."""
     suite = plan.suite
     print(f"{suite.name} ({suite.path}{', profile ' + suite.profile if suite.profile else ''}): {len(suite.runs)} runs")
+    shown: dict[str, str] = {}
     for run in suite.runs:
         config = run.config
         budget = config.budget
         amount = f"{budget.steps} steps" if budget.steps else f"{budget.episodes} episodes"
-        print(f"  {plan.status[run.run_id]:<8} {run.run_id}  {run.title:<24} {config.env.label():<28} seed={config.seed:<3} {amount}")
-    counts = {s: sum(1 for v in plan.status.values() if v == s) for s in ("done", "missing", "failed", "corrupt")}
-    print("  " + ", ".join(f"{n} {s}" for s, n in counts.items() if n or s != "corrupt"))
+        status = plan.status[run.run_id]
+        in_flight = store.in_flight(run.run_id) if status == "missing" else []
+        shown[run.run_id] = "running" if in_flight else status
+        detail = "".join(f"  [{f.describe()}]" for f in in_flight)
+        print(f"  {shown[run.run_id]:<8} {run.run_id}  {run.title:<24} {config.env.label():<28} seed={config.seed:<3} {amount}{detail}")
+    counts = {s: sum(1 for v in shown.values() if v == s) for s in ("done", "running", "missing", "failed", "corrupt")}
+    print("  " + ", ".join(f"{n} {s}" for s, n in counts.items() if n or s not in ("corrupt", "running")))
 
 
 def _missing_configs(plans: list, retry_failed: bool) -> list:
@@ -231,7 +237,7 @@ def cmd_status(args: argparse.Namespace) -> int:
     store = ResultStore(Path(args.results))
     plans = [plan_suite(suite, store) for suite in _load_suites(args)]
     for plan in plans:
-        _print_status(plan)
+        _print_status(plan, store)
     print(_cost_estimate(plans, store, os.cpu_count() or 1))
     return 0
 
@@ -432,9 +438,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(handler=cmd_run)
 
     status = sub.add_parser(
-        "status", help="show per run of the suites: done / missing / failed / corrupt; runs nothing",
+        "status", help="show per run of the suites: done / running / missing / failed / corrupt; runs nothing",
         description="Expand the suites and show each run's status in the results directory: done (a finished "
-        "log), missing, failed (a failure record) or corrupt (a log that is not a whole MCAP file). Runs nothing.",
+        "log), running (a partial log whose process is alive, or on another host: how far it is, from the "
+        "progress file beside it), missing, failed (a failure record) or corrupt (a log that is not a whole MCAP "
+        "file). Runs nothing; a running run counts among those the estimate says are still to do.",
     )
     status.add_argument("suites", nargs="+", metavar="SUITE.yaml")
     status.add_argument("--profile", help="suite profile")

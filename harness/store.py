@@ -12,13 +12,53 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
-from harness.runlog.writer import CORRUPT_SUFFIX, is_complete_log, log_path
+from harness.runlog.writer import (
+    CORRUPT_SUFFIX,
+    PARTIAL_SUFFIX,
+    is_complete_log,
+    log_path,
+    owner_alive,
+    partial_owner,
+    progress_path_for,
+)
 
 # corrupt: a finished log's name on a file that is not a whole MCAP file (a disk or copy
 # accident, since logs are published whole); it is set aside and the run is redone.
 RunStatus = Literal["done", "failed", "missing", "corrupt"]
+
+
+@dataclass(frozen=True)
+class InFlight:
+    """A partial log of a run and what its progress file says (None: the writer predates
+    progress files, or has not written one yet)."""
+
+    pid: int | None
+    host: str
+    alive: bool | None  # None: another host's process, which this host cannot see
+    progress: dict[str, Any] | None
+
+    def describe(self, now: float | None = None) -> str:
+        """`85/300 episodes, last evaluation 40% at step 8000, 12 min in, pid 28315@vm`."""
+        owner = f"pid {self.pid}@{self.host}" + ("" if self.alive is not None else " (another host: not checked)")
+        if self.progress is None:
+            return owner
+        p = self.progress
+        parts = []
+        if p.get("budget_episodes"):
+            parts.append(f"{p.get('episodes', 0)}/{p['budget_episodes']} episodes")
+        if p.get("budget_steps"):
+            parts.append(f"{p.get('real_steps', 0)}/{p['budget_steps']} steps")
+        elif not p.get("budget_episodes"):
+            parts.append(f"{p.get('real_steps', 0)} steps")
+        evaluation = p.get("last_evaluation")
+        if evaluation:
+            parts.append(f"last evaluation {evaluation['success_rate']:.0%} at step {evaluation['step']}")
+        if isinstance(p.get("started_at"), (int, float)):
+            minutes = ((now if now is not None else time.time()) - p["started_at"]) / 60
+            parts.append(f"{minutes:.0f} min in")
+        return ", ".join(parts + [owner])
 
 
 @dataclass(frozen=True)
@@ -38,6 +78,22 @@ class ResultStore:
         if self.failure(run_id).exists():
             return "failed"
         return "missing"
+
+    def in_flight(self, run_id: str) -> list[InFlight]:
+        """The partial logs of a run whose process is alive, or may be (on another host).
+        A run in flight is still `missing` to `status`: a second `run` would compute it too."""
+        found = []
+        for partial in sorted(self.root.glob(f"{run_id}.*{PARTIAL_SUFFIX}")):
+            pid, host = partial_owner(partial, run_id)
+            alive = owner_alive(pid, host)
+            if alive is False:
+                continue
+            try:
+                progress = json.loads(progress_path_for(partial).read_text())
+            except (OSError, ValueError):
+                progress = None
+            found.append(InFlight(pid, host, alive, progress if isinstance(progress, dict) else None))
+        return found
 
     def record_failure(self, run_id: str, label: str, config_json: str, error: str) -> Path:
         path = self.failure(run_id)

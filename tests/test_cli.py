@@ -123,3 +123,31 @@ def test_the_old_out_flag_of_run_and_status_still_works_with_a_warning(capsys, t
     assert len(list(tmp_path.glob("*.mcap"))) == 1
     assert main(["status", "suites/smoke.yaml", "--out", str(tmp_path)]) == 0
     assert "reachbench status --out is deprecated" in capsys.readouterr().err
+
+
+def test_status_shows_a_run_in_flight_with_how_far_it_is(tmp_path, capsys):
+    import json
+    import os
+    import socket
+
+    from harness.suite import load_suite
+
+    suite_path = tmp_path / "s.yaml"
+    suite_path.write_text(
+        "name: s\nalgorithms: [{name: oracle}]\nenv: {horizon: 25}\nseeds: [0, 1, 2]\n"
+        "budget: {episodes: 8}\nevaluation: {every: 50, episodes: 2}\n"
+    )
+    results = tmp_path / "r"
+    results.mkdir()
+    running, crashed, _ = (run.run_id for run in load_suite(suite_path).runs)
+    owner = f"{os.getpid()}@{socket.gethostname()}"
+    (results / f"{running}.{owner}.mcap.partial").write_bytes(b"")
+    (results / f"{running}.{owner}.progress.json").write_text(json.dumps(
+        {"budget_episodes": 8, "budget_steps": None, "episodes": 3, "real_steps": 75, "last_evaluation": None}
+    ))
+    (results / f"{crashed}.999999999@{socket.gethostname()}.mcap.partial").write_bytes(b"")  # no such process
+    assert main(["status", str(suite_path), "--results", str(results)]) == 0
+    out = capsys.readouterr().out
+    assert re.search(rf"running  {running} .* 8 episodes  \[3/8 episodes, pid {owner}\]", out), out
+    assert re.search(rf"missing  {crashed} .* 8 episodes\n", out), out
+    assert "0 done, 1 running, 2 missing, 0 failed" in out

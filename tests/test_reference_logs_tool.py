@@ -39,6 +39,9 @@ def test_saved_logs_come_back_on_a_clone_of_main_alone_and_main_keeps_its_tree(r
     assert tool(repo, "new", str(logs)).returncode == 0
     (logs / "aaaa.mcap").write_bytes(b"log a")
     (logs / "bbbb.mcap.partial").write_bytes(b"still writing")
+    (logs / "bbbb.1@host.progress.json").write_text("{}")
+    # A branch made before progress files has no rule for them in its .gitignore.
+    (logs / ".gitignore").write_text("*.partial\n*.probe-partial\n*.tmp\n")
     tree_before = git(repo, "rev-parse", "HEAD^{tree}")
 
     saved = tool(repo, "save", str(logs), "sitting 1: 1 run")
@@ -55,7 +58,7 @@ def test_saved_logs_come_back_on_a_clone_of_main_alone_and_main_keeps_its_tree(r
     result = tool(clone, "restore", str(restored))
     assert result.returncode == 0, result.stderr
     assert (restored / "aaaa.mcap").read_bytes() == b"log a"
-    assert not (restored / "bbbb.mcap.partial").exists()
+    assert not (restored / "bbbb.mcap.partial").exists() and not (restored / "bbbb.1@host.progress.json").exists()
     assert not (clone / "aaaa.mcap").exists()
 
 

@@ -17,7 +17,9 @@ from harness.config import resolve_run_config
 from harness.protocol import EpisodeRecord
 from harness.run import execute_run
 from harness.runlog.reader import load_results, read_evaluation_episodes, read_run
-from harness.runlog.writer import RunLogWriter, process_alive, remove_stale_partials
+from harness.contract import EvalResult
+from harness.runlog.writer import ProgressFile, RunLogWriter, process_alive, remove_stale_partials
+from harness.store import ResultStore
 
 
 def _config(seed=0):
@@ -108,6 +110,43 @@ def test_an_unfinished_log_never_looks_finished(results_dir):
     assert list(results_dir.iterdir()) == []
 
 
+def test_a_run_in_flight_says_how_far_it_is_and_leaves_nothing_when_it_ends(results_dir, monkeypatch):
+    monkeypatch.setattr(ProgressFile, "MIN_INTERVAL_S", 0.0)
+    config = _config()
+    store = ResultStore(results_dir)
+    writer = RunLogWriter(results_dir, config, {})
+    grip = np.zeros((2, 3), dtype=np.float32)
+    for index, (start, end) in enumerate([(0, 20), (20, 40)]):
+        writer.episode(EpisodeRecord(index, "x", start, end, 20, -20.0, False, False, 0.1, True, grip, grip))
+    (flight,) = store.in_flight(config.run_id)
+    assert (flight.pid, flight.alive) == (os.getpid(), True)
+    assert (flight.progress["episodes"], flight.progress["real_steps"], flight.progress["last_evaluation"]) == (2, 40, None)
+    writer.evaluation(EvalResult(40, 3, 2 / 3, -10.0, 0.04, [True, True, False], 1.0, [True, True, True], []))
+    (flight,) = store.in_flight(config.run_id)
+    assert flight.progress["last_evaluation"] == {"step": 40, "success_rate": 2 / 3}
+    started = flight.progress["started_at"]
+    assert flight.describe(now=started + 600) == f"40/60 steps, last evaluation 67% at step 40, 10 min in, pid {os.getpid()}@{socket.gethostname()}"
+    assert store.status(config.run_id) == "missing"  # a second `run` would compute it too
+    writer.abort()
+    assert store.in_flight(config.run_id) == [] and list(results_dir.iterdir()) == []
+    execute_run(config, results_dir)
+    assert [p.name for p in results_dir.iterdir()] == [f"{config.run_id}.mcap"]
+
+
+def test_progress_is_written_at_most_once_a_second_but_at_every_evaluation(results_dir):
+    config = _config()
+    writer = RunLogWriter(results_dir, config, {})
+    grip = np.zeros((2, 3), dtype=np.float32)
+    for index in range(50):
+        writer.episode(EpisodeRecord(index, "x", index, index + 1, 1, -1.0, False, False, 0.1, True, grip, grip))
+    (flight,) = ResultStore(results_dir).in_flight(config.run_id)
+    assert flight.progress["episodes"] < 50  # fifty episodes in well under a second: not fifty writes
+    writer.evaluation(EvalResult(50, 3, 0.0, -20.0, 0.2, [False] * 3, 0.0, [False] * 3, []))
+    (flight,) = ResultStore(results_dir).in_flight(config.run_id)
+    assert (flight.progress["episodes"], flight.progress["real_steps"]) == (50, 50)
+    writer.abort()
+
+
 def test_loader_combines_runs_into_frames(results_dir):
     for seed in (0, 1):
         execute_run(_config(seed), results_dir)
@@ -128,13 +167,18 @@ def test_a_partial_of_a_killed_but_unreaped_process_is_stale(tmp_path):
         assert Path(f"/proc/{child.pid}/stat").exists(), "the exited child is still a zombie (not reaped)"
         assert not process_alive(child.pid)
         host = socket.gethostname()
-        stale = tmp_path / f"abc.{child.pid}@{host}.mcap.partial"
-        live = tmp_path / f"abc.{os.getpid()}@{host}.mcap.partial"
-        # On a shared filesystem another host's process with that pid may well be alive.
-        elsewhere = tmp_path / f"abc.{child.pid}@another-{host}.mcap.partial"
-        for partial in (stale, live, elsewhere):
-            partial.touch()
+        files = {}
+        for suffix in (".mcap.partial", ".progress.json"):
+            files["stale", suffix] = tmp_path / f"abc.{child.pid}@{host}{suffix}"
+            files["live", suffix] = tmp_path / f"abc.{os.getpid()}@{host}{suffix}"
+            # On a shared filesystem another host's process with that pid may well be alive.
+            files["elsewhere", suffix] = tmp_path / f"abc.{child.pid}@another-{host}{suffix}"
+        for path in files.values():
+            path.write_text("{}")
+        assert {(f.alive, f.pid) for f in ResultStore(tmp_path).in_flight("abc")} == {(None, child.pid), (True, os.getpid())}
         remove_stale_partials(tmp_path, "abc")
-        assert not stale.exists() and live.exists() and elsewhere.exists()
+        assert {key for key, path in files.items() if path.exists()} == {
+            (owner, suffix) for owner in ("live", "elsewhere") for suffix in (".mcap.partial", ".progress.json")
+        }
     finally:
         child.wait()

@@ -59,7 +59,7 @@ new() {
   git -C "$dir" rm -r --quiet --cached .
   git -C "$dir" clean -fdxq
   # A run still writing, or a probe being published, is never a finished log.
-  printf '*.partial\n*.probe-partial\n*.tmp\n' > "$dir/.gitignore"
+  printf '*.partial\n*.probe-partial\n*.progress.json\n*.tmp\n' > "$dir/.gitignore"
   git -C "$dir" add .gitignore
   git -C "$dir" commit --quiet -m "$BRANCH: the reference replication's run logs"
   echo "$dir: a new, empty $BRANCH"
@@ -70,7 +70,8 @@ save() {
   [ "$(git -C "$dir" rev-parse --abbrev-ref HEAD 2>/dev/null)" = "$BRANCH" ] \
     || die "$dir is not a worktree of the branch $BRANCH (restore it first)"
   [ "$(git rev-parse --abbrev-ref HEAD)" = main ] || die "record the logs from a checkout of main"
-  git -C "$dir" add -A
+  # Not in the .gitignore of a branch made before progress files: a running run's progress.
+  git -C "$dir" add -A -- . ':!*.progress.json'
   if ! git -C "$dir" diff --cached --quiet; then
     git -C "$dir" commit --quiet -m "$message"
   fi

@@ -6,6 +6,9 @@ one message per goal.
 
 The file is written as `<run_id>.<pid>@<host>.mcap.partial` and linked to `<run_id>.mcap`
 only when the run finished, so a killed run never leaves a file that looks complete.
+Beside it, `<run_id>.<pid>@<host>.progress.json` says how far the run is (`status` reads
+it): the partial MCAP file cannot, since its messages wait in a compressed chunk that is
+written out only when full.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ if TYPE_CHECKING:
 
 FINISHED_SUFFIX = ".mcap"
 PARTIAL_SUFFIX = ".mcap.partial"
+PROGRESS_SUFFIX = ".progress.json"
 CORRUPT_SUFFIX = ".mcap.corrupt"
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 
@@ -60,13 +64,30 @@ def _process_state(pid: int) -> str | None:
     return stat.rpartition(")")[2].split()[0]
 
 
+def partial_owner(partial: Path, run_id: str) -> tuple[int | None, str]:
+    """The pid (None if the name holds none) and host in the name of a partial or progress file."""
+    suffix = PARTIAL_SUFFIX if partial.name.endswith(PARTIAL_SUFFIX) else PROGRESS_SUFFIX
+    pid, _, host = partial.name[len(run_id) + 1 : -len(suffix)].partition("@")
+    return (int(pid) if pid.isdigit() else None), host
+
+
+def owner_alive(pid: int | None, host: str) -> bool | None:
+    """Whether the process that owns a partial file is alive; None for another host's
+    process, which this host cannot see."""
+    if host not in ("", socket.gethostname()):
+        return None
+    return pid is not None and process_alive(pid)
+
+
 def remove_stale_partials(directory: Path, run_id: str) -> None:
-    """Partial files of this run left by processes of this host that died (SIGKILL, OOM).
-    Another host's partials are left alone: on a shared filesystem its process may be alive."""
-    for partial in directory.glob(f"{run_id}.*{PARTIAL_SUFFIX}"):
-        pid, _, host = partial.name[len(run_id) + 1 : -len(PARTIAL_SUFFIX)].partition("@")
-        if pid.isdigit() and host in ("", socket.gethostname()) and not process_alive(int(pid)):
-            partial.unlink(missing_ok=True)
+    """Partial and progress files of this run left by processes of this host that died
+    (SIGKILL, OOM). Another host's are left alone: on a shared filesystem its process may be
+    alive."""
+    for suffix in (PARTIAL_SUFFIX, PROGRESS_SUFFIX):
+        for path in directory.glob(f"{run_id}.*{suffix}"):
+            pid, host = partial_owner(path, run_id)
+            if pid is not None and owner_alive(pid, host) is False:
+                path.unlink(missing_ok=True)
 
 
 def is_complete_log(path: Path) -> bool:
@@ -110,6 +131,54 @@ def partial_path_for(final: Path) -> Path:
     return final.with_name(f"{final.name.removesuffix(FINISHED_SUFFIX)}.{owner}{PARTIAL_SUFFIX}")
 
 
+def progress_path_for(partial: Path) -> Path:
+    return partial.with_name(partial.name.removesuffix(PARTIAL_SUFFIX) + PROGRESS_SUFFIX)
+
+
+class ProgressFile:
+    """How far a run is, rewritten whole (write, then rename) at most once a second and at
+    every evaluation, so that a reader never sees half a file."""
+
+    MIN_INTERVAL_S = 1.0
+
+    def __init__(self, path: Path, config: RunConfig) -> None:
+        self.path = path
+        self._state: dict[str, Any] = {
+            "run_id": config.run_id,
+            "label": config.label(),
+            "budget_steps": config.budget.steps,
+            "budget_episodes": config.budget.episodes,
+            "started_at": time.time(),
+            "episodes": 0,
+            "real_steps": 0,
+            "last_evaluation": None,
+        }
+        self._written_at = 0.0
+        self._write()
+
+    def episode(self, index: int, real_steps: int) -> None:
+        self._state.update(episodes=index + 1, real_steps=real_steps)
+        if time.monotonic() - self._written_at >= self.MIN_INTERVAL_S:
+            self._write()
+
+    def evaluation(self, step: int, success_rate: float) -> None:
+        self._state["last_evaluation"] = {"step": step, "success_rate": success_rate}
+        self._write()
+
+    def _write(self) -> None:
+        self._state["updated_at"] = time.time()
+        tmp = self.path.with_name(f".{self.path.name}.tmp")
+        try:
+            tmp.write_text(json.dumps(self._state))
+            os.replace(tmp, self.path)
+        except OSError:
+            pass  # progress is for the eye; a full disk or a vanished directory must not end the run
+        self._written_at = time.monotonic()
+
+    def remove(self) -> None:
+        self.path.unlink(missing_ok=True)
+
+
 def _json(payload: Any) -> bytes:
     return json.dumps(payload, separators=(",", ":")).encode()
 
@@ -121,6 +190,7 @@ class RunLogWriter:
         self.final_path.parent.mkdir(parents=True, exist_ok=True)
         remove_stale_partials(self.final_path.parent, config.run_id)
         self._stream = open(self.partial_path, "wb")
+        self._progress = ProgressFile(progress_path_for(self.partial_path), config)
         self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
         self._writer.start(profile="reachbench", library="reachbench")
         self._channels: dict[str, int] = {}
@@ -175,6 +245,7 @@ class RunLogWriter:
                 "goal": record.goal.round(5).tolist(),
             },
         )
+        self._progress.episode(record.index, record.end_step)
 
     def evaluation(self, result: EvalResult) -> None:
         """The evaluation's summary and its Foxglove scene (every goal's grip path), at one
@@ -199,6 +270,7 @@ class RunLogWriter:
         )
         self._add(FOXGLOVE_EVALUATION, evaluation_scene(result, now), now)
         self._last_evaluation = (result, now)
+        self._progress.evaluation(result.step, result.success_rate)
 
     def _evaluation_episodes(self, result: EvalResult, log_time: int) -> None:
         for episode in result.trajectories:
@@ -231,13 +303,16 @@ class RunLogWriter:
         self._stream.flush()
         os.fsync(self._stream.fileno())
         self._stream.close()
-        return publish(self.partial_path, self.final_path)
+        final = publish(self.partial_path, self.final_path)
+        self._progress.remove()
+        return final
 
     def abort(self) -> None:
         """Drop the partial file of a run that raised."""
         if not self._stream.closed:
             self._stream.close()
         self.partial_path.unlink(missing_ok=True)
+        self._progress.remove()
 
 
 class TrainingLog:
