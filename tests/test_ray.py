@@ -16,6 +16,8 @@ import pytest
 import yaml
 
 from harness.cli import main
+from harness.errors import ReachbenchError
+from harness.ray_executor import RayExecutor
 from harness.runlog.reader import read_run
 
 REPO = Path(__file__).resolve().parent.parent
@@ -125,3 +127,17 @@ def test_without_ray_the_flag_says_how_to_install_it(monkeypatch, tmp_path, caps
     assert main(["run", str(REPO / "suites/smoke.yaml"), "--executor", "ray", "--results", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert "needs Ray, which is not installed" in err and "pip install 'reachbench[ray]'" in err
+
+
+def test_the_ray_executor_refuses_to_hold_runs_back_before_it_connects(monkeypatch, tmp_path):
+    # --time-limit is refused at the CLI; a caller of the executor itself gets the same answer.
+    class NoCluster:
+        def init(self, **_):
+            raise AssertionError("connected to a cluster before refusing")
+
+    monkeypatch.setattr("harness.ray_executor._import_ray", lambda: NoCluster())
+    executor = RayExecutor()
+    outcomes = []
+    with pytest.raises(ReachbenchError, match="cannot hold runs back"):
+        executor.run([], tmp_path, outcomes.append, admit=lambda task: True)
+    assert outcomes == [] and list(tmp_path.iterdir()) == []
