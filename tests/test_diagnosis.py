@@ -14,7 +14,7 @@ from harness.reports.diagnosis import diagnose
 from harness.reports.replication import README_END, README_START, update_readme
 from harness.reports.report import build_report
 from harness.reports.spec import CheckSpec, ClaimSpec
-from harness.reports.stats import Interval, seeds_to_settle
+from harness.reports.stats import Interval, effective_seeds, seeds_to_settle
 from harness.reports.synthetic import evaluation, write_log, write_suite_logs
 from harness.store import ResultStore
 from harness.suite import load_suite
@@ -30,6 +30,12 @@ def test_seeds_to_settle_scales_the_interval_as_one_over_root_seeds():
     assert seeds_to_settle(Interval(0.5, 0.2, 0.8), 0.5, 5) == math.inf
     assert seeds_to_settle(Interval(0.9, 0.88, 0.95), 0.5, 5) == 5  # settled already
     assert seeds_to_settle(Interval(0.8, 0.699, 0.95), 0.7, 5) == 6  # never fewer than one more seed
+    assert seeds_to_settle(Interval(0.6, 0.3, 0.65), 0.5, 3.75) == 34  # 33.75, up
+    assert seeds_to_settle(Interval(0.8, 0.699, 0.95), 0.7, 3.75) == 4
+
+
+def test_unequal_sides_count_as_their_harmonic_mean():
+    assert effective_seeds(5, 5) == 5 and effective_seeds(5, 3) == 3.75 and effective_seeds(3, 5) == 3.75
 
 
 def _check(verdict, settle=None, seeds=5, without_value=0):
@@ -87,6 +93,23 @@ def test_an_interval_across_the_bound_says_how_many_seeds_would_settle_it(tmp_pa
     diagnosis = diagnose(result)
     assert diagnosis is not None and diagnosis.category == "too_few_seeds"
     assert diagnosis.seeds_to_settle == int(check.settle_seeds)
+
+
+def test_seeds_to_settle_unequal_sides_starts_from_the_equal_sides_as_wide(tmp_path):
+    # The same runs as above, but DDPG + HER's seeds 3 and 4 missing: 5 vs 3 seeds are as wide
+    # as 3.75 per side, so scaling from 5 per side (the larger side) would ask too many.
+    def make(run):
+        if run.label == "ddpg-her" and run.config.seed >= 3:
+            return None
+        if run.label not in ("td3-her", "ddpg-her"):
+            return None
+        base = 3000 if run.label == "td3-her" else 6000
+        return [], reaching_90_at(base + 1000 * round(jitter(run, 2)))
+
+    check = claim_on(tmp_path, "fig2", "C4", make).checks[0]
+    assert check.seeds == {"better": 5, "worse": 3} and check.ratio.low < 0.6667 < check.ratio.high
+    assert check.settle_seeds == seeds_to_settle(check.ratio, 0.6667, 3.75)
+    assert check.settle_seeds < seeds_to_settle(check.ratio, 0.6667, 5)
 
 
 def test_a_fail_is_a_setup_difference_only_where_the_suite_names_one(tmp_path):

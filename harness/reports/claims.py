@@ -19,6 +19,7 @@ from harness.reports.spec import CheckSpec, ClaimSpec
 from harness.reports.stats import (
     Interval,
     difference_ci,
+    effective_seeds,
     mean_interval,
     probability_of_improvement_ci,
     ratio_ci,
@@ -208,7 +209,7 @@ def _margin_verdict(check: CheckSpec, improvement: Interval, difference: Interva
     return "inconclusive"
 
 
-def _margin_settle(check: CheckSpec, improvement: Interval, difference: Interval, margin: float, seeds: int) -> float:
+def _margin_settle(check: CheckSpec, improvement: Interval, difference: Interval, margin: float, seeds: float) -> float:
     """`seeds_to_settle` of an inconclusive `better` / `not_worse`, toward the verdict its
     estimates point to (see `_margin_verdict`)."""
     if check.relation == "not_worse":
@@ -241,7 +242,7 @@ def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> 
     difference = difference_ci(sign * better, sign * worse, rng)
     reason = f"P(improvement) {improvement.fmt()}, oriented difference {difference.fmt(3)}"
     ratio, settle = None, None
-    per_side = max(len(better), len(worse))
+    per_side = effective_seeds(len(better), len(worse))
     if check.relation == "ratio":
         verdict, ratio_reason, ratio = _ratio_verdict(check, better, worse, rng)
         reason = f"{ratio_reason}; {reason}"

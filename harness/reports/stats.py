@@ -192,11 +192,12 @@ def ratio_ci(
     return Interval(float(x.mean() / y.mean()), float(low), float(high))
 
 
-def seeds_to_settle(interval: Interval, bound: float, seeds: int) -> float:
+def seeds_to_settle(interval: Interval, bound: float, seeds: float) -> float:
     """Seeds (per side) at which an interval around the same estimate would leave `bound`
     out, its width shrinking as 1/sqrt(seeds): ``seeds * (reach / gap)^2``, with `gap` the
     estimate's distance to the bound and `reach` the interval's extent from the estimate
     toward it. inf when the estimate sits on the bound; `seeds` when the bound is out already.
+    `seeds` may be fractional: `effective_seeds` of a comparison with unequal sides.
     A rough guide (a percentile bootstrap over a handful of seeds is itself noisy)."""
     gap = interval.estimate - bound
     if gap == 0 or math.isnan(gap):
@@ -204,4 +205,12 @@ def seeds_to_settle(interval: Interval, bound: float, seeds: int) -> float:
     reach = interval.estimate - interval.low if gap > 0 else interval.high - interval.estimate
     if reach < abs(gap):
         return float(seeds)
-    return float(max(seeds + 1, math.ceil(round(seeds * (reach / abs(gap)) ** 2, 9))))  # round: 0.15 / 0.05 is 3 + 4e-16
+    # round: 0.15 / 0.05 is 3 + 4e-16
+    return float(max(math.floor(seeds) + 1, math.ceil(round(seeds * (reach / abs(gap)) ** 2, 9))))
+
+
+def effective_seeds(better: int, worse: int) -> float:
+    """The seeds per side of an equal comparison as wide as one of `better` vs `worse` seeds:
+    a difference's variance goes as 1/better + 1/worse, so it is their harmonic mean (5 vs 3
+    is as wide as 3.75 vs 3.75, not 5 vs 5)."""
+    return 2 * better * worse / (better + worse)
