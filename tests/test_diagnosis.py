@@ -43,8 +43,8 @@ def _check(verdict, settle=None, seeds=5, without_value=0):
                        without_value=without_value)
 
 
-def _claim(verdict, checks, setup=(), missing=()):
-    spec = ClaimSpec(id="X1", section="t", text="t", checks=[{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}],
+def _claim(verdict, checks, setup=(), missing=(), claim_id="X1"):
+    spec = ClaimSpec(id=claim_id, section="t", text="t", checks=[{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}],
                      setup_differences=list(setup))
     return ClaimResult(spec, verdict, checks, list(missing))
 
@@ -70,6 +70,20 @@ def test_each_way_a_claim_can_fall_short_gets_its_own_diagnosis(claim, category,
     assert (diagnosis.seeds_to_settle if diagnosis else None) == seeds
     if category == "setup_difference":
         assert "50-step episodes" in diagnosis.text
+
+
+@pytest.mark.parametrize(("claim_id", "label", "effect"), [
+    ("C12", "the paper's result does not reproduce", "the effect the paper reports"),
+    ("C11b", "the paper's result does not reproduce", "the effect the paper reports"),
+    ("S1", "the claimed result does not show", "the effect the claim states"),
+    ("X1", "the claimed result does not show", "the effect the claim states"),
+])
+def test_only_the_papers_claims_are_said_not_to_reproduce_the_paper(claim_id, label, effect):
+    at_bound = diagnose(_claim("inconclusive", [_check("inconclusive", math.inf)], claim_id=claim_id))
+    failing = diagnose(_claim("fails", [_check("fails")], claim_id=claim_id))
+    assert at_bound.category == failing.category == "not_reproduced"
+    assert at_bound.label == failing.label == label
+    assert effect in at_bound.text
 
 
 def _c4(tmp_path, td3_at, spread):

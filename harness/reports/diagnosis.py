@@ -9,7 +9,8 @@
 - `setup_difference`: the claim fails and its suite names differences from the paper's
   setup that could change its outcome (`ClaimSpec.setup_differences`);
 - `not_reproduced`: the claim fails with no such difference named, or the two sides are so
-  alike that no practical number of seeds would tell them apart.
+  alike that no practical number of seeds would tell them apart. Its label speaks of the
+  paper's result only for the paper's claims; a claim of the project's own "does not show".
 """
 
 from __future__ import annotations
@@ -39,9 +40,12 @@ class Diagnosis:
     category: Category
     text: str
     seeds_to_settle: int | None = None  # per side, for too_few_seeds
+    of_paper: bool = True  # a claim of the paper's, not one of the project's own
 
     @property
     def label(self) -> str:
+        if self.category == "not_reproduced" and not self.of_paper:
+            return "the claimed result does not show"
         return LABELS[self.category]
 
 
@@ -60,7 +64,8 @@ def diagnose(result: ClaimResult) -> Diagnosis | None:
         waiting = f" ({len(result.missing_runs)} run(s) still missing)" if result.missing_runs else ""
         if result.claim.setup_differences:
             return Diagnosis("setup_difference", f"fails ({failing}){waiting} where the setup differs from the paper's: {_setup(result)}")
-        return Diagnosis("not_reproduced", f"fails ({failing}){waiting} with no difference of setup known to explain it")
+        return Diagnosis("not_reproduced", f"fails ({failing}){waiting} with no difference of setup known to explain it",
+                         of_paper=result.claim.is_paper)
     if result.missing_runs:
         return Diagnosis("incomplete", f"{len(result.missing_runs)} run(s) missing; the verdict waits for them")
     short = [c for c in result.checks if min(c.seeds.values(), default=0) < MIN_SEEDS]
@@ -76,7 +81,8 @@ def diagnose(result: ClaimResult) -> Diagnosis | None:
                          "longer runs, not more seeds, would settle it")
     needed = max(c.settle_seeds or math.inf for c in open_checks)
     if needed > PRACTICAL_SEEDS:
+        effect = "the effect the paper reports" if result.claim.is_paper else "the effect the claim states"
         return Diagnosis("not_reproduced", f"the estimate sits at the bound: more than {PRACTICAL_SEEDS} seeds per side "
-                         "would be needed to settle it, so the effect the paper reports is not visible here")
+                         f"would be needed to settle it, so {effect} is not visible here", of_paper=result.claim.is_paper)
     seeds = int(needed)
     return Diagnosis("too_few_seeds", f"about {seeds} seeds per side would settle it (from the width of its interval)", seeds)

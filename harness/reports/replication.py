@@ -17,11 +17,11 @@ from harness.reports.claims import CheckResult, ClaimResult
 from harness.reports.diagnosis import Diagnosis, diagnose
 from harness.reports.runs import relative_href
 from harness.reports.sections import SuiteSection
+from harness.reports.spec import PAPER_CLAIM_ID
 
 README_START = "<!-- replication-table:start -->"
 README_END = "<!-- replication-table:end -->"
 HEADER = ("claim", "what it says", "verdict", "interval (95%, per check)", "seeds (per check)", "figure")
-_PAPER_ID = re.compile(r"^C(\d+)(.*)$")
 
 
 @dataclass(frozen=True)
@@ -32,11 +32,11 @@ class ClaimRow:
 
     @property
     def is_paper(self) -> bool:
-        return _PAPER_ID.match(self.result.claim.id) is not None
+        return self.result.claim.is_paper
 
 
 def _order(row: ClaimRow) -> tuple[int, int, str]:
-    match = _PAPER_ID.match(row.result.claim.id)
+    match = PAPER_CLAIM_ID.match(row.result.claim.id)
     return (0, int(match.group(1)), match.group(2)) if match else (1, 0, row.result.claim.id)
 
 

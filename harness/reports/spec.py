@@ -6,6 +6,7 @@ whose selection matches no run is an error naming the file and the key path.
 
 from __future__ import annotations
 
+import re
 from typing import Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator, model_validator
@@ -185,6 +186,9 @@ class CheckSpec(BaseModel):
         return {key: value for key, value in pairs.items() if value is not None}
 
 
+PAPER_CLAIM_ID = re.compile(r"^C(\d+)(.*)$")
+
+
 class ClaimSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -198,6 +202,12 @@ class ClaimSpec(BaseModel):
         description="what differs from the paper's setup and could change this claim's outcome; "
         "a verdict that is not `holds` names them (harness.reports.diagnosis)",
     )
+
+    @property
+    def is_paper(self) -> bool:
+        """Whether the claim is the paper's (CLAIMS.md: `C<number>...`) and not one of the
+        project's own (baselines, the PyBullet port, variants beyond the paper)."""
+        return PAPER_CLAIM_ID.match(self.id) is not None
 
 
 class Declarations(BaseModel):
