@@ -180,11 +180,20 @@ def _missing_configs(plans: list, retry_failed: bool) -> list:
     return list({run.run_id: run.config for plan in plans for run in plan.suite.runs if plan.status[run.run_id] in to_run}.values())
 
 
-def _cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = False) -> str:
-    """One line: the estimated wall time of the runs `run` would start (each run id once)."""
+def _cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = False, count_in_flight: bool = False) -> str:
+    """One line: the estimated wall time of the runs `run` would start (each run id once).
+    With `count_in_flight` (for `status`), a run in flight counts only the part it has left;
+    a `run` started beside it would compute it whole, so `--dry-run` counts it whole."""
     from harness.estimate import CostModel, estimate
 
-    return "  " + estimate(_missing_configs(plans, retry_failed), CostModel.from_results(store.root), workers).describe()
+    configs = _missing_configs(plans, retry_failed)
+    done: dict[str, float] = {}
+    if count_in_flight:
+        for config in configs:
+            fractions = [f for f in (flight.fraction_done() for flight in store.in_flight(config.run_id)) if f is not None]
+            if fractions:
+                done[config.run_id] = max(fractions)
+    return "  " + estimate(configs, CostModel.from_results(store.root), workers, done).describe()
 
 
 def _probe_families(plans: list, store: Any, workers: int, retry_failed: bool) -> None:
@@ -238,7 +247,7 @@ def cmd_status(args: argparse.Namespace) -> int:
     plans = [plan_suite(suite, store) for suite in _load_suites(args)]
     for plan in plans:
         _print_status(plan, store)
-    print(_cost_estimate(plans, store, os.cpu_count() or 1))
+    print(_cost_estimate(plans, store, os.cpu_count() or 1, count_in_flight=True))
     return 0
 
 
@@ -442,7 +451,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Expand the suites and show each run's status in the results directory: done (a finished "
         "log), running (a partial log whose process is alive, or on another host: how far it is, from the "
         "progress file beside it), missing, failed (a failure record) or corrupt (a log that is not a whole MCAP "
-        "file). Runs nothing; a running run counts among those the estimate says are still to do.",
+        "file). Runs nothing; the estimate of the time left counts a running run at the part of its budget "
+        "its progress file says is left (whole where no progress file says).",
     )
     status.add_argument("suites", nargs="+", metavar="SUITE.yaml")
     status.add_argument("--profile", help="suite profile")

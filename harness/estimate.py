@@ -20,7 +20,7 @@ import json
 import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable
+from typing import Iterable, Mapping
 
 from mcap.reader import make_reader
 
@@ -131,6 +131,7 @@ class Estimate:
     without_data: tuple[str, ...]
     calibration_logs: int
     probes: int = 0
+    running: int = 0  # runs in flight, counted at the part they have left
 
     def describe(self) -> str:
         if self.runs == 0:
@@ -141,7 +142,8 @@ class Estimate:
                 "on this machine (the estimate is calibrated on finished logs)"
             )
         hours, rest = divmod(int(round(self.wall_seconds)), 3600)
-        text = f"estimated wall time of {self.runs} missing run(s) on {self.workers} worker(s): {hours} h {rest // 60:02d} min"
+        running = f" ({self.running} running, counted at what is left)" if self.running else ""
+        text = f"estimated wall time of {self.runs} missing run(s){running} on {self.workers} worker(s): {hours} h {rest // 60:02d} min"
         probes = f" and {self.probes} probe(s)" if self.probes else ""
         text += f" (from {self.calibration_logs} finished log(s){probes} on this machine"
         if self.without_data:
@@ -149,18 +151,23 @@ class Estimate:
         return text + ")"
 
 
-def estimate(configs: Iterable[RunConfig], model: CostModel, workers: int) -> Estimate:
-    """The wall time of the given (missing) runs; algorithms without calibration are named."""
+def estimate(
+    configs: Iterable[RunConfig], model: CostModel, workers: int, done: Mapping[str, float] | None = None
+) -> Estimate:
+    """The wall time of the given (missing) runs; algorithms without calibration are named.
+    `done` gives, by run id, the part (0-1) of a run in flight that is done: only the rest counts."""
     configs = list(configs)
+    done = done or {}
     durations, unknown = [], set()
     for config in configs:
         seconds = model.run_seconds(config)
         if seconds is None:
             unknown.add(config.algorithm)
         else:
-            durations.append(seconds)
+            durations.append(seconds * (1.0 - min(max(done.get(config.run_id, 0.0), 0.0), 1.0)))
     wall = pack_onto_workers(durations, workers) if durations else 0.0
-    return Estimate(len(configs), wall, workers, tuple(sorted(unknown)), model.calibration_logs, model.probes)
+    running = sum(1 for config in configs if config.run_id in done)
+    return Estimate(len(configs), wall, workers, tuple(sorted(unknown)), model.calibration_logs, model.probes, running)
 
 
 def probe_config(config: RunConfig, steps: int = PROBE_STEPS) -> RunConfig:

@@ -39,6 +39,15 @@ class InFlight:
     alive: bool | None  # None: another host's process, which this host cannot see
     progress: dict[str, Any] | None
 
+    def fraction_done(self) -> float | None:
+        """The part of its budget the run has done (its episodes or steps, as the budget counts),
+        or None when its progress file does not say."""
+        p = self.progress or {}
+        for done, budget in (("episodes", "budget_episodes"), ("real_steps", "budget_steps")):
+            if isinstance(p.get(budget), int) and p[budget] > 0 and isinstance(p.get(done), int):
+                return min(max(p[done] / p[budget], 0.0), 1.0)
+        return None
+
     def describe(self, now: float | None = None) -> str:
         """`85/300 episodes, last evaluation 40% at step 8000, 12 min in, pid 28315@vm`."""
         owner = f"pid {self.pid}@{self.host}" + ("" if self.alive is not None else " (another host: not checked)")

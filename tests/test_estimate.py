@@ -123,3 +123,42 @@ def test_a_run_no_longer_than_a_probe_is_kept_as_its_own_finished_log(tmp_path, 
     assert len(list(results.glob("*.mcap"))) == 1 and not (results / ".probes").exists()
     assert main(["status", str(suite), "--results", str(results)]) == 0
     assert "1 done, 1 missing" in capsys.readouterr().out
+
+
+def test_status_counts_a_run_in_flight_at_the_part_it_has_left(tmp_path, capsys):
+    import os
+    import socket
+
+    from harness.store import InFlight
+    from harness.suite import load_suite
+
+    suite, results = _suite_file(tmp_path, "[{name: oracle}]", "[0, 1]", 400, 0)
+    assert main(["run", str(suite), "--results", str(results), "--jobs", "1", "--quiet"]) == 0
+    model = CostModel.from_results(results)
+    suite.write_text(suite.read_text().replace("seeds: [0, 1]", "seeds: [0, 1, 2, 3]"))
+    flying, waiting = (run for run in load_suite(suite).runs if run.config.seed >= 2)
+    whole = model.run_seconds(flying.config)
+    assert whole is not None and whole > 0
+    part = estimate([flying.config, waiting.config], model, workers=1, done={flying.run_id: 0.75})
+    assert part.wall_seconds == pytest.approx(1.25 * whole) and part.running == 1
+    assert "2 missing run(s) (1 running, counted at what is left) on 1 worker(s)" in part.describe()
+    assert estimate([flying.config], model, 1, {flying.run_id: 3.0}).wall_seconds == 0.0  # capped at done
+    # The fraction comes from what the budget counts; a file that says nothing gives none.
+    assert InFlight(1, "h", True, {"budget_steps": 400, "real_steps": 100}).fraction_done() == 0.25
+    assert InFlight(1, "h", True, {"budget_episodes": 8, "episodes": 6, "real_steps": 1}).fraction_done() == 0.75
+    assert InFlight(1, "h", True, {"budget_steps": None, "real_steps": 5}).fraction_done() is None
+    assert InFlight(1, "h", True, None).fraction_done() is None
+
+    owner = f"{os.getpid()}@{socket.gethostname()}"
+    (results / f"{flying.run_id}.{owner}.mcap.partial").write_bytes(b"")
+    (results / f"{flying.run_id}.{owner}.progress.json").write_text(
+        '{"budget_steps": 400, "budget_episodes": null, "episodes": 12, "real_steps": 300, "last_evaluation": null}'
+    )
+
+    assert main(["status", str(suite), "--results", str(results)]) == 0
+    status = capsys.readouterr().out
+    assert "2 missing run(s) (1 running, counted at what is left)" in status
+    # A `run` beside it would compute the run in flight whole: the dry run counts it whole.
+    assert main(["run", str(suite), "--dry-run", "--results", str(results), "--jobs", str(os.cpu_count() or 1)]) == 0
+    dry = capsys.readouterr().out
+    assert "2 missing run(s) on" in dry and "counted at what is left" not in dry
