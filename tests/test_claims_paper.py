@@ -63,20 +63,26 @@ def test_c4_td3_her_needs_at_most_two_thirds_of_ddpg_hers_steps(tmp_path, td3_at
 # ---------------------------------------------------------------- C6, C7 (fig4)
 
 
-def alternating_episodes(run, td3, mpc, count=400, mpc_length=100, td3_length=100, budget_steps=None):
-    """Alg. 2's alternation: MPC (even) and TD3 (odd) episodes; td3/mpc(k) give the actor's
-    k-th own episode (from 1) as (return, success, goal changes). With `budget_steps`, the run
-    stops there as a real one does: its last episode cut short (not complete)."""
+def alternating_episodes(run, td3, mpc, count=400, mpc_length=100, td3_length=100, budget_steps=None, warmup=2):
+    """Alg. 2's layout: `warmup` random-action episodes (its `warmup_steps`), then MPC and TD3
+    episodes in turn; td3/mpc(k) give the actor's k-th own episode (from 1) as (return,
+    success, goal changes). With `budget_steps`, the run stops there as a real one does: its
+    last episode cut short (not complete)."""
     records, steps = [], 0
     for i in range(count):
-        actor, make, length = ("td3", td3, td3_length) if i % 2 else ("mpc", mpc, mpc_length)
+        if i < warmup:
+            records.append({**episode(i, "random", -50.0, False, length=mpc_length, goal_changes=0, points=2), "complete": True})
+            steps += mpc_length
+            continue
+        j = i - warmup
+        actor, make, length = ("td3", td3, td3_length) if j % 2 else ("mpc", mpc, mpc_length)
         if budget_steps is not None:
             if steps >= budget_steps:
                 break
             length = min(length, budget_steps - steps)
-        ret, success, changes = make(i // 2 + 1)
+        ret, success, changes = make(j // 2 + 1)
         record = episode(i, actor, ret, success, length=length, goal_changes=changes, points=changes + 2)
-        records.append({**record, "complete": length == (td3_length if i % 2 else mpc_length)})
+        records.append({**record, "complete": length == (td3_length if j % 2 else mpc_length)})
         steps += length
     return chained(records), [evaluation(0, 0, 0.0), evaluation(steps, len(records), 1.0)]
 
@@ -101,11 +107,12 @@ def test_c6_the_td3_actor_is_stable_and_beats_mpc_per_goal(tmp_path, td3, verdic
     assert result.verdict == verdict, [c.reason for c in result.checks]
 
 
-def test_c6_needs_the_runs_episodes_100_to_200(tmp_path):
+def test_c6_needs_the_td3_actors_episodes_100_to_199(tmp_path):
     def make(run):
         if run.config.params["task"] != "reach-next":
             return None
-        return alternating_episodes(run, lambda k: (-6.0, True, 0), REACH_NEXT_MPC, count=300, mpc_length=20, td3_length=20)
+        # 2 warm-up episodes, then 148 and 148: the TD3 actor's own episodes stop short of 199.
+        return alternating_episodes(run, lambda k: (-6.0, True, 0), REACH_NEXT_MPC, count=298, mpc_length=20, td3_length=20)
 
     result = claim_on(tmp_path, "fig4", "C6", make)
     assert result.verdict == "inconclusive" and "5 without a value" in result.checks[0].reason

@@ -3,15 +3,16 @@
 # `actor` field separates the MPC actor's reward curve from the TD3 actor's.
 # The budget is in real steps, the same for every task setting: a reach-break MPC episode
 # ends when it reaches the goal, so an episode budget would give reach-break rows fewer
-# real steps (and so less data for T_phi and TD3). 40,000 real steps are 200 while-iterations
-# of 100 + 100 steps under reach-stop and reach-next: each actor gets at least 200 episodes
-# of its own (reach-break's TD3 actor gets more), so "stable after 100 episodes" can be
-# read off the TD3 actor's own episodes 100-200.
+# real steps (and so less data for T_phi and TD3). Of 40,000 real steps, the first 200 are
+# Alg. 2's random warm-up (2 episodes, `warmup_steps`); the rest are 199 while-iterations of
+# 100 + 100 steps under reach-stop and reach-next: each actor gets 199 episodes of its own
+# (reach-break's TD3 actor gets more), so "stable after 100 episodes" is read off the TD3
+# actor's own episodes 100-199.
 name: fig4
 description: >
   MB-MF (Alg. 2 as written: literal virtual transitions, T_phi refit once per iteration)
   task settings reach-break / reach-stop / reach-next, dense reward, 100-step episodes,
-  the same real-step budget for every setting (at least 200 episodes per actor).
+  the same real-step budget for every setting (at least 199 episodes per actor).
 algorithms:
   - name: mbmf-mpc
     label: mbmf
@@ -70,15 +71,15 @@ claims:
       - "the paper gives no MPC horizon, sample count, T_phi size or refit length: the project's defaults (README, Fidelity)"
       - "every task setting gets the same 40,000 real steps, where the paper counts episodes"
     checks:
-      # Stable after 100 episodes: over the TD3 actor's own episodes 100-200 (the figure's x),
+      # Stable after 100 episodes: over the TD3 actor's own episodes 100-199 (the figure's x),
       # its final-step success varies little (std over those episodes at most 0.3).
-      - metric: {name: episode_spread, quantity: success, window: [100, 200], actor: td3}
+      - metric: {name: episode_spread, quantity: success, window: [100, 199], actor: td3}
         select: {label: mbmf, params.task: reach-next}
         at_most: 0.3
       # Higher, per goal: a reach-next MPC episode adds up the returns of several goals (a
       # new goal each time one is reached), so compare the return per goal reached.
-      - metric: {name: return_per_goal, window: [100, 200], actor: td3}
-        worse_metric: {name: return_per_goal, window: [100, 200], actor: mpc}
+      - metric: {name: return_per_goal, window: [100, 199], actor: td3}
+        worse_metric: {name: return_per_goal, window: [100, 199], actor: mpc}
         better: {label: mbmf, params.task: reach-next}
         worse: {label: mbmf, params.task: reach-next}
   - id: C7
