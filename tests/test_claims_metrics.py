@@ -284,6 +284,8 @@ def test_goals_reached_counts_goal_changes_and_final_success():
     frame = pd.DataFrame([moving, episode(1, "mpc", -9.0, False)])
     # -40 over 4 goals; an episode that reached none counts its return against one goal.
     assert compute_metric(RunData(frame, pd.DataFrame(), 0), MetricSpec(name="return_per_goal", window=(1, 2))) == pytest.approx((-10 - 9) / 2)
+    assert compute_metric(RunData(frame, pd.DataFrame(), 0), MetricSpec(name="episode_return", window=(1, 2))) == pytest.approx((-40 - 9) / 2)
+    assert compute_metric(RunData(frame, pd.DataFrame(), 0), MetricSpec(name="episode_return", window=(2, 2))) == pytest.approx(-9)
 
 
 @pytest.mark.parametrize("td3_return, verdict", [(-6.0, "holds"), (-15.0, "fails")])
@@ -297,7 +299,9 @@ def test_return_per_goal_compares_reach_next_episodes_per_goal(tmp_path, td3_ret
     metric = {"name": "return_per_goal", "actor": "td3", "window": [1, 20]}
     check = {"metric": metric, "worse_metric": {**metric, "actor": "mpc"}, "better": {"label": "good"}, "worse": {"label": "good"}}
     assert check_result(tmp_path, check, make).verdict == verdict
-    # On the whole-episode return TD3 wins by construction either way: the artefact this avoids.
+    # On the whole-episode return TD3 wins either way: MPC's episodes add up four goals' returns.
+    # (Per goal has the opposite bias where an actor holds its one goal for the rest of the
+    # episode: the holding counts against that goal. C6 compares episode returns, as Fig. 4a.)
     plain = {"metric": {"name": "final_return", "actor": "td3", "last": 20}, "worse_metric": {"name": "final_return", "actor": "mpc", "last": 20},
              "better": {"label": "good"}, "worse": {"label": "good"}}
     assert check_result(tmp_path, plain, make).verdict == "holds"

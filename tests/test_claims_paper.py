@@ -87,21 +87,27 @@ def alternating_episodes(run, td3, mpc, count=400, mpc_length=100, td3_length=10
     return chained(records), [evaluation(0, 0, 0.0), evaluation(steps, len(records), 1.0)]
 
 
-REACH_NEXT_MPC = lambda k: (-40.0, True, 3)  # noqa: E731  four goals for -40: -10 a goal
+REACH_NEXT_MPC = lambda k: (-40.0, True, 3)  # noqa: E731  four goals in an episode of -40
+# The reference runs' shape (episodes 100-199, 5 seeds): MPC chains 16 goals for -11.5, the
+# TD3 actor holds its one goal for -1.3.
+MEASURED_MPC = lambda k: (-11.5, True, 15)  # noqa: E731
 
 
 @pytest.mark.parametrize(
-    "td3, verdict",
-    [(lambda k: (-6.0, True, 0), "holds"),  # stable, and -6 a goal against MPC's -10
-     (lambda k: (-6.0, k % 2 == 0, 0), "fails"),  # succeeds only every other episode: unstable
-     (lambda k: (-15.0, True, 0), "fails")],  # stable, but -15 a goal: MPC's episodes only looked worse
+    "td3, mpc, verdict",
+    [(lambda k: (-6.0, True, 0), REACH_NEXT_MPC, "holds"),  # stable, -6 an episode against -40
+     (lambda k: (-6.0, k % 2 == 0, 0), REACH_NEXT_MPC, "fails"),  # succeeds every other episode
+     (lambda k: (-50.0, True, 0), REACH_NEXT_MPC, "fails"),  # stable, but -50 is below MPC's -40
+     # Per goal MPC would look better (-0.72 against -1.3); the episode return, which Fig. 4a
+     # plots, says the TD3 actor.
+     (lambda k: (-1.3, True, 0), MEASURED_MPC, "holds")],
 )
-def test_c6_the_td3_actor_is_stable_and_beats_mpc_per_goal(tmp_path, td3, verdict):
+def test_c6_the_td3_actor_is_stable_and_its_episode_return_beats_mpcs(tmp_path, td3, mpc, verdict):
     def make(run):
         if run.config.params["task"] != "reach-next":
             return None
         shift = jitter(run, 0.5)
-        return alternating_episodes(run, lambda k: (td3(k)[0] + shift, *td3(k)[1:]), REACH_NEXT_MPC, mpc_length=20, td3_length=20)
+        return alternating_episodes(run, lambda k: (td3(k)[0] + shift, *td3(k)[1:]), mpc, mpc_length=20, td3_length=20)
 
     result = claim_on(tmp_path, "fig4", "C6", make)
     assert result.verdict == verdict, [c.reason for c in result.checks]

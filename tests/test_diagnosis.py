@@ -13,6 +13,7 @@ from harness.reports.claims import CheckResult, ClaimResult, _margin_settle
 from harness.reports.diagnosis import diagnose
 from harness.reports.replication import README_END, README_START, update_readme
 from harness.reports.report import build_report
+from harness.reports.sections import claim_notes
 from harness.reports.spec import CheckSpec, ClaimSpec
 from harness.reports.stats import Interval, effective_seeds, seeds_to_settle
 from harness.reports.synthetic import evaluation, write_log, write_suite_logs
@@ -43,10 +44,19 @@ def _check(verdict, settle=None, seeds=5, without_value=0):
                        without_value=without_value)
 
 
-def _claim(verdict, checks, setup=(), missing=(), claim_id="X1"):
+def _claim(verdict, checks, setup=(), missing=(), claim_id="X1", caveats=()):
     spec = ClaimSpec(id=claim_id, section="t", text="t", checks=[{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}],
-                     setup_differences=list(setup))
+                     setup_differences=list(setup), caveats=list(caveats))
     return ClaimResult(spec, verdict, checks, list(missing))
+
+
+@pytest.mark.parametrize("verdict", ["holds", "fails"])
+def test_a_claims_caveats_are_printed_whatever_its_verdict(verdict):
+    notes = claim_notes(_claim(verdict, [_check(verdict)], caveats=["the setup tilts it", "so does this"]))
+    assert "caveats: the setup tilts it; so does this" in notes
+    # A caveat is no setup difference: it never becomes the reason a claim fails.
+    assert not any(n.startswith("why not holds: a difference of setup") for n in notes)
+    assert claim_notes(_claim(verdict, [_check(verdict)])) == ([] if verdict == "holds" else [n for n in notes if n.startswith("why")])
 
 
 @pytest.mark.parametrize(("claim", "category", "seeds"), [

@@ -23,6 +23,7 @@ WINDOW_METRICS: dict[str, tuple[EpisodeQuantity, ...]] = {
     "episode_spread": ("return", "success", "reached", "normalised_return", "return_per_goal"),
     "episode_success_rate": ("success",),
     "episode_reached_rate": ("reached",),
+    "episode_return": ("return",),
     "return_per_goal": ("return_per_goal",),
 }
 
@@ -42,6 +43,7 @@ MetricName = Literal[
     "episode_spread",
     "episode_success_rate",
     "episode_reached_rate",
+    "episode_return",
     "return_per_goal",
     "param_to_reach",
 ]
@@ -90,7 +92,10 @@ class MetricSpec(BaseModel):
             "episode that reached none counts its return against one goal). Each metric allows only "
             "some: return_variability return; success_variability success (default) or reached; "
             "normalised_return_variability normalised_return; episode_spread any (default return); "
-            "episode_success_rate success; episode_reached_rate reached; return_per_goal return_per_goal"
+            "episode_success_rate success; episode_reached_rate reached; episode_return return; "
+            "return_per_goal return_per_goal. return_per_goal charges the steps after an episode's last "
+            "goal change to its last goal: an actor that reaches one goal and holds it for the rest of "
+            "the episode pays for the holding, one that chains goals does not"
         ),
     )
     param: str | None = Field(default=None, description="param_to_reach: the swept param (without 'params.')")
@@ -299,6 +304,7 @@ METRICS: dict[str, tuple[Callable[[RunData, MetricSpec], float], bool]] = {
     "episode_spread": (_spread, False),
     "episode_success_rate": (_window_mean, True),
     "episode_reached_rate": (_window_mean, True),
+    "episode_return": (_window_mean, True),
     "return_per_goal": (_window_mean, True),
     "param_to_reach": (_not_per_run, False),
 }

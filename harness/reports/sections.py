@@ -92,13 +92,16 @@ def _run_time(runs: list[LoadedRun]) -> str:
 
 
 def claim_notes(result: ClaimResult) -> list[str]:
-    """Why a claim that does not hold does not, and the setup differences its suite names."""
+    """Why a claim that does not hold does not, and the setup differences and caveats its
+    suite names."""
     notes = []
     diagnosis = diagnose(result)
     if diagnosis is not None:
         notes.append(f"why not holds: {diagnosis.label}: {diagnosis.text}")
     if result.claim.setup_differences:
         notes.append("setup differences from the paper: " + "; ".join(result.claim.setup_differences))
+    if result.claim.caveats:
+        notes.append("caveats: " + "; ".join(result.claim.caveats))
     return notes
 
 

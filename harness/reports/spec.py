@@ -202,6 +202,11 @@ class ClaimSpec(BaseModel):
         description="what differs from the paper's setup and could change this claim's outcome; "
         "a verdict that is not `holds` names them (harness.reports.diagnosis)",
     )
+    caveats: list[str] = Field(
+        default_factory=list,
+        description="what the checks cannot tell apart, whatever the verdict (e.g. a comparison the "
+        "paper's own setup tilts); the report prints them beside the claim",
+    )
 
     @property
     def is_paper(self) -> bool:

@@ -70,16 +70,21 @@ claims:
     setup_differences:
       - "the paper gives no MPC horizon, sample count, T_phi size or refit length: the project's defaults (README, Fidelity)"
       - "every task setting gets the same 40,000 real steps, where the paper counts episodes"
+    caveats:
+      - "a reach-next MPC episode chains goals (a new one each time one is reached), so its return adds up several approaches where the TD3 actor's adds up one approach and its holding: 'higher' is the paper's comparison of episode returns (Fig. 4a), which this setup tilts towards the TD3 actor; per goal tilts the other way (the holding counts against the TD3 actor's one goal)"
     checks:
       # Stable after 100 episodes: over the TD3 actor's own episodes 100-199 (the figure's x),
       # its final-step success varies little (std over those episodes at most 0.3).
       - metric: {name: episode_spread, quantity: success, window: [100, 199], actor: td3}
         select: {label: mbmf, params.task: reach-next}
         at_most: 0.3
-      # Higher, per goal: a reach-next MPC episode adds up the returns of several goals (a
-      # new goal each time one is reached), so compare the return per goal reached.
-      - metric: {name: return_per_goal, window: [100, 199], actor: td3}
-        worse_metric: {name: return_per_goal, window: [100, 199], actor: mpc}
+      # Higher: the episode return, the quantity Fig. 4a plots for both actors. A reach-next
+      # MPC episode chains goals (about 16 in our runs), so its return adds up 16 approaches
+      # where the TD3 actor's adds up one approach and its holding: the paper's comparison is
+      # that one. Return per goal is no fairer: it charges the TD3 actor's single goal with its
+      # ~96 steps of holding and each MPC goal with ~6 steps, so it favours MPC by construction.
+      - metric: {name: episode_return, window: [100, 199], actor: td3}
+        worse_metric: {name: episode_return, window: [100, 199], actor: mpc}
         better: {label: mbmf, params.task: reach-next}
         worse: {label: mbmf, params.task: reach-next}
   - id: C7
