@@ -1,4 +1,5 @@
 import argparse
+import os
 import re
 import subprocess
 import sys
@@ -151,3 +152,14 @@ def test_status_shows_a_run_in_flight_with_how_far_it_is(tmp_path, capsys):
     assert re.search(rf"running  {running} .* 8 episodes  \[3/8 episodes, pid {owner}\]", out), out
     assert re.search(rf"missing  {crashed} .* 8 episodes\n", out), out
     assert "0 done, 1 running, 2 missing, 0 failed" in out
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly(tmp_path):
+    # `reachbench status | head -1`: the pipe closes while status is still printing.
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    proc = subprocess.run([sys.executable, "-m", "harness.cli", "status", "suites/smoke.yaml", "--results", str(tmp_path)],
+                          stdout=write_end, stderr=subprocess.PIPE, text=True, timeout=120)
+    os.close(write_end)
+    assert proc.returncode == 141
+    assert proc.stderr == ""
