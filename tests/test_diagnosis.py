@@ -9,12 +9,13 @@ from pathlib import Path
 import pytest
 
 from harness.errors import ReachbenchError
-from harness.reports.claims import CheckResult, ClaimResult, _margin_settle
+from harness.reports.claims import CheckResult, ClaimResult, _margin_settle, evaluate_claim
+from harness.reports.data import SuiteData
 from harness.reports.diagnosis import diagnose
 from harness.reports.replication import README_END, README_START, update_readme
 from harness.reports.report import build_report
 from harness.reports.sections import claim_notes
-from harness.reports.spec import CheckSpec, ClaimSpec
+from harness.reports.spec import CheckSpec, ClaimSpec, load_declarations
 from harness.reports.stats import Interval, effective_seeds, seeds_to_settle
 from harness.reports.synthetic import evaluation, write_log, write_suite_logs
 from harness.store import ResultStore
@@ -179,8 +180,8 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     text = readme.read_text()
     assert "old table" not in text and text.startswith("# title\n") and text.endswith("rest\n")
     row = next(line for line in text.splitlines() if line.startswith("| **C5**"))
-    assert "**holds**" in row and "| 5 vs 4 |" in row  # the seeds of each side: sparse misses one...
-    assert "(runs missing: 1)" in row  # ...and the verdict says so
+    assert "| 5 vs 4 |" in row  # the seeds of each side: sparse misses one...
+    assert "**inconclusive** (runs missing: 1)" in row  # ...so it cannot hold, and says why
     assert "[fig3-success](reports/paper/figures/fig3-success.png)" in row
     assert (readme.parent / "reports/paper/figures/fig3-success.png").is_file()
     index = (out / "index.md").read_text()
@@ -247,3 +248,25 @@ def test_an_open_comparison_settles_toward_the_verdict_its_estimates_point_to():
     not_worse = _comparison_spec(relation="not_worse", margin=0.1)
     # not_worse holds when the difference's low end is above -margin: 5 * (0.2 / 0.05)^2 = 80.
     assert _margin_settle(not_worse, Interval(0.5, 0.3, 0.9), Interval(-0.05, -0.25, 0.1), 0.1, 5) == 80
+
+
+@pytest.mark.parametrize(("dense_success", "missing_seed", "verdict", "category"), [
+    (0.95, None, "holds", None),
+    # Every check holds on the runs there are, but a hold must rest on all of them.
+    (0.95, 4, "inconclusive", "incomplete"),
+    # A fail stands with runs missing, and names them.
+    (0.02, None, "fails", "not_reproduced"),
+    (0.02, 4, "fails", "not_reproduced"),
+])
+def test_a_claim_with_runs_missing_never_holds_but_may_fail(tmp_path, dense_success, missing_seed, verdict, category):
+    suite = _fig3_logs(tmp_path / "results", dense_success, missing_seed=missing_seed, missing_reward="sparse")
+    claim = next(c for c in load_declarations(suite).claims if c.id == "C5")
+    result = evaluate_claim(claim, SuiteData(suite, ResultStore(tmp_path / "results")))
+    assert result.verdict == verdict and len(result.missing_runs) == (missing_seed is not None)
+    assert all(c.verdict == verdict for c in result.checks) or verdict == "inconclusive"
+    diagnosis = diagnose(result)
+    assert (diagnosis.category if diagnosis else None) == category
+    if category == "incomplete":
+        assert diagnosis.text == "1 run(s) missing; the verdict waits for them; every check holds on the runs there are"
+    if verdict == "fails" and missing_seed is not None:
+        assert "(1 run(s) still missing)" in diagnosis.text

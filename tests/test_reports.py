@@ -46,7 +46,7 @@ CLAIMS = [
     {"id": "K2", "section": "t", "text": "random beats oracle", "figure": "succ",
      "checks": [{"metric": "final_eval_success", "better": {"algorithm": "random"}, "worse": {"algorithm": "oracle"}}]},
     {"id": "K3", "section": "t", "text": "random stays under 10%",
-     "checks": [{"metric": "final_eval_success", "select": {"algorithm": "random"}, "at_most": 0.1}]},
+     "checks": [{"metric": "final_eval_success", "select": {"algorithm": "random", "env.reward": "sparse"}, "at_most": 0.1}]},
     {"id": "K4", "section": "t", "text": "one seed only",
      "checks": [{"metric": "final_eval_success", "select": {"algorithm": "oracle", "seed": 0, "env.reward": "dense"}, "at_least": 0.9}]},
 ]
@@ -83,11 +83,12 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
             assert (out / "figures" / f"{figure}.{suffix}").stat().st_size > 1000
     markdown = (out / "index.md").read_text()
     html = (out / "index.html").read_text()
-    assert "**K1** (t) — *oracle beats random* → **HOLDS**" in markdown
+    # K1's worse side lacks the dropped run: it cannot hold until that run is back.
+    assert "**K1** (t) — *oracle beats random* → **INCONCLUSIVE**" in markdown and "why not holds: runs missing" in markdown
     assert "**K2** (t) — *random beats oracle* → **FAILS**" in markdown
     assert "**K3** (t) — *random stays under 10%* → **HOLDS**" in markdown
     assert "**K4** (t) — *one seed only* → **INCONCLUSIVE**" in markdown and "needs >= 2 seeds" in markdown
-    assert "Claims: 2 holds, 1 fails, 1 inconclusive." in markdown
+    assert "Claims: 1 holds, 1 fails, 2 inconclusive." in markdown
     assert f"missing runs: {dropped.run_id}" in markdown and dropped.run_id in html
     assert "Runs: 11 of 12 done." in markdown
     assert "stable-baselines3 2.9.2" in markdown and "git commit" in markdown

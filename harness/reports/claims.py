@@ -286,9 +286,12 @@ def evaluate_check(check: CheckSpec, data: SuiteData, rng: np.random.Generator) 
 
 
 def evaluate_claim(claim: ClaimSpec, data: SuiteData) -> ClaimResult:
+    """Every check must hold for the claim to hold, and one that fails makes it fail. A claim
+    with runs missing does not hold, whatever its checks say: the burden of proof is the
+    claim's, and a run goes missing by crashing or running out of time, so the runs left are
+    no random sample of the protocol's seeds. A fail is reported with its missing runs named."""
     checks = [evaluate_check(check, data, check_rng(claim.id, k)) for k, check in enumerate(claim.checks)]
     verdicts = {c.verdict for c in checks}
-    verdict: Verdict = "fails" if "fails" in verdicts else "holds" if verdicts == {"holds"} else "inconclusive"
     missing = sorted(
         {
             f"{run.run_id} ({run.title}, seed {run.config.seed})"
@@ -297,4 +300,5 @@ def evaluate_claim(claim: ClaimSpec, data: SuiteData) -> ClaimResult:
             for run in data.select(selection).missing
         }
     )
+    verdict: Verdict = "fails" if "fails" in verdicts else "holds" if verdicts == {"holds"} and not missing else "inconclusive"
     return ClaimResult(claim, verdict, checks, missing)

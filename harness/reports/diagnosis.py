@@ -1,6 +1,7 @@
 """Why a claim does not hold: which of the things a replication can tell apart it is.
 
-- `incomplete`: runs are missing, so the verdict waits for them;
+- `incomplete`: runs are missing, so the verdict waits for them (a claim with runs missing
+  never holds, see `evaluate_claim`);
 - `too_few_seeds`: an interval spans the claim's bound; about how many seeds per side would
   settle it follows from the interval's width (`CheckResult.settle_seeds`);
 - `too_short`: seeds that never reached the level within the budget keep it open (their
@@ -67,7 +68,8 @@ def diagnose(result: ClaimResult) -> Diagnosis | None:
         return Diagnosis("not_reproduced", f"fails ({failing}){waiting} with no difference of setup known to explain it",
                          of_paper=result.claim.is_paper)
     if result.missing_runs:
-        return Diagnosis("incomplete", f"{len(result.missing_runs)} run(s) missing; the verdict waits for them")
+        so_far = "; every check holds on the runs there are" if all(c.verdict == "holds" for c in result.checks) else ""
+        return Diagnosis("incomplete", f"{len(result.missing_runs)} run(s) missing; the verdict waits for them{so_far}")
     short = [c for c in result.checks if min(c.seeds.values(), default=0) < MIN_SEEDS]
     if any(c.without_value for c in short):
         return Diagnosis("too_short", f"fewer than {MIN_SEEDS} seeds on a side have a value: runs too short for the "

@@ -71,9 +71,9 @@ def check_seeds(check: CheckResult) -> str:
 
 def diagnosis_text(row: ClaimRow) -> str:
     """`(label)`, `(label: about N seeds per side would settle it)` or `(runs missing: N)` beside a
-    verdict; empty for a claim that holds on all its runs."""
-    if row.diagnosis is None:  # it holds, on the runs there are so far
-        return f"(runs missing: {len(row.result.missing_runs)})" if row.result.missing_runs else ""
+    verdict; empty for a claim that holds (on all its runs: one with runs missing never holds)."""
+    if row.diagnosis is None:
+        return ""
     detail = ""
     if row.diagnosis.seeds_to_settle:
         detail = f": about {row.diagnosis.seeds_to_settle} seeds per side would settle it"
