@@ -144,6 +144,14 @@ class CheckSpec(BaseModel):
     select: Selection | None = None
     at_least: float | None = None
     at_most: float | None = None
+    primary: bool = Field(
+        default=False,
+        description=(
+            "the claim's pre-registered primary endpoint: only primary checks decide the verdict (several "
+            "primary checks are one endpoint, all must hold: an intersection-union test); the others are "
+            "secondary evidence, printed. A claim that flags none has all its checks primary"
+        ),
+    )
 
     _metric = field_validator("metric", "worse_metric", mode="before")(classmethod(lambda cls, v: _metric_from_name(v)))
 
@@ -187,6 +195,18 @@ class CheckSpec(BaseModel):
 
 
 PAPER_CLAIM_ID = re.compile(r"^C(\d+)(.*)$")
+#: A claim of the paper's own results: `C<number>` with no suffix (CLAIMS.md); a suffixed id
+#: (C11b, C13s) is one of the project's readings of it.
+PAPER_RESULT_ID = re.compile(r"^C\d+$")
+
+Family = Literal["paper", "proposals", "project"]
+#: The families in the order reports print them, with their headings. Holm's correction
+#: runs within each family, never across.
+FAMILIES: dict[str, str] = {
+    "paper": "The paper's results",
+    "proposals": "The paper's proposals (Alg. 3, never run in the paper)",
+    "project": "The project's own claims (beyond the paper)",
+}
 
 
 class ClaimSpec(BaseModel):
@@ -207,12 +227,35 @@ class ClaimSpec(BaseModel):
         description="what the checks cannot tell apart, whatever the verdict (e.g. a comparison the "
         "paper's own setup tilts); the report prints them beside the claim",
     )
+    family: Family | None = Field(
+        default=None,
+        description=(
+            "the multiplicity family (Holm's correction runs within it): paper (the paper's results), "
+            "proposals (what the paper proposed and never ran), project (the project's own claims and "
+            "readings). Default: paper for an id C<number>, project for any other"
+        ),
+    )
+    rationale: str = Field(
+        default="",
+        description="why the primary endpoint is the most faithful reading of the paper's sentence and figure",
+    )
+
+    @property
+    def family_name(self) -> Family:
+        if self.family is not None:
+            return self.family
+        return "paper" if PAPER_RESULT_ID.match(self.id) else "project"
 
     @property
     def is_paper(self) -> bool:
-        """Whether the claim is the paper's (CLAIMS.md: `C<number>...`) and not one of the
-        project's own (baselines, the PyBullet port, variants beyond the paper)."""
-        return PAPER_CLAIM_ID.match(self.id) is not None
+        """Whether the claim is one of the paper's (its results or its proposals) and not one of
+        the project's own (baselines, the PyBullet port, variants beyond the paper, readings)."""
+        return self.family_name != "project"
+
+    def primary_checks(self) -> list[int]:
+        """Indices of the checks that decide the verdict."""
+        flagged = [k for k, check in enumerate(self.checks) if check.primary]
+        return flagged or list(range(len(self.checks)))
 
 
 class Declarations(BaseModel):

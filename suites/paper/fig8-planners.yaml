@@ -16,21 +16,22 @@ algorithms:
   - name: planner-bench
     label: mppi-zero-prior
     params: {planner: mppi, prior: zero, data_steps: 2000, model_hidden: [128, 128], model_steps: 2000}
-    axes: {samples: [16, 64, 256, 1024, 4096]}
+    axes: {samples: [1, 2, 4, 8, 16, 64, 256, 1024, 4096]}
   - name: planner-bench
     label: random-shooting
     params: {planner: random-shooting, data_steps: 2000, model_hidden: [128, 128], model_steps: 2000}
-    axes: {samples: [16, 64, 256, 1024, 4096]}
+    axes: {samples: [1, 2, 4, 8, 16, 64, 256, 1024, 4096]}
   - name: planner-bench
     label: mppi-td3-prior
     params: {planner: mppi, prior: td3, data_steps: 2000, model_hidden: [128, 128], model_steps: 2000,
              td3_updates: 2000, net_arch: [64, 64], batch_size: 128}
-    axes: {samples: [16, 64, 256, 1024, 4096]}
+    axes: {samples: [1, 2, 4, 8, 16, 64, 256, 1024, 4096]}
 env: {reward: sparse, goal: random, horizon: 50}
 seeds: [0, 1, 2]
 # budget.steps must equal data_steps: the run's only real steps are the random data.
 budget: {steps: 2000}
-evaluation: {every: 0, episodes: 20}
+# 100 goals: a rate then moves in steps of 0.01, and the return separates the arms.
+evaluation: {every: 0, episodes: 100}
 profiles:
   # About a minute for all 15 runs: one seed, a tiny T_phi and TD3, a 5-step plan, 5 goals.
   # (Profiles cannot narrow a param axis, so every sample count runs, cheaply.)
