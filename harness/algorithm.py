@@ -12,7 +12,7 @@ from abc import ABC, abstractmethod
 from typing import Any, ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, SerializerFunctionWrapHandler, model_serializer
 
 # `Observation` is re-exported: plugins import it from here.
 from harness.contract import AlgorithmLog, Observation, RealEnv
@@ -21,9 +21,46 @@ __all__ = ["Algorithm", "AlgorithmConfig", "Observation"]
 
 
 class AlgorithmConfig(BaseModel):
-    """Base of every algorithm's typed config: unknown keys are errors, values are frozen."""
+    """Base of every algorithm's typed config: unknown keys are errors, values are frozen.
+
+    A run id hashes the config's full dump, so a field added to a config that already has
+    logged runs would change every one of their ids. Such a field is named in `added_fields`
+    of the class that declares it: at its default it is left out of the dump (the run is
+    the one of before the field existed); at any other value it is part of the run.
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+    #: This class's own added fields; those of its base classes are added to them.
+    added_fields: ClassVar[tuple[str, ...]] = ()
+
+    @classmethod
+    def __pydantic_init_subclass__(cls, **kwargs: Any) -> None:
+        super().__pydantic_init_subclass__(**kwargs)
+        for name in cls.__dict__.get("added_fields", ()):
+            field = cls.model_fields.get(name)
+            if field is None or field.is_required():
+                raise TypeError(f"{cls.__name__}.added_fields: '{name}' is not a field with a default")
+
+    @classmethod
+    def omitted_at_default(cls) -> dict[str, Any]:
+        """Every added field of this class and its bases, with the default it is omitted at:
+        the one of the class that added it (a subclass with another default dumps its own,
+        since the runs of before the field had the old value)."""
+        omitted: dict[str, Any] = {}
+        for klass in reversed(cls.__mro__):
+            for name in klass.__dict__.get("added_fields", ()):
+                omitted.setdefault(name, klass.model_fields[name].get_default(call_default_factory=True))
+        return dict(sorted(omitted.items()))
+
+    @model_serializer(mode="wrap")
+    def _omit_added_fields_at_default(self, handler: SerializerFunctionWrapHandler) -> Any:
+        data = handler(self)
+        if isinstance(data, dict):
+            for name, default in self.omitted_at_default().items():
+                if getattr(self, name) == default:
+                    data.pop(name, None)
+        return data
 
 
 class Algorithm(ABC):

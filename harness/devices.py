@@ -10,9 +10,9 @@ torch is imported only inside the functions: the CLI and the config layer load w
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Literal, get_args
+from typing import TYPE_CHECKING, ClassVar, Literal, get_args
 
-from pydantic import Field, SerializationInfo, SerializerFunctionWrapHandler, model_serializer
+from pydantic import Field
 
 from harness.algorithm import AlgorithmConfig
 from harness.errors import ReachbenchError
@@ -56,16 +56,11 @@ def resolve(device: str, key: str = "params.device") -> "torch.device":
 class DeviceConfig(AlgorithmConfig):
     """The `device` field of every algorithm config that owns a network (mixed in once)."""
 
+    # A cpu config dumps exactly as before `device` existed; cuda/auto are part of the run.
+    added_fields: ClassVar[tuple[str, ...]] = ("device",)
+
     device: Device = Field(
         default=DEFAULT_DEVICE,
         description="where the networks, models and planners run: cpu, cuda, or auto (cuda if available); cpu keeps the run ids of before",
     )
 
-    @model_serializer(mode="wrap")
-    def _omit_default_device(self, handler: SerializerFunctionWrapHandler, info: SerializationInfo) -> Any:
-        # Run ids hash the full dump: a cpu config must dump exactly as before `device`
-        # existed, while cuda/auto are part of what the run is and so stay in it.
-        data = handler(self)
-        if isinstance(data, dict) and self.device == DEFAULT_DEVICE:
-            data.pop("device", None)
-        return data
