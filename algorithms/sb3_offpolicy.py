@@ -1,12 +1,18 @@
 """DDPG and TD3 from stable-baselines3, each with or without HER.
 
 `MultiInputPolicy` concatenates observation and goal, i.e. a UVFA (the paper's section 3.2).
+`normalize: true` puts SB3's `VecNormalize` around the env, as rl-baselines3-zoo's
+FetchReach entries do: the replay buffer keeps the original observations and normalises
+each sampled batch with the running statistics, and HER computes its rewards on the
+original goals (SB3's `_store_transition` and `HerReplayBuffer._get_virtual_samples`).
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, ClassVar, Literal
 
+import gymnasium as gym
 import numpy as np
 from pydantic import Field
 from stable_baselines3 import DDPG as SB3DDPG
@@ -14,14 +20,29 @@ from stable_baselines3 import TD3 as SB3TD3
 from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import Logger
+from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from harness.algorithm import Algorithm, Observation
 from harness.devices import DeviceConfig, resolve
+from harness.errors import ReachbenchError
+
+#: What `VecNormalize` normalises: the whole goal-env observation, as the zoo's default
+#: `norm_obs_keys` (every key of the Dict space) does.
+NORM_OBS_KEYS = ["observation", "achieved_goal", "desired_goal"]
+#: The zoo passes no clip, so VecNormalize's default bound on a normalised value holds.
+CLIP_OBS = 10.0
+#: The files `save` writes: SB3's model and, beside it, the normaliser's statistics.
+MODEL_FILE = "model.zip"
+STATS_FILE = "vecnormalize.pkl"
 
 
 class OffPolicyConfig(DeviceConfig):
+    # Added after SB3 runs were logged: at its default the run ids of before hold.
+    added_fields: ClassVar[tuple[str, ...]] = ("normalize",)
+
     her: bool = Field(default=False, description="hindsight relabelling (HerReplayBuffer)")
     n_sampled_goal: int = Field(default=4, gt=0, description="HER: relabelled goals per transition")
     goal_selection_strategy: Literal["future", "final", "episode"] = "future"
@@ -35,6 +56,10 @@ class OffPolicyConfig(DeviceConfig):
     action_noise: float = Field(default=0.1, ge=0, description="std of Gaussian exploration noise")
     train_freq: int = Field(default=1, gt=0, description="env steps between updates")
     gradient_steps: int = Field(default=1, gt=0, description="updates per train call")
+    normalize: bool = Field(
+        default=False,
+        description="normalise observation and goals with SB3's VecNormalize (running mean/std, clipped at 10; rewards unscaled)",
+    )
 
 
 class TD3Config(OffPolicyConfig):
@@ -82,7 +107,7 @@ class SB3OffPolicyAlgorithm(Algorithm):
         n_actions = self.env.action_space.shape[0]
         kwargs: dict[str, Any] = dict(
             policy="MultiInputPolicy",
-            env=self.env,
+            env=self._sb3_env(),
             learning_rate=c.learning_rate,
             gamma=c.gamma,
             tau=c.tau,
@@ -105,6 +130,25 @@ class SB3OffPolicyAlgorithm(Algorithm):
             }
         return kwargs
 
+    def _sb3_env(self) -> gym.Env | VecNormalize:
+        """The env SB3 trains on. Without `normalize` it is the harness's env, which SB3
+        wraps itself (Monitor, DummyVecEnv); with it, the same wrapping under VecNormalize."""
+        if not self.config.normalize:
+            return self.env
+        env = self.env
+        return VecNormalize(
+            DummyVecEnv([lambda: Monitor(env)]),
+            norm_obs=True,
+            norm_reward=False,
+            norm_obs_keys=list(NORM_OBS_KEYS),
+            clip_obs=CLIP_OBS,
+            gamma=self.config.gamma,
+        )
+
+    @property
+    def normalizer(self) -> VecNormalize | None:
+        return self.model.get_vec_normalize_env()
+
     def _buffer_size(self) -> int:
         """`buffer_size`, but no more than the run can fill: SB3 allocates its buffer up front,
         and a buffer that never wraps samples the same transitions whatever its capacity."""
@@ -115,8 +159,33 @@ class SB3OffPolicyAlgorithm(Algorithm):
         self.model.learn(total_timesteps=total_steps, callback=_LossRecorder(self.log.losses), log_interval=None)
 
     def predict(self, observation: Observation) -> np.ndarray:
+        normalizer = self.normalizer
+        if normalizer is not None:
+            # The training statistics, read only: evaluating must not move them.
+            observation = normalizer.normalize_obs(observation)
         actions, _ = self.model.predict(observation, deterministic=True)
         return actions
+
+    def save(self, directory: Path) -> None:
+        """Write the policy and, with `normalize`, the statistics it was trained under:
+        without them a saved policy sees other inputs than the run's."""
+        directory.mkdir(parents=True, exist_ok=True)
+        self.model.save(directory / MODEL_FILE)
+        if self.normalizer is not None:
+            self.normalizer.save(str(directory / STATS_FILE))
+
+    def load(self, directory: Path) -> None:
+        """Take the networks and statistics that `save` wrote, in place of this object's."""
+        stats = directory / STATS_FILE
+        normalizer = self.normalizer
+        if (normalizer is not None) != stats.exists():
+            raise ReachbenchError(
+                f"{directory}: params.normalize is {normalizer is not None}, but {STATS_FILE} is "
+                f"{'missing' if normalizer is not None else 'there'}; load a policy saved with the same normalize"
+            )
+        self.model.set_parameters(str(directory / MODEL_FILE), device=self.model.device)
+        if normalizer is not None:
+            self.model.set_env(VecNormalize.load(str(stats), normalizer.venv))
 
 
 class TD3(SB3OffPolicyAlgorithm):
