@@ -59,6 +59,13 @@ class Profile(BaseModel):
     params: dict[str, Any] | None = Field(
         default=None, description="algorithm params set on every entry whose algorithm has them (e.g. learning_starts)"
     )
+    exclude: list[dict[str, Scalar]] = Field(
+        default=[],
+        description=(
+            "drop, under this profile only, the grid's combinations matching all given keys (rows that no "
+            "claim of the profile needs); figures and claims that select them show them as absent"
+        ),
+    )
 
     _check_env = field_validator("env")(classmethod(lambda cls, v: v if v is None else _non_empty_axes(v)))
 
@@ -136,6 +143,8 @@ class Suite(BaseModel):
     file: SuiteFile
     profile: str | None
     runs: list[SuiteRun]
+    #: Runs of the file's grid that the profile's `exclude` drops: selections may name them.
+    excluded: list[SuiteRun] = []
 
     @property
     def name(self) -> str:
@@ -143,7 +152,15 @@ class Suite(BaseModel):
 
 
 def matches(selectors: dict[str, Any], pattern: dict[str, Any]) -> bool:
-    return all(key in selectors and selectors[key] == value for key, value in pattern.items())
+    """Whether every key of `pattern` selects: equal to its value, or, for a value
+    `{any: [...]}`, equal to one of those (a list value is itself a value: `net_arch: [64, 64]`)."""
+    return all(key in selectors and _selects(selectors[key], value) for key, value in pattern.items())
+
+
+def _selects(actual: Any, wanted: Any) -> bool:
+    if isinstance(wanted, dict) and set(wanted) == {"any"} and isinstance(wanted["any"], list):
+        return actual in wanted["any"]
+    return bool(actual == wanted)
 
 
 def _line_and_column(before: str) -> tuple[int, int]:
@@ -247,6 +264,8 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
 
     runs: dict[str, SuiteRun] = {}
     grid_selectors: list[dict[str, Any]] = []
+    excluded: list[SuiteRun] = []
+    profile_exclude = suite_file.profiles[profile].exclude if profile is not None else []
 
     def add(
         entry: AlgorithmEntry, where: str, env: dict[str, Any], seed: int, axis_params: dict[str, Any], grid: bool
@@ -268,6 +287,9 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
             grid_selectors.append(run.selectors())
         # `exclude` thins the grid; an explicit `include` always stands.
         if grid and any(matches(run.selectors(), pattern) for pattern in suite_file.exclude):
+            return
+        if grid and any(matches(run.selectors(), pattern) for pattern in profile_exclude):
+            excluded.append(run)
             return
         existing = runs.setdefault(run.run_id, run)
         if existing.label != run.label:
@@ -297,4 +319,7 @@ def load_suite(path: str | Path, profile: str | None = None) -> Suite:
             raise ReachbenchError(f"{path}: exclude[{index}]: unknown key(s) {', '.join(unknown)} in {dict(pattern)} (selectable: {SELECTABLE})")
         if profile is None:
             raise ReachbenchError(f"{path}: exclude[{index}]: {dict(pattern)} matches no run of the grid")
-    return Suite(path=path, file=suite_file, profile=profile, runs=list(runs.values()))
+    for index, pattern in enumerate(profile_exclude):
+        if not any(matches(selectors, pattern) for selectors in grid_selectors):
+            raise ReachbenchError(f"{path}: profiles.{profile}.exclude[{index}]: {dict(pattern)} matches no run of the grid")
+    return Suite(path=path, file=suite_file, profile=profile, runs=list(runs.values()), excluded=excluded)

@@ -98,7 +98,7 @@ def test_a_sweep_figure_table_gives_the_mean_at_each_param_value(tmp_path):
     assert rows[1][2].startswith("0.00 [0.00, 0.00] (n=3)")
 
 
-def test_the_report_draws_sweeps_profiles_and_improvement_plots(tmp_path):
+def test_the_report_draws_sweeps_profiles_and_difference_plots(tmp_path):
     curves = {"id": "curves", "title": "Success", "x": "steps", "y": "eval_success",
               "panels": [{"curves": [{"label": "floor", "select": {"label": "floor"}}]}]}
     suite = sweep_suite(tmp_path, [SWEEP, curves])
@@ -106,15 +106,15 @@ def test_the_report_draws_sweeps_profiles_and_improvement_plots(tmp_path):
     write_suite_logs(suite, store.root, success_by_gain)
     out = tmp_path / "report"
     build_report([suite], store, out)
-    for name in ("sweep.png", "sweep.pdf", "curves.png", "curves-profile.png", "claim-S1-poi.png"):
+    for name in ("sweep.png", "sweep.pdf", "curves.png", "curves-profile.png", "claim-S1-differences.png"):
         assert (out / "figures" / name).stat().st_size > 1000, name
     assert not (out / "figures" / "sweep-profile.png").exists()  # a sweep's x already is the param
     markdown = (out / "index.md").read_text()
     assert "| panel | curve | gain=1 | gain=4 | gain=16 |" in markdown
-    assert "final success IQM" in markdown and "![S1 probability of improvement](figures/claim-S1-poi.png)" in markdown
+    assert "final success IQM" in markdown and "![S1 per-seed differences](figures/claim-S1-differences.png)" in markdown
     # Dense reaches 0.9 at gain 4 on seeds 0-1 and never on seed 2; sparse at 16 on seed 0 only.
     assert "**S1** (t) — *dense needs less gain*" in markdown
-    assert "better: 1 of 3 censored; worse: 2 of 3 censored" in markdown
+    assert "better: 1 of 3 censored at 32; worse: 2 of 3 censored at 32" in markdown
 
 
 @pytest.mark.parametrize(

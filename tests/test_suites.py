@@ -82,6 +82,23 @@ def test_an_exclude_may_address_runs_a_profile_leaves_out(tmp_path):
     assert len(load_suite(path, "quick").runs) == 4  # quick: seed 0 only, nothing to exclude
 
 
+def test_a_profile_exclude_drops_rows_for_that_profile_only(tmp_path):
+    from harness.reports.spec import load_declarations
+
+    figure = {"id": "f", "title": "t", "x": "steps", "y": "eval_success",
+              "panels": [{"curves": [{"label": "r", "select": {"label": "random"}}]}]}
+    profiles = {"confirm": {"seeds": [5], "exclude": [{"label": "random"}]}}
+    path = write_suite(tmp_path, profiles=profiles, figures=[figure])
+    assert {r.label for r in load_suite(path).runs} == {"oracle", "random"}
+    confirm = load_suite(path, "confirm")
+    assert {r.label for r in confirm.runs} == {"oracle"} and {r.config.seed for r in confirm.runs} == {5}
+    assert {r.label for r in confirm.excluded} == {"random"} and len(confirm.excluded) == 2
+    # A figure may still select the dropped rows: they are no typo, only not run here.
+    assert load_declarations(confirm).figures[0].id == "f"
+    with pytest.raises(ReachbenchError, match=r"profiles\.bad\.exclude\[0\]: \{'label': 'nope'\} matches no run of the grid"):
+        load_suite(write_suite(tmp_path, name="b", profiles={"bad": {"exclude": [{"label": "nope"}]}}), "bad")
+
+
 def test_unknown_profile_and_yaml_syntax_errors(tmp_path):
     with pytest.raises(ReachbenchError, match=r"profile 'huge' does not exist \(allowed: quick\)"):
         load_suite(write_suite(tmp_path), "huge")

@@ -1,8 +1,23 @@
-"""Evaluating a paper claim against the runs: holds, fails or inconclusive, with intervals.
+"""Evaluating a paper claim against the runs: holds, fails or inconclusive, with a p-value.
 
-Each check draws its bootstrap resamples from a generator seeded by its claim id and
-index alone, so a verdict is the same whichever other suites a report renders, and in
-whatever order.
+Every check reduces to a one-sided exact test in the claim's direction:
+
+- a threshold (`select` at_least / at_most a bound): the exact sign-flip test of the
+  per-seed values against the bound;
+- a comparison whose two sides have the same seeds: runs of one seed share their warm-up
+  data and evaluation goals, so the test is paired, the exact sign-flip test on the per-seed
+  differences (oriented so that larger is better, shifted by the claim's margin);
+- a comparison of sides with different seeds: the exact permutation test over the pooled runs.
+
+Steps to a level are censored at the budget plus one evaluation period, and every censored
+value sits at that horizon: so the per-seed value is min(T, horizon), known for every seed,
+and a test on it compares restricted mean times to the level (survival analysis's RMST)
+without treating a censored seed as anything but what it is.
+
+A claim's primary checks decide its verdict (`ClaimSpec.primary_checks`); the rest are
+secondary evidence. `evaluate_claim` gives the verdict of a claim on its own (a family of
+one); `harness.reports.families` corrects it for the other claims of its family (Holm).
+Nothing here draws random numbers: the same logs always give the same verdicts.
 """
 
 from __future__ import annotations
@@ -14,21 +29,23 @@ from typing import Literal
 import numpy as np
 
 from harness.reports.data import LoadedRun, Selected, SuiteData
-from harness.reports.metrics import MetricSpec, compute_metric, higher_is_better, is_censored
-from harness.reports.spec import CheckSpec, ClaimSpec
-from harness.reports.stats import (
+from harness.reports.inference import (
     Interval,
-    difference_ci,
-    effective_seeds,
-    mean_interval,
-    probability_of_improvement_ci,
-    ratio_ci,
-    seeded_rng,
-    seeds_to_settle,
+    TestResult,
+    paired_sign_flip,
+    restricted_mean,
+    t_interval,
+    unpaired_permutation,
+    welch_interval,
 )
+from harness.reports.metrics import MetricSpec, censoring_horizon, compute_metric, higher_is_better, is_censored
+from harness.reports.spec import CheckSpec, ClaimSpec
 
 Verdict = Literal["holds", "fails", "inconclusive"]
+Lean = Literal["holds", "fails", "neither"]
 MIN_SEEDS = 2
+#: The level of every test, after Holm's correction within a claim's family.
+ALPHA = 0.05
 
 
 @dataclass(frozen=True)
@@ -36,32 +53,61 @@ class Sample:
     """A metric over a selection: one value per seed that has one."""
 
     values: np.ndarray
-    censored: int = 0  # values that are a bound, not a measurement (never reached the level)
+    seeds: np.ndarray  # the seed of each value
+    censored: int = 0  # values that sit at the censoring horizon (never reached the level)
     without_value: int = 0  # runs (or seeds, for a sweep metric) whose log gives no value
+    horizon: float | None = None  # where censored values sit (the largest over the runs)
 
     def notes(self, side: str) -> list[str]:
-        notes = [f"{side}: {self.censored} of {len(self.values)} censored"] if self.censored else []
+        notes = []
+        if self.censored:
+            notes.append(f"{side}: {self.censored} of {len(self.values)} censored at {self.horizon:g}")
         if self.without_value:
             notes.append(f"{side}: {self.without_value} without a value (too short, or a log that predates the metric)")
         return notes
 
+    def capped(self, horizon: float | None) -> "Sample":
+        """The sample restricted at `horizon` (min(T, horizon)): two sides censored at
+        different budgets are compared up to the smaller one."""
+        if horizon is None or self.horizon is None or horizon >= self.horizon:
+            return self
+        values = np.minimum(self.values, horizon)
+        return Sample(values, self.seeds, int(np.sum(values >= horizon)), self.without_value, horizon)
+
 
 @dataclass(frozen=True)
 class CheckResult:
+    """One check: its exact test in the claim's direction and in the opposite one."""
+
     description: str
-    verdict: Verdict
+    verdict: Verdict  # at the unadjusted level ALPHA (the claim's verdict is adjusted)
     reason: str
     seeds: dict[str, int]
-    probability_of_improvement: Interval | None = None
-    difference: Interval | None = None
-    mean: Interval | None = None
-    ratio: Interval | None = None
+    primary: bool = True
     comparison: bool = False
-    #: Of an inconclusive check whose interval spans its bound: the seeds per side at which
-    #: an interval as wide per 1/sqrt(seeds) would settle it (inf: the estimate sits on the
-    #: bound). None: settled, or not a matter of seeds (too few seeds, censored values).
-    settle_seeds: float | None = None
-    without_value: int = 0  # runs (or seeds) of its selections whose logs give the metric no value
+    paired: bool = False
+    #: The test of the claim's direction (holds) and of the opposite one (fails).
+    test: TestResult | None = None
+    p_holds: float = float("nan")
+    p_fails: float = float("nan")
+    #: The oriented effect beyond the claim's bound or margin (> 0 leans holds), its
+    #: per-seed spread, and (paired or threshold) how many seeds lean each way.
+    effect: float = float("nan")
+    spread: float = float("nan")
+    lean_holds: int = 0
+    lean_fails: int = 0
+    #: The estimate in the metric's own units: the mean (threshold) or the mean difference
+    #: better - worse (comparison), with a t interval.
+    estimate: Interval | None = None
+    #: Per-seed oriented differences (paired) or values minus the bound (threshold), for the plot.
+    differences: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    without_value: int = 0
+
+    @property
+    def lean(self) -> Lean:
+        if np.isnan(self.effect) or self.effect == 0:
+            return "neither"
+        return "holds" if self.effect > 0 else "fails"
 
 
 @dataclass(frozen=True)
@@ -70,32 +116,84 @@ class ClaimResult:
     verdict: Verdict
     checks: list[CheckResult]
     missing_runs: list[str] = field(default_factory=list)
+    #: The primary endpoint's p-values (intersection-union over its checks for holds, a
+    #: Bonferroni union for fails) before and after Holm within the family.
+    p_holds: float = float("nan")
+    p_fails: float = float("nan")
+    adjusted_p_holds: float = float("nan")
+    adjusted_p_fails: float = float("nan")
+    family_size: int = 1
+    #: Seeds per side for 80% power at the family's Holm level in the direction the estimate
+    #: leans; None when the cap cannot reach it, 0 when the verdict needs no more seeds.
+    seeds_needed: int | None = 0
+    seeds_cap: int = 20
+
+    @property
+    def primary(self) -> list[CheckResult]:
+        return [self.checks[k] for k in self.claim.primary_checks()]
+
+    @property
+    def lean(self) -> Lean:
+        leans = {c.lean for c in self.primary}
+        if "fails" in leans:
+            return "fails"
+        return "holds" if leans == {"holds"} else "neither"
+
+    @property
+    def p_value(self) -> float:
+        """The adjusted p-value of the verdict's direction (of the lean, when inconclusive)."""
+        return self.adjusted_p_fails if self.lean == "fails" else self.adjusted_p_holds
+
+    def deciding_check(self) -> CheckResult:
+        """The primary check that decides the lean: the first leaning fails, else the weakest."""
+        leaning_fails = [c for c in self.primary if c.lean == "fails"]
+        if leaning_fails:
+            return leaning_fails[0]
+        return max(self.primary, key=lambda c: _nan_to_one(c.p_holds))
 
 
-def check_rng(claim_id: str, index: int) -> np.random.Generator:
-    return seeded_rng(f"claim/{claim_id}/{index}")
+def _nan_to_one(p: float) -> float:
+    return 1.0 if np.isnan(p) else p
 
 
 def _per_run_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
-    pairs = [(compute_metric(r.data, metric), is_censored(r.data, metric)) for r in runs if r.data is not None]
-    kept = [(v, c) for v, c in pairs if not np.isnan(v)]
+    rows = []
+    horizons = []
+    for run in runs:
+        if run.data is None:
+            continue
+        value = compute_metric(run.data, metric)
+        horizon = censoring_horizon(run.data, metric)
+        if horizon is not None:
+            horizons.append(horizon)
+        rows.append((run.run.config.seed, value, is_censored(run.data, metric)))
+    kept = [(s, v, c) for s, v, c in rows if not np.isnan(v)]
     return Sample(
-        values=np.array([v for v, _ in kept], dtype=float),
-        censored=sum(1 for _, c in kept if c),
-        without_value=len(pairs) - len(kept),
+        values=np.array([v for _, v, _ in kept], dtype=float),
+        seeds=np.array([s for s, _, _ in kept], dtype=int),
+        censored=sum(1 for _, _, c in kept if c),
+        without_value=len(rows) - len(kept),
+        horizon=max(horizons) if horizons else None,
     )
 
 
-def param_to_reach_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
-    """Per seed, the smallest `params.<param>` among its runs whose `of` metric reaches
-    `level`; a seed that never does is censored at twice the largest value tried."""
-    assert metric.param is not None and metric.of is not None and metric.level is not None
+def _sweep_by_seed(runs: list[LoadedRun], metric: MetricSpec) -> dict[int, list[tuple[float, float]]]:
+    """Per seed, (param value, `of` metric) of each of its runs that has a value."""
+    assert metric.param is not None and metric.of is not None
     by_seed: dict[int, list[tuple[float, float]]] = defaultdict(list)
     for run in runs:
         if run.data is not None:
             value = compute_metric(run.data, metric.of)
             if not np.isnan(value):
                 by_seed[run.run.config.seed].append((float(run.run.config.params[metric.param]), value))
+    return by_seed
+
+
+def param_to_reach_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
+    """Per seed, the smallest `params.<param>` among its runs whose `of` metric reaches
+    `level`; a seed that never does is censored at twice the largest value tried."""
+    assert metric.level is not None
+    by_seed = _sweep_by_seed(runs, metric)
     tried = [param for pairs in by_seed.values() for param, _ in pairs]
     ceiling = 2.0 * max(tried) if tried else float("nan")
     values, censored = [], 0
@@ -104,12 +202,29 @@ def param_to_reach_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
         values.append(min(reaching) if reaching else ceiling)
         censored += 0 if reaching else 1
     seeds = {r.run.config.seed for r in runs if r.data is not None}
-    return Sample(np.array(values, dtype=float), censored, without_value=len(seeds) - len(by_seed))
+    return Sample(np.array(values, dtype=float), np.array(sorted(by_seed), dtype=int), censored,
+                  without_value=len(seeds) - len(by_seed), horizon=ceiling if tried else None)
+
+
+def param_mean_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
+    """Per seed, the mean of the `of` metric over its runs of the sweep (the area under the
+    metric-against-param curve, one point per value tried). A seed missing a value of the
+    sweep has no value: its mean would be over other points."""
+    by_seed = _sweep_by_seed(runs, metric)
+    points = {param for pairs in by_seed.values() for param, _ in pairs}
+    complete = {seed: pairs for seed, pairs in by_seed.items() if {p for p, _ in pairs} == points}
+    seeds = {r.run.config.seed for r in runs if r.data is not None}
+    return Sample(
+        np.array([np.mean([v for _, v in complete[s]]) for s in sorted(complete)], dtype=float),
+        np.array(sorted(complete), dtype=int), without_value=len(seeds) - len(complete),
+    )
 
 
 def metric_sample(selected: Selected, metric: MetricSpec) -> Sample:
     if metric.name == "param_to_reach":
         return param_to_reach_sample(selected.found, metric)
+    if metric.name == "param_mean":
+        return param_mean_sample(selected.found, metric)
     return _per_run_sample(selected.found, metric)
 
 
@@ -121,8 +236,8 @@ def _describe(selection: dict) -> str:
     return ", ".join(f"{k}={v}" for k, v in selection.items())
 
 
-def _too_few(values: dict[str, np.ndarray]) -> str | None:
-    short = [f"{name}: {len(v)} seed(s)" for name, v in values.items() if len(v) < MIN_SEEDS]
+def _too_few(samples: dict[str, Sample]) -> str | None:
+    short = [f"{name}: {len(s.values)} seed(s)" for name, s in samples.items() if len(s.values) < MIN_SEEDS]
     return f"needs >= {MIN_SEEDS} seeds per side ({'; '.join(short)})" if short else None
 
 
@@ -130,34 +245,47 @@ def _with_notes(reason: str, notes: list[str]) -> str:
     return f"{reason} ({'; '.join(notes)})" if notes else reason
 
 
-def _threshold(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
+def _verdict(p_holds: float, p_fails: float) -> Verdict:
+    if p_holds <= ALPHA:
+        return "holds"
+    return "fails" if p_fails <= ALPHA else "inconclusive"
+
+
+def _fmt_p(p: float) -> str:
+    return "n/a" if np.isnan(p) else f"{p:.3g}"
+
+
+def _one_sample(differences: np.ndarray, shift: float) -> tuple[TestResult, TestResult]:
+    return paired_sign_flip(differences, "greater", shift=shift), paired_sign_flip(differences, "less", shift=shift)
+
+
+def _threshold(check: CheckSpec, data: SuiteData, primary: bool) -> CheckResult:
     assert check.select is not None
     metric = check.metric
     sample = metric_sample(data.select(check.select), metric)
-    values = sample.values
     bound = check.at_least if check.at_least is not None else check.at_most
     assert bound is not None
     relation = ">=" if check.at_least is not None else "<="
     description = f"{metric.describe()} of [{_describe(check.select)}] {relation} {bound:g}"
-    seeds = {"select": len(values)}
-    too_few = _too_few({"select": values})
-    if too_few:
-        mean = mean_interval(values, rng) if len(values) else None
-        return CheckResult(description, "inconclusive", _with_notes(too_few, sample.notes("select")), seeds, mean=mean,
-                           without_value=sample.without_value)
-    mean = mean_interval(values, rng)
-    if check.at_least is not None:
-        verdict: Verdict = "holds" if mean.low >= bound else "fails" if mean.high < bound else "inconclusive"
-    else:
-        verdict = "holds" if mean.high <= bound else "fails" if mean.low > bound else "inconclusive"
+    seeds = {"select": len(sample.values)}
     notes = sample.notes("select")
-    # A censored value is a lower bound (see _respect_censoring): it can show a mean too low.
-    if sample.censored and ((check.at_most is not None and verdict == "holds") or (check.at_least is not None and verdict == "fails")):
-        verdict = "inconclusive"
-        notes.append("no verdict that censored seeds could reverse: their true values are larger")
-    reason = _with_notes(f"mean {mean.fmt()} (95% CI over seeds)", notes)
-    settle = seeds_to_settle(mean, bound, len(values)) if verdict == "inconclusive" and not sample.censored else None
-    return CheckResult(description, verdict, reason, seeds, mean=mean, settle_seeds=settle, without_value=sample.without_value)
+    too_few = _too_few({"select": sample})
+    estimate = t_interval(sample.values) if len(sample.values) else None
+    if too_few:
+        return CheckResult(description, "inconclusive", _with_notes(too_few, notes), seeds, primary,
+                           estimate=estimate, without_value=sample.without_value)
+    # Oriented so that larger is the claim's way: value - bound for at_least, bound - value for at_most.
+    differences = sample.values - bound if check.at_least is not None else bound - sample.values
+    holds, fails = _one_sample(differences, 0.0)
+    assert estimate is not None
+    reason = f"mean {estimate.fmt()} (95% t interval); {holds.method}, one-sided p {_fmt_p(holds.p_value)}"
+    return CheckResult(
+        description, _verdict(holds.p_value, fails.p_value), _with_notes(reason, notes), seeds, primary,
+        test=holds, p_holds=holds.p_value, p_fails=fails.p_value, effect=float(np.mean(differences)),
+        spread=float(np.std(differences, ddof=1)), lean_holds=int(np.sum(differences > 0)),
+        lean_fails=int(np.sum(differences < 0)), estimate=estimate, differences=differences,
+        without_value=sample.without_value,
+    )
 
 
 def margin_in_units(check: CheckSpec, data: SuiteData, worse: np.ndarray) -> float:
@@ -169,20 +297,6 @@ def margin_in_units(check: CheckSpec, data: SuiteData, worse: np.ndarray) -> flo
         horizon = data.select(check.better).found[0].run.config.env.horizon
         return check.margin * horizon
     return check.margin * abs(float(np.mean(worse)))
-
-
-def _ratio_verdict(check: CheckSpec, better: np.ndarray, worse: np.ndarray, rng: np.random.Generator) -> tuple[Verdict, str, Interval | None]:
-    if (better <= 0).any() or (worse <= 0).any():
-        return "inconclusive", "a ratio needs positive values on both sides", None
-    ratio = ratio_ci(better, worse, rng)
-    if check.max_ratio is not None:
-        bound, word = check.max_ratio, "<="
-        verdict: Verdict = "holds" if ratio.high <= bound else "fails" if ratio.low > bound else "inconclusive"
-    else:
-        assert check.min_ratio is not None
-        bound, word = check.min_ratio, ">="
-        verdict = "holds" if ratio.low >= bound else "fails" if ratio.high < bound else "inconclusive"
-    return verdict, f"ratio of means {ratio.fmt(3)} (needs {word} {bound:g})", ratio
 
 
 def _comparison_description(check: CheckSpec) -> str:
@@ -197,101 +311,112 @@ def _comparison_description(check: CheckSpec) -> str:
     return f"{metric.describe()}: [{_describe(check.better)}] {word} [{_describe(check.worse)}]"
 
 
-def _margin_verdict(check: CheckSpec, improvement: Interval, difference: Interval, margin: float) -> Verdict:
-    """`better` and `not_worse` on the oriented difference (larger is better)."""
-    if check.relation == "not_worse":
-        return "holds" if difference.low >= -margin else "fails" if difference.high < -margin else "inconclusive"
-    if improvement.low > 0.5 and difference.estimate > margin:
-        return "holds"
-    # A margin is part of the claim ("a great deal"): an improvement surely smaller fails it.
-    if improvement.high < 0.5 or (margin > 0 and difference.high < margin):
-        return "fails"
-    return "inconclusive"
+def pair_by_seed(better: Sample, worse: Sample) -> tuple[np.ndarray, np.ndarray] | None:
+    """The two sides aligned by seed when they have the same seeds, one value each; else None."""
+    b_seeds, w_seeds = list(better.seeds), list(worse.seeds)
+    if len(set(b_seeds)) != len(b_seeds) or set(b_seeds) != set(w_seeds) or len(w_seeds) != len(set(w_seeds)):
+        return None
+    order_b, order_w = np.argsort(better.seeds), np.argsort(worse.seeds)
+    return better.values[order_b], worse.values[order_w]
 
 
-def _margin_settle(check: CheckSpec, improvement: Interval, difference: Interval, margin: float, seeds: float) -> float:
-    """`seeds_to_settle` of an inconclusive `better` / `not_worse`, toward the verdict its
-    estimates point to (see `_margin_verdict`)."""
-    if check.relation == "not_worse":
-        return seeds_to_settle(difference, -margin, seeds)
-    if improvement.estimate > 0.5 and difference.estimate > margin:
-        return seeds_to_settle(improvement, 0.5, seeds)  # a hold needs P(improvement) surely above 0.5
-    toward_fail = []
-    if improvement.estimate < 0.5:
-        toward_fail.append(seeds_to_settle(improvement, 0.5, seeds))
-    if margin > 0 and difference.estimate < margin:
-        toward_fail.append(seeds_to_settle(difference, margin, seeds))
-    return min(toward_fail, default=float("inf"))
+def _oriented(check: CheckSpec, better: np.ndarray, worse: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """(x, y, shift): the claim holds when x - y is above `shift` (larger is better). A ratio
+    bound r becomes a difference: mean(better) <= r mean(worse) is r worse - better >= 0."""
+    sign = 1.0 if higher_is_better(check.metric) else -1.0
+    if check.relation == "ratio":
+        ratio = check.max_ratio if check.max_ratio is not None else check.min_ratio
+        assert ratio is not None
+        return sign * better, sign * ratio * worse, 0.0
+    return sign * better, sign * worse, (margin if check.relation == "better" else -margin)
 
 
-def _comparison(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
+def _survival_notes(better: Sample, worse: Sample) -> list[str]:
+    """Restricted mean times to the level per side (Kaplan-Meier, up to the horizon)."""
+    if better.horizon is None or worse.horizon is None:
+        return []
+    notes = []
+    for side, sample in (("better", better), ("worse", worse)):
+        reached = sample.values < sample.horizon
+        rmst = restricted_mean(sample.values, reached, sample.horizon)
+        notes.append(f"{side}: restricted mean {rmst.fmt(0)} up to {sample.horizon:g}, {int(np.sum(~reached))} censored")
+    return notes
+
+
+def _comparison(check: CheckSpec, data: SuiteData, primary: bool) -> CheckResult:
     assert check.better is not None and check.worse is not None
     better_sample = metric_sample(data.select(check.better), check.metric)
     worse_sample = metric_sample(data.select(check.worse), check.worse_metric or check.metric)
-    better, worse = better_sample.values, worse_sample.values
+    if better_sample.horizon is not None and worse_sample.horizon is not None:
+        common = min(better_sample.horizon, worse_sample.horizon)
+        better_sample, worse_sample = better_sample.capped(common), worse_sample.capped(common)
     description = _comparison_description(check)
-    seeds = {"better": len(better), "worse": len(worse)}
+    seeds = {"better": len(better_sample.values), "worse": len(worse_sample.values)}
     notes = better_sample.notes("better") + worse_sample.notes("worse")
-    too_few = _too_few({"better": better, "worse": worse})
+    without = better_sample.without_value + worse_sample.without_value
+    too_few = _too_few({"better": better_sample, "worse": worse_sample})
     if too_few:
-        return CheckResult(description, "inconclusive", _with_notes(too_few, notes), seeds, comparison=True,
-                           without_value=better_sample.without_value + worse_sample.without_value)
-    # Orient so that larger always means better, whatever the metric's direction.
-    sign = 1.0 if higher_is_better(check.metric) else -1.0
-    improvement = probability_of_improvement_ci(sign * better, sign * worse, rng)
-    difference = difference_ci(sign * better, sign * worse, rng)
-    reason = f"P(improvement) {improvement.fmt()}, oriented difference {difference.fmt(3)}"
-    ratio, settle = None, None
-    per_side = effective_seeds(len(better), len(worse))
-    if check.relation == "ratio":
-        verdict, ratio_reason, ratio = _ratio_verdict(check, better, worse, rng)
-        reason = f"{ratio_reason}; {reason}"
-        if verdict == "inconclusive" and ratio is not None:
-            bound = check.max_ratio if check.max_ratio is not None else check.min_ratio
-            assert bound is not None
-            settle = seeds_to_settle(ratio, bound, per_side)
+        return CheckResult(description, "inconclusive", _with_notes(too_few, notes), seeds, primary, comparison=True,
+                           without_value=without)
+    margin = margin_in_units(check, data, worse_sample.values)
+    paired = pair_by_seed(better_sample, worse_sample)
+    if paired is not None:
+        b, w = paired
+        x, y, shift = _oriented(check, b, w, margin)
+        differences = x - y
+        holds, fails = _one_sample(differences, shift)
+        estimate = t_interval(b - w)
+        beyond = differences - shift
+        lean_holds, lean_fails = int(np.sum(beyond > 0)), int(np.sum(beyond < 0))
+        spread = float(np.std(differences, ddof=1))
     else:
-        margin = margin_in_units(check, data, worse)
-        if check.margin_scale != "absolute" and check.margin:
-            reason += f", margin {check.margin:g} x {check.margin_scale} = {margin:.3g}"
-        verdict = _margin_verdict(check, improvement, difference, margin)
-        if verdict == "inconclusive":
-            settle = _margin_settle(check, improvement, difference, margin, per_side)
-    verdict, caveat = _respect_censoring(verdict, better_sample.censored, worse_sample.censored)
-    if better_sample.censored or worse_sample.censored:
-        settle = None  # censored values (bounds), not only the interval's width, keep it open
-    notes += caveat
+        b, w = better_sample.values, worse_sample.values
+        x, y, shift = _oriented(check, b, w, margin)
+        holds = unpaired_permutation(x, y, "greater", shift=shift)
+        fails = unpaired_permutation(x, y, "less", shift=shift)
+        estimate = welch_interval(b, w)
+        differences, lean_holds, lean_fails = np.zeros(0), 0, 0
+        spread = float(np.sqrt((np.var(x, ddof=1) + np.var(y, ddof=1)) / 2.0))
+    effect = float(np.mean(x) - np.mean(y) - shift)
+    words = "paired by seed" if paired is not None else "unpaired (the sides' seeds differ)"
+    reason = f"difference better - worse {estimate.fmt(3)} (95% t interval, {words}); {holds.method}, one-sided p {_fmt_p(holds.p_value)}"
+    if check.relation == "ratio":
+        reason = f"ratio of means {float(np.mean(b) / np.mean(w)):.3g}; " + reason
+    if shift:
+        reason += f"; margin {abs(shift):.3g}"
+    if paired is not None:
+        reason += f"; {lean_holds} of {len(differences)} seeds lean holds, {lean_fails} lean fails"
+    notes += _survival_notes(better_sample, worse_sample)
     return CheckResult(
-        description, verdict, _with_notes(reason, notes), seeds, improvement, difference, ratio=ratio, comparison=True,
-        settle_seeds=settle, without_value=better_sample.without_value + worse_sample.without_value,
+        description, _verdict(holds.p_value, fails.p_value), _with_notes(reason, notes), seeds, primary,
+        comparison=True, paired=paired is not None, test=holds, p_holds=holds.p_value, p_fails=fails.p_value,
+        effect=effect, spread=spread, lean_holds=lean_holds, lean_fails=lean_fails, estimate=estimate,
+        differences=differences - shift if len(differences) else differences, without_value=without,
     )
 
 
-def _respect_censoring(verdict: Verdict, better_censored: int, worse_censored: int) -> tuple[Verdict, list[str]]:
-    """A censored value (a run that never reached the level) is a lower bound of a
-    lower-is-better metric: its true value is larger. So a censored `worse` side can only
-    look better than it is (a fail is not shown), and a censored `better` side too (a hold
-    is not shown); either verdict becomes inconclusive."""
-    if verdict == "fails" and worse_censored:
-        return "inconclusive", ["no fail while the worse side has censored seeds: their true values are larger"]
-    if verdict == "holds" and better_censored:
-        return "inconclusive", ["no hold while the better side has censored seeds: their true values are larger"]
-    return verdict, []
-
-
-def evaluate_check(check: CheckSpec, data: SuiteData, rng: np.random.Generator) -> CheckResult:
+def evaluate_check(check: CheckSpec, data: SuiteData, primary: bool = True) -> CheckResult:
     if check.select is not None:
-        return _threshold(check, data, rng)
-    return _comparison(check, data, rng)
+        return _threshold(check, data, primary)
+    return _comparison(check, data, primary)
+
+
+def primary_p_values(checks: list[CheckResult]) -> tuple[float, float]:
+    """(p holds, p fails) of a primary endpoint of one or more checks: it holds when every
+    check does (intersection-union: the largest p), and fails when any check does (the
+    smallest p, times the number of checks: Bonferroni)."""
+    holds = max(_nan_to_one(c.p_holds) for c in checks)
+    fails = min(1.0, len(checks) * min(_nan_to_one(c.p_fails) for c in checks))
+    return holds, fails
 
 
 def evaluate_claim(claim: ClaimSpec, data: SuiteData) -> ClaimResult:
-    """Every check must hold for the claim to hold, and one that fails makes it fail. A claim
-    with runs missing does not hold, whatever its checks say: the burden of proof is the
-    claim's, and a run goes missing by crashing or running out of time, so the runs left are
-    no random sample of the protocol's seeds. A fail is reported with its missing runs named."""
-    checks = [evaluate_check(check, data, check_rng(claim.id, k)) for k, check in enumerate(claim.checks)]
-    verdicts = {c.verdict for c in checks}
+    """The claim's verdict on its own (a family of one: `harness.reports.families` adjusts it).
+    A claim with runs missing does not hold, whatever its checks say: the burden of proof is
+    the claim's, and a run goes missing by crashing or running out of time, so the runs left
+    are no random sample of the protocol's seeds. A fail is reported with its missing runs named."""
+    primary = set(claim.primary_checks())
+    checks = [evaluate_check(check, data, k in primary) for k, check in enumerate(claim.checks)]
     missing = sorted(
         {
             f"{run.run_id} ({run.title}, seed {run.config.seed})"
@@ -300,5 +425,20 @@ def evaluate_claim(claim: ClaimSpec, data: SuiteData) -> ClaimResult:
             for run in data.select(selection).missing
         }
     )
-    verdict: Verdict = "fails" if "fails" in verdicts else "holds" if verdicts == {"holds"} and not missing else "inconclusive"
-    return ClaimResult(claim, verdict, checks, missing)
+    p_holds, p_fails = primary_p_values([checks[k] for k in sorted(primary)])
+    result = ClaimResult(claim, "inconclusive", checks, missing, p_holds, p_fails)
+    return decide(result, p_holds, p_fails, family_size=1, seeds_needed=0)
+
+
+def decide(result: ClaimResult, adjusted_holds: float, adjusted_fails: float, family_size: int,
+           seeds_needed: int | None) -> ClaimResult:
+    """The result with its adjusted p-values and the verdict they give."""
+    verdict: Verdict = "inconclusive"
+    if adjusted_fails <= ALPHA:
+        verdict = "fails"
+    elif adjusted_holds <= ALPHA and not result.missing_runs:
+        verdict = "holds"
+    return ClaimResult(
+        result.claim, verdict, result.checks, result.missing_runs, result.p_holds, result.p_fails,
+        adjusted_holds, adjusted_fails, family_size, seeds_needed if verdict == "inconclusive" else 0, result.seeds_cap,
+    )

@@ -27,9 +27,18 @@ WINDOW_METRICS: dict[str, tuple[EpisodeQuantity, ...]] = {
     "return_per_goal": ("return_per_goal",),
 }
 
+#: Areas under an evaluation curve, and the evaluation column each reads.
+EVAL_AREA_METRICS: dict[str, str] = {
+    "eval_success_auc": "success_rate",
+    "eval_reached_auc": "reached_rate",
+    "eval_return_auc": "mean_return",
+}
+
 MetricName = Literal[
     "final_eval_success",
     "eval_success_auc",
+    "eval_return_auc",
+    "reached_success",
     "steps_to_success",
     "eval_success_at_episode",
     "final_eval_return",
@@ -46,7 +55,11 @@ MetricName = Literal[
     "episode_return",
     "return_per_goal",
     "param_to_reach",
+    "param_mean",
 ]
+
+#: Metrics of a sweep of runs (one value per seed from its runs at several param values).
+SWEEP_METRICS = ("param_to_reach", "param_mean")
 
 
 class MetricSpec(BaseModel):
@@ -55,9 +68,12 @@ class MetricSpec(BaseModel):
     Evaluation metrics (`final_eval_*`, `eval_*`, `steps_to_success`) read the run's
     deterministic evaluations; `*_reached*` is section 4.3.4's reachability (the goal
     reached at some step of the episode, not only at its last), NaN for logs written before
-    it was recorded. Episode-window metrics read the run's complete training episodes (of
-    `actor` where given), numbered 1..n within that selection as the figures number them,
-    over `window`. `param_to_reach` is a metric of a sweep of runs, not of one run.
+    it was recorded. An area (`eval_*_auc`) with a `window` in real steps is the trapezoid
+    area of the evaluation curve over the window divided by its length, so runs evaluated
+    at different periods are compared on the same quantity. Episode-window metrics read the
+    run's complete training episodes (of `actor` where given), numbered 1..n within that
+    selection as the figures number them, over `window`. `param_to_reach` and `param_mean`
+    are metrics of a sweep of runs, not of one run.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -98,8 +114,11 @@ class MetricSpec(BaseModel):
             "the episode pays for the holding, one that chains goals does not"
         ),
     )
-    param: str | None = Field(default=None, description="param_to_reach: the swept param (without 'params.')")
-    of: MetricSpec | None = Field(default=None, description="param_to_reach: the per-run metric that must reach `level`")
+    param: str | None = Field(default=None, description="param_to_reach, param_mean: the swept param (without 'params.')")
+    of: MetricSpec | None = Field(
+        default=None,
+        description="param_to_reach: the per-run metric that must reach `level`; param_mean: the per-run metric averaged over the sweep",
+    )
     level: float | None = Field(default=None, description="param_to_reach: the value `of` must reach (>=)")
 
     @field_validator("of", mode="before")
@@ -110,11 +129,18 @@ class MetricSpec(BaseModel):
     @model_validator(mode="after")
     def _fields_fit_the_metric(self) -> "MetricSpec":
         if self.window is not None:
-            if self.name not in WINDOW_METRICS:
-                raise ValueError(f"window belongs to an episode-window metric ({', '.join(WINDOW_METRICS)})")
+            if self.name not in WINDOW_METRICS and self.name not in EVAL_AREA_METRICS:
+                raise ValueError(
+                    f"window belongs to an episode-window metric ({', '.join(WINDOW_METRICS)}) "
+                    f"or an evaluation area ({', '.join(EVAL_AREA_METRICS)})"
+                )
+            if self.name in EVAL_AREA_METRICS and self.window_unit != "steps":
+                raise ValueError(f"{self.name}: an evaluation area's window counts real steps (window_unit: steps)")
             first, last = self.window
-            if first < 1 or last < first:
-                raise ValueError(f"window {list(self.window)}: needs 1 <= first <= last")
+            # Evaluation areas start at step 0 (the evaluation before any training).
+            lowest = 0 if self.name in EVAL_AREA_METRICS else 1
+            if first < lowest or last < first:
+                raise ValueError(f"window {list(self.window)}: needs {lowest} <= first <= last")
         if self.window_unit == "steps" and self.window is None:
             raise ValueError("window_unit steps needs a window")
         if self.quantity is not None:
@@ -125,16 +151,19 @@ class MetricSpec(BaseModel):
         if self.name == "param_to_reach":
             if None in sweep:
                 raise ValueError("param_to_reach needs param, of and level")
-            if self.of is not None and self.of.name == "param_to_reach":
-                raise ValueError("param_to_reach: `of` must be a metric of one run")
+        elif self.name == "param_mean":
+            if self.param is None or self.of is None or self.level is not None:
+                raise ValueError("param_mean needs param and of (and no level)")
         elif any(v is not None for v in sweep):
-            raise ValueError("param, of and level belong to param_to_reach")
+            raise ValueError("param, of and level belong to param_to_reach (param and of to param_mean)")
+        if self.of is not None and self.of.name in SWEEP_METRICS:
+            raise ValueError(f"{self.name}: `of` must be a metric of one run")
         return self
 
     @property
     def per_run(self) -> bool:
-        """Whether one run's log gives the value (param_to_reach needs a sweep of runs)."""
-        return self.name != "param_to_reach"
+        """Whether one run's log gives the value (a sweep metric needs a sweep of runs)."""
+        return self.name not in SWEEP_METRICS
 
     def episode_quantity(self) -> EpisodeQuantity:
         defaults = {"success_variability": "success", "episode_spread": "return"}
@@ -146,13 +175,18 @@ class MetricSpec(BaseModel):
             "eval_success_at_episode": f"(episode {self.episode})",
             "eval_reached_at_episode": f"(episode {self.episode})",
             "final_return": f"(last {self.last})",
+            "reached_success": f"(>= {self.threshold:g} within the budget)",
         }.get(self.name, "")
+        if self.name in EVAL_AREA_METRICS and self.window is not None:
+            extra = f"(steps {self.window[0]}-{self.window[1]})"
         if self.name in WINDOW_METRICS:
             window = f"{self.window_unit} {self.window[0]}-{self.window[1]}" if self.window else "second half"
             quantity = f"{self.episode_quantity()}, " if len(WINDOW_METRICS[self.name]) > 1 else ""
             extra = f"({quantity}{window})"
         if self.name == "param_to_reach" and self.of is not None:
             extra = f"({self.param} for {self.of.describe()} >= {self.level:g})"
+        if self.name == "param_mean" and self.of is not None:
+            extra = f"({self.of.describe()} over {self.param})"
         actor = f" [{self.actor}]" if self.actor else ""
         return f"{self.name}{extra}{actor}"
 
@@ -250,8 +284,33 @@ def _final(name: str) -> Callable[[RunData, MetricSpec], float]:
 
 
 def _area(name: str) -> Callable[[RunData, MetricSpec], float]:
-    """Mean over evaluations at equally spaced marks: the normalised area under the curve."""
-    return lambda run, spec: float(np.mean(column(run.evaluations, name)))
+    """Without a window: the mean over evaluations at equally spaced marks (the normalised
+    area under the curve). With one: see `window_area`."""
+
+    def value(run: RunData, spec: MetricSpec) -> float:
+        if spec.window is None:
+            return float(np.mean(column(run.evaluations, name)))
+        return window_area(run.evaluations["step"].to_numpy(dtype=float), column(run.evaluations, name), spec.window)
+
+    return value
+
+
+def window_area(steps: np.ndarray, values: np.ndarray, window: tuple[int, int]) -> float:
+    """The trapezoid area of the curve (steps, values) over [first, last] real steps divided
+    by the window's length: the curve's mean height there, whatever the evaluation period.
+    The curve is interpolated linearly at the window's ends; NaN when the run's evaluations
+    do not cover the window."""
+    first, last = window
+    keep = ~np.isnan(values)
+    steps, values = steps[keep], values[keep]
+    if len(steps) == 0 or steps[0] > first or steps[-1] < last:
+        return float("nan")
+    if first == last:
+        return float(np.interp(first, steps, values))
+    inside = (steps > first) & (steps < last)
+    xs = np.concatenate([[first], steps[inside], [last]])
+    ys = np.concatenate([[np.interp(first, steps, values)], values[inside], [np.interp(last, steps, values)]])
+    return float(np.sum((xs[1:] - xs[:-1]) * (ys[1:] + ys[:-1]) / 2.0) / (last - first))
 
 
 def _at_episode(name: str) -> Callable[[RunData, MetricSpec], float]:
@@ -267,6 +326,12 @@ def reached_threshold(run: RunData, spec: MetricSpec) -> bool:
     return bool((column(run.evaluations, "success_rate") >= spec.threshold).any())
 
 
+def _reached_success(run: RunData, spec: MetricSpec) -> float:
+    """1 when an evaluation within the budget reached `threshold`, else 0: a seed scored as
+    reached or not, which needs no assumption about when a censored seed would have."""
+    return 1.0 if reached_threshold(run, spec) else 0.0
+
+
 def _steps_to_success(run: RunData, spec: MetricSpec) -> float:
     """First evaluated real step with success >= threshold; a run that never gets there
     counts as its budget plus one evaluation period (censored), not as missing."""
@@ -274,8 +339,9 @@ def _steps_to_success(run: RunData, spec: MetricSpec) -> float:
     reached = frame[column(frame, "success_rate") >= spec.threshold]
     if len(reached):
         return float(reached["step"].iloc[0])
-    period = float(np.diff(frame["step"]).max()) if len(frame) > 1 else 0.0
-    return float(run.budget_steps + period)
+    horizon = censoring_horizon(run, spec)
+    assert horizon is not None
+    return horizon
 
 
 def _final_return(run: RunData, spec: MetricSpec) -> float:
@@ -291,6 +357,8 @@ METRICS: dict[str, tuple[Callable[[RunData, MetricSpec], float], bool]] = {
     # name: (function, higher is better)
     "final_eval_success": (_final("success_rate"), True),
     "eval_success_auc": (_area("success_rate"), True),
+    "eval_return_auc": (_area("mean_return"), True),
+    "reached_success": (_reached_success, True),
     "steps_to_success": (_steps_to_success, False),
     "eval_success_at_episode": (_at_episode("success_rate"), True),
     "final_eval_return": (_final("mean_return"), True),
@@ -307,6 +375,8 @@ METRICS: dict[str, tuple[Callable[[RunData, MetricSpec], float], bool]] = {
     "episode_return": (_window_mean, True),
     "return_per_goal": (_window_mean, True),
     "param_to_reach": (_not_per_run, False),
+    # Its direction is its `of` metric's (see higher_is_better).
+    "param_mean": (_not_per_run, True),
 }
 
 EPISODE_METRICS = {"final_return", *WINDOW_METRICS}
@@ -326,4 +396,18 @@ def is_censored(run: RunData, spec: MetricSpec) -> bool:
 
 
 def higher_is_better(spec: MetricSpec) -> bool:
+    if spec.name == "param_mean" and spec.of is not None:
+        return higher_is_better(spec.of)
     return METRICS[spec.name][1]
+
+
+def censoring_horizon(run: RunData, spec: MetricSpec) -> float | None:
+    """Where a censored value of `spec` sits (steps_to_success: the budget plus one evaluation
+    period), or None for a metric that is never censored. Every censored value sits at this
+    horizon, so min(T, horizon) is known for every seed: a test on it compares restricted
+    mean times to the level, exactly."""
+    if spec.name != "steps_to_success" or run.evaluations.empty:
+        return None
+    frame = run.evaluations
+    period = float(np.diff(frame["step"]).max()) if len(frame) > 1 else 0.0
+    return float(run.budget_steps + period)

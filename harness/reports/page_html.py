@@ -9,11 +9,14 @@ import html
 from pathlib import Path
 
 from harness.reports.claims import ClaimResult
-from harness.reports.replication import HEADER, ClaimRow, check_interval, check_seeds, claim_rows, diagnosis_text
+from harness.reports.replication import (
+    HEADER, ClaimRow, check_interval, check_seeds, claim_rows, diagnosis_text, endpoint_text, evidence_label, p_text,
+)
+from harness.reports.spec import FAMILIES
 from harness.reports.runs import CurveRuns
 from harness.reports.sections import (
-    CURVE_RUNS_HEADER, LOG_MANIFEST, RUNS_HEADER, FigureSection, SuiteSection, claim_notes, picture_note, provenance_lines,
-    runs_table, settle_note, verdict_counts,
+    CURVE_RUNS_HEADER, LOG_MANIFEST, RUNS_HEADER, FigureSection, SuiteSection, check_role, claim_notes, picture_note, provenance_lines,
+    runs_table, verdict_counts,
 )
 
 IMAGE_TYPES = {".png": "image/png", ".gif": "image/gif"}
@@ -69,12 +72,12 @@ def _claims(claims: list[ClaimResult], plots: dict[str, Path]) -> str:
     for result in claims:
         c = result.claim
         checks = "".join(
-            f"<li>{_h(k.description)}: <span class='{k.verdict}'>{k.verdict}</span>; {_h(k.reason)}; "
-            f"seeds: {_h(', '.join(f'{a} {b}' for a, b in k.seeds.items()))}{_h(settle_note(k))}</li>"
+            f"<li>{_h(check_role(k))}: {_h(k.description)}: <span class='{k.verdict}'>{k.verdict}</span> (unadjusted); "
+            f"{_h(k.reason)}; seeds: {_h(', '.join(f'{a} {b}' for a, b in k.seeds.items()))}</li>"
             for k in result.checks
         ) + "".join(f"<li>{_h(note)}</li>" for note in claim_notes(result))
         missing = f"<li class='missing'>missing runs: {_h(', '.join(result.missing_runs))}</li>" if result.missing_runs else ""
-        plot = "<br>" + _img(plots[c.id], f"{c.id} probability of improvement") if c.id in plots else ""
+        plot = "<br>" + _img(plots[c.id], f"{c.id} per-seed differences") if c.id in plots else ""
         items.append(
             f"<li><b>{_h(c.id)}</b> <small>({_h(c.section)})</small> <i>{_h(c.text)}</i> → "
             f"<span class='{result.verdict}'>{result.verdict.upper()}</span><ul>{checks}{missing}</ul>{plot}</li>"
@@ -83,23 +86,28 @@ def _claims(claims: list[ClaimResult], plots: dict[str, Path]) -> str:
 
 
 def _replication(sections: list[SuiteSection]) -> str:
-    """The claims table at the top: each claim's figure links to its place in the page."""
+    """The claims tables at the top, one per family: each claim's figure links to its place in the page."""
     rows = claim_rows(sections)
 
     def table(chosen: list[ClaimRow]) -> str:
         cells = [
             (f"<b>{_h(r.result.claim.id)}</b> <small>({_h(r.result.claim.section)})</small>", _h(r.result.claim.text),
+             _h(endpoint_text(r.result)),
              f"<span class='{r.result.verdict}'>{r.result.verdict}</span> {_h(diagnosis_text(r))}",
-             _h("; ".join(check_interval(c) for c in r.result.checks)), _h("; ".join(check_seeds(c) for c in r.result.checks)),
+             _h("; ".join(check_interval(c) for c in r.result.primary)), _h(p_text(r.result)),
+             _h("; ".join(check_seeds(c) for c in r.result.primary)),
              _link(f"#fig-{r.result.claim.figure}", r.result.claim.figure) if r.result.claim.figure else "")
             for r in chosen
         ]
-        return _table(HEADER, cells, raw_columns=(0, 1, 2, 3, 4, 5))
+        return _table(HEADER, cells, raw_columns=tuple(range(len(HEADER))))
 
-    paper, own = [r for r in rows if r.is_paper], [r for r in rows if not r.is_paper]
-    parts = ["<h2>Does it replicate?</h2>", table(paper) if paper else "<p>No paper claim in these suites.</p>"]
-    if own:
-        parts += ["<h3>The project's own claims (beyond the paper)</h3>", table(own)]
+    parts = ["<h2>Does it replicate?</h2>", f"<p>Evidence: {_h(evidence_label(sections))}.</p>"]
+    for family, heading in FAMILIES.items():
+        chosen = [r for r in rows if r.family == family]
+        if chosen:
+            parts += [f"<h3>{_h(heading)}</h3>", table(chosen)]
+    if not rows:
+        parts.append("<p>No claim in these suites.</p>")
     return "".join(parts)
 
 
@@ -142,7 +150,7 @@ def _figure(f: FigureSection, section: SuiteSection, out_dir: Path, embedded: se
     parts.append(_pictures(f, embedded))
     rows = [_curve_runs_row(e, section.log_links) for e in f.runs]
     parts.append("<details><summary>Runs of this figure</summary>" + _table(CURVE_RUNS_HEADER, rows, raw_columns=(6,)) + "</details>")
-    parts.append(_claims(f.claims, section.improvement_plots))
+    parts.append(_claims(f.claims, section.difference_plots))
     return parts
 
 
@@ -164,7 +172,7 @@ def html_page(sections: list[SuiteSection], out_dir: Path) -> str:
         for f in section.figures:
             parts += _figure(f, section, out_dir, embedded)
         if section.other_claims:
-            parts.append(_claims(section.other_claims, section.improvement_plots))
+            parts.append(_claims(section.other_claims, section.difference_plots))
         rows = [(_link(section.log_links[r[0]], r[0]) if r[0] in section.log_links else _h(r[0]), *r[1:]) for r in runs_table(section)]
         parts.append("<details><summary>Runs</summary>" + _table(RUNS_HEADER, rows, raw_columns=(0,)) + "</details>")
     parts.append("</body></html>")

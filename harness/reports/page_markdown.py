@@ -9,8 +9,8 @@ from harness.reports.claims import ClaimResult
 from harness.reports.replication import replication_table
 from harness.reports.runs import CurveRuns
 from harness.reports.sections import (
-    CURVE_RUNS_HEADER, LOG_MANIFEST, RUNS_HEADER, FigureSection, SuiteSection, claim_notes, picture_note, provenance_lines,
-    runs_table, settle_note, verdict_counts,
+    CURVE_RUNS_HEADER, LOG_MANIFEST, RUNS_HEADER, FigureSection, SuiteSection, check_role, claim_notes, picture_note, provenance_lines,
+    runs_table, verdict_counts,
 )
 
 
@@ -30,10 +30,10 @@ def _claims(claims: list[ClaimResult], plots: dict[str, Path], out_dir: Path) ->
         c = result.claim
         out.append(f"- **{c.id}** ({c.section}) — *{c.text}* → **{result.verdict.upper()}**")
         if c.id in plots:
-            out.append(f"  - ![{c.id} probability of improvement]({_rel(plots[c.id], out_dir)})")
+            out.append(f"  - ![{c.id} per-seed differences]({_rel(plots[c.id], out_dir)})")
         for check in result.checks:
             seeds = ", ".join(f"{k} {v}" for k, v in check.seeds.items())
-            out.append(f"  - {check.description}: {check.verdict}; {check.reason}; seeds: {seeds}{settle_note(check)}")
+            out.append(f"  - {check_role(check)}: {check.description}: {check.verdict} (unadjusted); {check.reason}; seeds: {seeds}")
         out += [f"  - {note}" for note in claim_notes(result)]
         if result.missing_runs:
             out.append(f"  - missing runs: {', '.join(result.missing_runs)}")
@@ -73,7 +73,7 @@ def _figure(f: FigureSection, section: SuiteSection, out_dir: Path) -> list[str]
         lines += [f"![{f.figure.id} performance profile]({_rel(f.profile[0], out_dir)})", ""]
     lines += _pictures(f, out_dir)
     lines += ["Runs of this figure:", "", _table(CURVE_RUNS_HEADER, [_curve_runs_row(e, section.log_links) for e in f.runs]), ""]
-    return lines + _claims(f.claims, section.improvement_plots, out_dir) + [""]
+    return lines + _claims(f.claims, section.difference_plots, out_dir) + [""]
 
 
 def markdown_page(sections: list[SuiteSection], out_dir: Path) -> str:
@@ -88,7 +88,7 @@ def markdown_page(sections: list[SuiteSection], out_dir: Path) -> str:
         for f in section.figures:
             lines += _figure(f, section, out_dir)
         if section.other_claims:
-            lines += ["### Other claims", ""] + _claims(section.other_claims, section.improvement_plots, out_dir) + [""]
+            lines += ["### Other claims", ""] + _claims(section.other_claims, section.difference_plots, out_dir) + [""]
         rows = runs_table(section)
         missing = [r for r in rows if r[-1] == "MISSING"]
         lines += [f"Runs: {len(rows) - len(missing)} of {len(rows)} done."]

@@ -1,6 +1,6 @@
 """Drawing with matplotlib: a declared figure (one subplot per panel: mean +- 95% band per
 curve, or a sweep's mean and interval per param value), its performance profile, and a
-claim's probability-of-improvement intervals."""
+claim's per-seed differences."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from harness.reports.claims import ClaimResult, metric_values  # noqa: E402
 from harness.reports.curves import aggregate, run_curve, sweep_curve  # noqa: E402
 from harness.reports.data import Selected, SuiteData  # noqa: E402
 from harness.reports.spec import CurveSpec, FigureSpec  # noqa: E402
+from harness.reports.inference import t_interval  # noqa: E402
 from harness.reports.stats import performance_profile_ci  # noqa: E402
 from harness.reports.tables import FINAL  # noqa: E402
 
@@ -166,27 +167,32 @@ def render_profile(figure: FigureSpec, data: SuiteData, out_dir: Path, rng: np.r
     return _save(fig, out_dir, f"{figure.id}-profile", formats=("png",))
 
 
-def render_improvement(result: ClaimResult, out_dir: Path) -> list[Path]:
-    """`claim-<id>-poi.png`: one row per comparison check, P(improvement) with its 95%
-    interval against the 0.5 line; nothing when the claim has no comparison."""
-    rows = [(k, check) for k, check in enumerate(result.checks) if check.comparison]
+def render_differences(result: ClaimResult, out_dir: Path) -> list[Path]:
+    """`claim-<id>-differences.png`: one row per check, each seed's oriented difference beyond
+    the claim's bound or margin (a dot: right of 0 leans holds) with the mean and its 95% t
+    interval; primary checks in bold. Nothing when no check has per-seed differences."""
+    rows = [(k, check) for k, check in enumerate(result.checks) if len(check.differences)]
     if not rows:
         return []
-    fig, axis = plt.subplots(figsize=(7.5, 0.9 + 0.55 * len(rows)))
+    fig, axis = plt.subplots(figsize=(7.5, 0.9 + 0.6 * len(rows)))
+    colours = {"holds": "#1a7f37", "fails": "#c62828"}
     for position, (k, check) in enumerate(rows):
-        interval = check.probability_of_improvement
-        label = f"check {k + 1}: {check.verdict}"
-        if interval is None:
-            axis.text(0.5, position, "n/a (too few seeds)", ha="center", va="center", fontsize=8, color="#777")
-        else:
-            axis.errorbar([interval.estimate], [position], xerr=[[interval.estimate - interval.low], [interval.high - interval.estimate]],
-                          marker="o", capsize=4, color={"holds": "#1a7f37", "fails": "#c62828"}.get(check.verdict, "#9a6700"))
-        axis.annotate(label, (0.0, position), xytext=(4, 6), textcoords="offset points", fontsize=8)
-    axis.axvline(0.5, color="#555", linestyle=":", linewidth=1)
-    axis.set_xlim(-0.02, 1.02)
+        colour = colours.get(check.verdict, "#9a6700")
+        values = check.differences
+        axis.scatter(values, np.full(len(values), position), s=18, color=colour, alpha=0.6, zorder=3)
+        mean = float(np.mean(values))
+        if len(values) > 1:
+            half = mean - t_interval(values).low
+            axis.errorbar([mean], [position - 0.22], xerr=[[half], [half]], marker="D", markersize=4, capsize=4, color=colour)
+        role = "primary" if check.primary else "secondary"
+        label = f"check {k + 1} ({role}): one-sided p {check.p_holds:.3g}, {check.lean_holds} lean holds, {check.lean_fails} lean fails"
+        axis.annotate(label, (0.0, position), xycoords=("axes fraction", "data"), xytext=(4, 7), textcoords="offset points",
+                      fontsize=8, fontweight="bold" if check.primary else "normal")
+    axis.axvline(0.0, color="#555", linestyle=":", linewidth=1)
     axis.set_ylim(-0.7, len(rows) - 0.3)
     axis.set_yticks([])
     axis.invert_yaxis()
-    axis.set_xlabel("P(a random seed of `better` beats one of `worse`), 95% CI")
-    axis.set_title(f"{result.claim.id}: probability of improvement per comparison", fontsize=10)
-    return _save(fig, out_dir, f"claim-{result.claim.id}-poi", formats=("png",))
+    axis.set_xlabel("per seed: oriented difference beyond the bound or margin (> 0 leans holds)")
+    axis.set_title(f"{result.claim.id}: {result.verdict} (adjusted p {result.p_value:.3g}, family of {result.family_size})",
+                   fontsize=10)
+    return _save(fig, out_dir, f"claim-{result.claim.id}-differences", formats=("png",))

@@ -1,9 +1,7 @@
-""""Does it replicate?": one row per claim (what the paper says, the verdict, its intervals
-and seeds, why it does not hold where it does not, and its figure), for the top of the
-report and for a README (`reachbench report --readme`).
-
-Claims whose id is `C<number>...` are the paper's (CLAIMS.md); every other id is one of
-the project's own claims (baselines, the PyBullet port, variants beyond the paper).
+""""Does it replicate?": one row per claim (what the paper says, its primary endpoint, the
+verdict with its direction, the estimate, the adjusted p-value, the seeds, why it does not
+hold where it does not, and its figure), a table per family, for the top of the report and
+for a README (`reachbench report --readme`).
 """
 
 from __future__ import annotations
@@ -14,14 +12,17 @@ from pathlib import Path
 
 from harness.errors import ReachbenchError
 from harness.reports.claims import CheckResult, ClaimResult
-from harness.reports.diagnosis import Diagnosis, diagnose
+from harness.reports.diagnosis import Diagnosis, diagnose, lean_text
 from harness.reports.runs import relative_href
-from harness.reports.sections import SuiteSection
-from harness.reports.spec import PAPER_CLAIM_ID
+from harness.reports.sections import SuiteSection, family_counts
+from harness.reports.spec import FAMILIES, PAPER_CLAIM_ID
 
 README_START = "<!-- replication-table:start -->"
 README_END = "<!-- replication-table:end -->"
-HEADER = ("claim", "what it says", "verdict", "interval (95%, per check)", "seeds (per check)", "figure")
+HEADER = ("claim", "what it says", "primary endpoint", "verdict", "estimate (95% t interval)", "p (Holm-adjusted)",
+          "seeds", "figure")
+#: The profile whose runs are the pre-registered confirmation; every other is exploratory.
+CONFIRM_PROFILE = "confirm"
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,10 @@ class ClaimRow:
     @property
     def is_paper(self) -> bool:
         return self.result.claim.is_paper
+
+    @property
+    def family(self) -> str:
+        return self.result.claim.family_name
 
 
 def _order(row: ClaimRow) -> tuple[int, int, str]:
@@ -47,48 +52,85 @@ def claim_rows(sections: list[SuiteSection]) -> list[ClaimRow]:
         images = {f.figure.id: f.images[0] for f in section.figures if f.images}
         results = [c for f in section.figures for c in f.claims] + section.other_claims
         for result in results:
-            image = images.get(result.claim.figure or "") or section.improvement_plots.get(result.claim.id)
+            image = images.get(result.claim.figure or "") or section.difference_plots.get(result.claim.id)
             rows.append(ClaimRow(result, diagnose(result), image))
     return sorted(rows, key=_order)
 
 
+def endpoint_text(result: ClaimResult) -> str:
+    """The primary endpoint: its checks' descriptions (all must hold when several)."""
+    return " AND ".join(c.description for c in result.primary)
+
+
 def check_interval(check: CheckResult) -> str:
-    """The interval a check's verdict rests on, as `name estimate [low, high]`."""
-    if check.ratio is not None:
-        return f"ratio {check.ratio.fmt(2)}"
-    if check.probability_of_improvement is not None:
-        return f"P(improvement) {check.probability_of_improvement.fmt(2)}"
-    if check.mean is not None:
-        return f"mean {check.mean.fmt(2)}"
-    return "n/a"
+    """A check's estimate with its interval: the mean (threshold) or mean difference (comparison)."""
+    if check.estimate is None:
+        return "n/a"
+    name = "difference" if check.comparison else "mean"
+    return f"{name} {check.estimate.fmt(_digits(check.estimate.estimate))}"
+
+
+def _digits(value: float) -> int:
+    return 0 if abs(value) >= 100 else 2 if abs(value) >= 0.1 or value == 0 else 3
 
 
 def check_seeds(check: CheckResult) -> str:
-    """The seeds with a value on each side of a check, in the order of its interval: `5` for
-    one side, `5 vs 3` for a comparison (better side first)."""
+    """The seeds with a value on each side of a check: `5` for one side, `5 vs 3` for a
+    comparison (better side first), `5 pairs` for a paired one."""
+    if check.paired:
+        return f"{check.seeds['better']} pairs"
     return " vs ".join(str(n) for n in check.seeds.values()) or "0"
 
 
-def diagnosis_text(row: ClaimRow) -> str:
-    """`(label)`, `(label: about N seeds per side would settle it)` or `(runs missing: N)` beside a
-    verdict; empty for a claim that holds (on all its runs: one with runs missing never holds)."""
+def verdict_text(row: ClaimRow) -> str:
+    """`**holds**`, or `**inconclusive** (leans fails: 5 of 5 seeds; not powered at these seeds:
+    about 9 seeds per side would decide it)`."""
     if row.diagnosis is None:
-        return ""
+        return f"**{row.result.verdict}**"
     detail = ""
-    if row.diagnosis.seeds_to_settle:
-        detail = f": about {row.diagnosis.seeds_to_settle} seeds per side would settle it"
+    if row.diagnosis.category == "not_powered":
+        detail = f": about {row.diagnosis.seeds_needed} seeds per side would decide it"
     elif row.diagnosis.category == "incomplete":
         detail = f": {len(row.result.missing_runs)}"
-    return f"({row.diagnosis.label}{detail})"
+    lean = f"{lean_text(row.result)}; " if row.result.verdict == "inconclusive" else ""
+    return f"**{row.result.verdict}** ({lean}{row.diagnosis.label}{detail})"
+
+
+def diagnosis_text(row: ClaimRow) -> str:
+    """The parenthesis beside a verdict, without the verdict (empty for a claim that holds)."""
+    text = verdict_text(row)
+    return text[text.index("(") :] if "(" in text else ""
+
+
+def p_text(result: ClaimResult) -> str:
+    direction = "fails" if result.lean == "fails" else "holds"
+    return f"{result.p_value:.3g} ({direction}; family of {result.family_size})"
 
 
 def _cell(text: str) -> str:
     return " ".join(text.replace("|", "/").split())
 
 
+def evidence_label(sections: list[SuiteSection]) -> str:
+    """`confirmatory` when every rendered suite ran its confirm profile, else `exploratory: pilot`."""
+    profiles = {section.suite.profile for section in sections}
+    if profiles == {CONFIRM_PROFILE}:
+        return "confirmatory: the pre-registered confirm profile, on fresh seeds"
+    seeds = sorted({r.run.config.seed for section in sections for r in section.data.runs})
+    return f"exploratory: pilot, seeds {_seed_range(seeds)}"
+
+
+def _seed_range(seeds: list[int]) -> str:
+    if not seeds:
+        return "none"
+    if seeds == list(range(seeds[0], seeds[-1] + 1)) and len(seeds) > 2:
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ", ".join(map(str, seeds))
+
+
 def replication_table(sections: list[SuiteSection], link_from: Path) -> str:
-    """The claims as two markdown tables (the paper's, the project's own), with figure links
-    relative to the directory `link_from` (the report's, or the README's)."""
+    """The claims as one markdown table per family, with figure links relative to the
+    directory `link_from` (the report's, or the README's)."""
 
     def link(path: Path | None) -> str:
         return f"[{path.stem}]({relative_href(path, link_from)})" if path is not None else ""
@@ -96,26 +138,30 @@ def replication_table(sections: list[SuiteSection], link_from: Path) -> str:
     def table(rows: list[ClaimRow]) -> list[str]:
         lines = ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
         for row in rows:
-            claim = row.result.claim
+            result = row.result
+            claim = result.claim
+            primary = result.primary
             cells = (
-                f"**{claim.id}** ({claim.section})", claim.text, f"**{row.result.verdict}** {diagnosis_text(row)}",
-                "; ".join(check_interval(c) for c in row.result.checks), "; ".join(check_seeds(c) for c in row.result.checks),
+                f"**{claim.id}** ({claim.section})", claim.text, endpoint_text(result), verdict_text(row),
+                "; ".join(check_interval(c) for c in primary), p_text(result), "; ".join(check_seeds(c) for c in primary),
                 link(row.figure),
             )
             lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
         return lines
 
     rows = claim_rows(sections)
-    paper, own = [r for r in rows if r.is_paper], [r for r in rows if not r.is_paper]
-    counts = {v: sum(r.result.verdict == v for r in paper) for v in ("holds", "fails", "inconclusive")}
     runs = {r.run.run_id: r.data is not None for section in sections for r in section.data.runs}
     lines = [
-        f"The paper's claims: {', '.join(f'{n} {v}' for v, n in counts.items())} (of {len(paper)}), "
-        f"from {sum(runs.values())} of the {len(runs)} runs of the suites.", "",
+        f"Evidence: {evidence_label(sections)}. {family_counts([r.result for r in rows])}. From {sum(runs.values())} of the "
+        f"{len(runs)} runs of the suites; each verdict is its primary endpoint's one-sided exact test at 5% after "
+        "Holm's correction within its family.",
     ]
-    lines += table(paper) if paper else ["(none of the rendered suites has a paper claim)"]
-    if own:
-        lines += ["", "The project's own claims (beyond the paper):", ""] + table(own)
+    for family, heading in FAMILIES.items():
+        chosen = [r for r in rows if r.family == family]
+        if chosen:
+            lines += ["", f"{heading}:", ""] + table(chosen)
+    if not rows:
+        lines += ["", "(none of the rendered suites declares a claim)"]
     return "\n".join(lines)
 
 

@@ -2,9 +2,10 @@
 pictures of the behaviour behind it, plus provenance, written as `index.html` (everything
 embedded, so it can be sent on its own) and `index.md` (relative links, for a code host).
 
-Every interval is drawn from a generator seeded by what it belongs to (a claim check by its
-claim id and index, a figure's curves, table and profile by the figure id), so the same
-logs give the same numbers whichever suites are rendered together, in whatever order.
+Every bootstrap interval of a figure is drawn from a generator seeded by what it belongs to
+(a figure's curves, table and profile by the figure id), so the same logs give the same
+numbers in whatever order suites are rendered. Claim verdicts draw nothing at random; they
+depend on the other rendered claims of their family only through Holm's correction.
 """
 
 from __future__ import annotations
@@ -17,10 +18,11 @@ from harness.errors import ReachbenchError
 from harness.reports.claims import evaluate_claim
 from harness.reports.data import SuiteData
 from harness.reports.export import write_figure_csvs, write_log_manifest
+from harness.reports.families import adjust_families
 from harness.reports.page_html import html_page
 from harness.reports.page_markdown import markdown_page
 from harness.reports.pictures import render_pictures
-from harness.reports.render import render_figure, render_improvement, render_profile
+from harness.reports.render import render_differences, render_figure, render_profile
 from harness.reports.replication import replication_table, update_readme
 from harness.reports.runs import curve_runs, log_link, mixed_provenance_note
 from harness.reports.sections import LOG_MANIFEST, FigureSection, SuiteSection
@@ -75,11 +77,15 @@ def build_sections(
     kept where its logs are not, such as one committed without them)."""
     sections = []
     declared = _unique_ids(suites)
+    datas = {suite.path: SuiteData(suite, store) for suite in suites}
+    # Holm's correction runs over each family's claims of every rendered suite together.
+    raw = [evaluate_claim(claim, datas[suite.path]) for suite in suites for claim in declared[suite.path].claims]
+    adjusted = iter(adjust_families(raw))
     for suite in suites:
         declarations = declared[suite.path]
-        data = SuiteData(suite, store)
-        claims = [evaluate_claim(claim, data) for claim in declarations.claims]
-        plots = {c.claim.id: paths[0] for c in claims if (paths := render_improvement(c, out_dir / "figures"))}
+        data = datas[suite.path]
+        claims = [next(adjusted) for _ in declarations.claims]
+        plots = {c.claim.id: paths[0] for c in claims if (paths := render_differences(c, out_dir / "figures"))}
         figures = []
         for figure in declarations.figures:
             section = _figure_section(suite, figure, data, out_dir)

@@ -15,7 +15,7 @@ from harness.reports.data import LoadedRun, SuiteData
 from harness.reports.pictures import CurvePicture
 from harness.reports.render import RAGGED_NOTE
 from harness.reports.runs import CurveRuns
-from harness.reports.spec import FigureSpec
+from harness.reports.spec import FAMILIES, FigureSpec
 from harness.suite import Suite
 
 
@@ -45,7 +45,7 @@ class SuiteSection:
     data: SuiteData
     figures: list[FigureSection]
     other_claims: list[ClaimResult]
-    improvement_plots: dict[str, Path]  # claim id -> its probability-of-improvement plot (png)
+    difference_plots: dict[str, Path]  # claim id -> its per-seed differences plot (png)
     log_links: dict[str, str] = field(default_factory=dict)  # done run id -> its MCAP file, relative to the report
 
 
@@ -92,12 +92,19 @@ def _run_time(runs: list[LoadedRun]) -> str:
 
 
 def claim_notes(result: ClaimResult) -> list[str]:
-    """Why a claim that does not hold does not, and the setup differences and caveats its
-    suite names."""
-    notes = []
+    """The verdict's numbers (family, adjusted p, direction), why a claim that does not hold
+    does not, why its primary endpoint reads the paper that way, and the setup differences
+    and caveats its suite names."""
+    notes = [
+        f"primary endpoint ({result.claim.family_name} family of {result.family_size}): one-sided p {result.p_holds:.3g} "
+        f"for holds, {result.p_fails:.3g} for fails; Holm-adjusted {result.adjusted_p_holds:.3g} and "
+        f"{result.adjusted_p_fails:.3g}"
+    ]
     diagnosis = diagnose(result)
     if diagnosis is not None:
         notes.append(f"why not holds: {diagnosis.label}: {diagnosis.text}")
+    if result.claim.rationale:
+        notes.append("why this endpoint: " + " ".join(result.claim.rationale.split()))
     if result.claim.setup_differences:
         notes.append("setup differences from the paper: " + "; ".join(result.claim.setup_differences))
     if result.claim.caveats:
@@ -105,19 +112,28 @@ def claim_notes(result: ClaimResult) -> list[str]:
     return notes
 
 
-def settle_note(check: CheckResult) -> str:
-    """`; about N seeds per side would settle this check`, for an open check, else empty."""
-    if check.settle_seeds is None:
-        return ""
-    if check.settle_seeds == float("inf"):
-        return "; the estimate sits on the bound: no number of seeds settles it"
-    return f"; about {int(check.settle_seeds)} seeds per side would settle this check"
+def check_role(check: CheckResult) -> str:
+    """`primary` or `secondary (does not decide the verdict)`."""
+    return "primary" if check.primary else "secondary (does not decide the verdict)"
+
+
+def all_claims(sections: list[SuiteSection]) -> list[ClaimResult]:
+    return [c for s in sections for f in s.figures for c in f.claims] + [c for s in sections for c in s.other_claims]
+
+
+def family_counts(results: list[ClaimResult]) -> str:
+    """`The paper's results: 3 holds, 1 fails, 10 inconclusive (of 14); ...`, family by family."""
+    parts = []
+    for family, heading in FAMILIES.items():
+        chosen = [r for r in results if r.claim.family_name == family]
+        if chosen:
+            counts = ", ".join(f"{sum(r.verdict == v for r in chosen)} {v}" for v in ("holds", "fails", "inconclusive"))
+            parts.append(f"{heading}: {counts} (of {len(chosen)})")
+    return "; ".join(parts) or "no claims"
 
 
 def verdict_counts(sections: list[SuiteSection]) -> str:
-    claims = [c for s in sections for f in s.figures for c in f.claims] + [c for s in sections for c in s.other_claims]
-    counts = {v: sum(1 for c in claims if c.verdict == v) for v in ("holds", "fails", "inconclusive")}
-    return ", ".join(f"{n} {v}" for v, n in counts.items())
+    return family_counts(all_claims(sections))
 
 
 RUNS_HEADER = ("run id", "label", "env", "seed", "status")

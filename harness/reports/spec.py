@@ -16,7 +16,8 @@ from harness.reports.metrics import MetricSpec, higher_is_better
 from harness.suite import SELECTABLE, Suite, SuiteRun, matches
 from harness.validation import validate
 
-Selection = dict[str, str | int | float | bool | list[Any]]
+# A value, or `{any: [values]}` for one of several.
+Selection = dict[str, str | int | float | bool | list[Any] | dict[str, list[Any]]]
 
 
 class CurveSpec(BaseModel):
@@ -123,10 +124,11 @@ class CheckSpec(BaseModel):
     relation: Literal["better", "not_worse", "ratio"] = Field(
         default="better",
         description=(
-            "better: P(improvement) above 0.5 and the oriented mean difference above the margin; "
-            "not_worse: the difference's interval above -margin; ratio: the interval of "
-            "mean(better) / mean(worse) at most `max_ratio` (lower-is-better metrics: 'much faster' "
-            "is max_ratio 0.667) or at least `min_ratio` (higher-is-better metrics)"
+            "better: the oriented mean difference (larger is better) above the margin; not_worse: "
+            "above -margin (non-inferiority); ratio: mean(better) at most `max_ratio` x mean(worse) "
+            "(lower-is-better metrics: 'much faster' is max_ratio 0.667) or at least `min_ratio` x it "
+            "(higher-is-better metrics), tested as the difference r x worse - better. Each is a "
+            "one-sided exact test, paired by seed when both sides have the same seeds"
         ),
     )
     margin: float = Field(default=0.0, ge=0, description="better / not_worse: in the metric's units, scaled by margin_scale")
@@ -266,7 +268,8 @@ class Declarations(BaseModel):
 
 
 def _require_match(suite: Suite, selection: Selection, where: str) -> None:
-    selectors = [run.selectors() for run in suite.runs]
+    # A profile's `exclude` may drop a selection's runs; the selection is still no typo.
+    selectors = [run.selectors() for run in suite.runs + suite.excluded]
     if not any(matches(s, selection) for s in selectors):
         unknown = [key for key in selection if not any(key in s for s in selectors)]
         hint = f"; unknown key(s) {', '.join(unknown)} (selectable: {SELECTABLE})" if unknown else ""
@@ -274,7 +277,7 @@ def _require_match(suite: Suite, selection: Selection, where: str) -> None:
 
 
 def _selected(suite: Suite, selection: Selection) -> list[SuiteRun]:
-    return [run for run in suite.runs if matches(run.selectors(), selection)]
+    return [run for run in suite.runs + suite.excluded if matches(run.selectors(), selection)]
 
 
 def _require_axis(suite: Suite, selection: Selection, param: str, where: str) -> None:

@@ -19,6 +19,12 @@ algorithms:
   - name: mf-td3
     label: mf-td3-her
     params: {her: true}
+  # The update-rate control: with T_phi's accuracy gate open, Alg. 2 and 3 make 6 TD3 updates per
+  # real step (2 real, each with P=2 virtual); this model-free row makes as many, so the
+  # model-based rows can also be read at equal updates.
+  - name: mf-td3
+    label: mf-td3-her-6-updates
+    params: {her: true, updates_per_step: 6}
 env: {reward: sparse, goal: random, horizon: 50}
 seeds: [0, 1, 2, 3, 4]
 budget: {steps: 2000}
@@ -31,6 +37,13 @@ profiles:
   paper:
     seeds: [0, 1, 2, 3, 4]
     budget: {steps: 2000}
+  # The pre-registered confirmation: V2 at 8 seeds (the floor at Holm's 0.05/11); V1 asks for
+  # more than the cap and runs the same 8.
+  confirm:
+    exclude: [{label: mf-td3-her-6-updates}]
+    seeds: [5, 6, 7, 8, 9, 10, 11, 12]
+    budget: {steps: 2000}
+
 figures:
   - id: beyond
     title: "Beyond the paper: Alg. 2 as written vs its best variant - evaluation success of the TD3 policy"
@@ -48,16 +61,19 @@ figures:
           - {label: "Alg. 2 as written (paper)", select: {label: alg2-paper}}
           - {label: "Alg. 2, actor virtual actions + refit every episode (beyond the paper)", select: {label: alg2-actor-variant}}
           - {label: "model-free TD3 + HER (same agent)", select: {label: mf-td3-her}}
+          - {label: "model-free TD3 + HER, 6 updates per step (control)", select: {label: mf-td3-her-6-updates}}
 claims:
   - id: V1
     section: "beyond the paper"
     text: The variant (actor virtual actions, refit before every episode) reaches 90% evaluation success in fewer real steps than Alg. 2 as written.
     figure: beyond
+    rationale: Real steps to 90% evaluation success, restricted at the budget plus one evaluation period, paired by seed.
     checks:
-      - {metric: {name: steps_to_success, threshold: 0.9}, better: {label: alg2-actor-variant}, worse: {label: alg2-paper}}
+      - {metric: {name: steps_to_success, threshold: 0.9}, better: {label: alg2-actor-variant}, worse: {label: alg2-paper}, primary: true}
   - id: V2
     section: "beyond the paper"
     text: The variant reaches 90% evaluation success within 1,000 real steps.
     figure: beyond
+    rationale: The mean real steps to 90%, restricted at the budget plus one evaluation period (a censored seed counts there, above 1,000).
     checks:
-      - {metric: {name: steps_to_success, threshold: 0.9}, select: {label: alg2-actor-variant}, at_most: 1000}
+      - {metric: {name: steps_to_success, threshold: 0.9}, select: {label: alg2-actor-variant}, at_most: 1000, primary: true}

@@ -4,8 +4,10 @@ name: fig3
 description: >
   Paper Fig. 3 (section 4.3): TD3 with a universal value function approximator (observation
   and goal concatenated), no HER, random goals, 100-step episodes: dense (a) vs sparse (b) reward.
+# SB3 rows run as practitioners run them on FetchReach (rl-baselines3-zoo's FetchReach-v1
+# entries, README): observation and goal normalisation, Gaussian exploration noise 0.2.
 algorithms:
-  - {name: td3, label: td3}
+  - {name: td3, label: td3, params: {normalize: true, action_noise: 0.2}}
 env:
   goal: random
   reward: [dense, sparse]
@@ -23,6 +25,11 @@ profiles:
     seeds: [0, 1, 2, 3, 4]
     budget: {episodes: 300}
     evaluation: {every: 1000, episodes: 20}
+  # Shares its runs with fig2's confirm profile (same configs). C5: 9 seeds (the floor).
+  confirm:
+    seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13]
+    budget: {episodes: 200}
+    evaluation: {every: 1000, episodes: 50}
 
 figures:
   - id: fig3
@@ -49,5 +56,10 @@ claims:
     section: "4.3, Fig. 3"
     text: TD3 (UVFA, no HER) learns better with dense than with sparse reward.
     figure: fig3-success
+    rationale: >
+      "Learns better" over the whole of Fig. 3's training: the area under the evaluation success
+      curve, dense above sparse, paired by seed.
+    setup_differences:
+      - "the paper gives no DDPG/TD3 hyperparameters: the SB3 rows normalise observation and goals (VecNormalize) with Gaussian exploration noise 0.2, as rl-baselines3-zoo's FetchReach-v1 entries, and keep SB3's defaults otherwise (3x256 networks, batch 256, learning rate 1e-3, gamma 0.95, tau 0.05, one update per step, 1,000 random steps first); the verdict is conditional on them"
     checks:
-      - {metric: eval_success_auc, better: {env.reward: dense}, worse: {env.reward: sparse}}
+      - {metric: eval_success_auc, better: {env.reward: dense}, worse: {env.reward: sparse}, primary: true}

@@ -29,6 +29,15 @@ evaluation: {every: 2000, episodes: 20}
 profiles:
   quick: {seeds: [0], budget: {steps: 800}, evaluation: {every: 200, episodes: 5}}
   paper: {seeds: [0, 1, 2, 3, 4], budget: {steps: 40000}, evaluation: {every: 2000, episodes: 20}}
+  # The pre-registered confirmation: C6 at 9 seeds (the floor at Holm's 0.05/14). The whole
+  # 40,000 steps: C6 reads the TD3 actor's episodes 100-199, training episodes, not
+  # evaluations. C7 is unpowered within the cap (the pilot asks for more than 20 seeds per
+  # side) and its reach-stop and reach-break rows are not run here, within the profile's time.
+  confirm:
+    seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13]
+    budget: {steps: 40000}
+    evaluation: {every: 4000, episodes: 20}
+    exclude: [{params.task: reach-stop}, {params.task: reach-break}]
 
 figures:
   - id: fig4
@@ -67,37 +76,41 @@ claims:
     section: "4.3.1, Fig. 4a"
     text: With reach-next, the TD3 actor's reward is stable after 100 episodes and higher than the MPC actor's.
     figure: fig4
+    rationale: >
+      Both halves of the sentence over the TD3 actor's own episodes 100-199 ("after 100
+      episodes"): its episode success varies little (spread at most 0.3) and its episode return,
+      the quantity Fig. 4a plots, is above the MPC actor's in the same runs (paired by seed).
     setup_differences:
       - "the paper gives no MPC horizon, sample count, T_phi size or refit length: the project's defaults (README, Fidelity)"
       - "every task setting gets the same 40,000 real steps, where the paper counts episodes"
     caveats:
       - "a reach-next MPC episode chains goals (a new one each time one is reached), so its return adds up several approaches where the TD3 actor's adds up one approach and its holding: 'higher' is the paper's comparison of episode returns (Fig. 4a), which this setup tilts towards the TD3 actor; per goal tilts the other way (the holding counts against the TD3 actor's one goal)"
     checks:
-      # Stable after 100 episodes: over the TD3 actor's own episodes 100-199 (the figure's x),
-      # its final-step success varies little (std over those episodes at most 0.3).
       - metric: {name: episode_spread, quantity: success, window: [100, 199], actor: td3}
         select: {label: mbmf, params.task: reach-next}
         at_most: 0.3
-      # Higher: the episode return, the quantity Fig. 4a plots for both actors. A reach-next
-      # MPC episode chains goals (about 16 in our runs), so its return adds up 16 approaches
-      # where the TD3 actor's adds up one approach and its holding: the paper's comparison is
-      # that one. Return per goal is no fairer: it charges the TD3 actor's single goal with its
-      # ~96 steps of holding and each MPC goal with ~6 steps, so it favours MPC by construction.
+        primary: true
       - metric: {name: episode_return, window: [100, 199], actor: td3}
         worse_metric: {name: episode_return, window: [100, 199], actor: mpc}
         better: {label: mbmf, params.task: reach-next}
         worse: {label: mbmf, params.task: reach-next}
+        primary: true
   - id: C7
     section: "4.3.1, Fig. 4b"
     text: With reach-stop and reach-break, the TD3 actor's reward is unstable (larger episode-to-episode variation than with reach-next).
     figure: fig4
+    rationale: >
+      "Fluctuating ups and downs in obtaining rewards" is the TD3 actor's reward from one of its
+      episodes to the next while it learns: the standard deviation of episode-to-episode changes of
+      its distance-normalised return (return over the initial grip-goal distance, so a far goal
+      does not read as a fluctuation) over its own episodes 1-100, larger under reach-stop and under
+      reach-break than under reach-next (paired by seed). Converged final-step success (the pilot's
+      encoding, secondary here) is 0 on most seeds: it has no headroom.
     setup_differences:
       - "the paper gives no MPC horizon, sample count, T_phi size or refit length: the project's defaults (README, Fidelity)"
       - "every task setting gets the same 40,000 real steps, where the paper counts episodes"
     checks:
-      # Variation of a quantity that does not scale with the goal's distance (the TD3 actor's
-      # final-step success: std of its episode-to-episode changes), over the TD3 episodes that
-      # end in the second half of the real-step budget (20,000-40,000): equal real steps in
-      # every setting, though reach-break's short MPC episodes give its TD3 actor more episodes.
+      - {metric: {name: normalised_return_variability, actor: td3, window: [1, 100]}, better: {label: mbmf, params.task: reach-next}, worse: {label: mbmf, params.task: reach-stop}, primary: true}
+      - {metric: {name: normalised_return_variability, actor: td3, window: [1, 100]}, better: {label: mbmf, params.task: reach-next}, worse: {label: mbmf, params.task: reach-break}, primary: true}
       - {metric: {name: success_variability, actor: td3, window: [20000, 40000], window_unit: steps}, better: {label: mbmf, params.task: reach-next}, worse: {label: mbmf, params.task: reach-stop}}
       - {metric: {name: success_variability, actor: td3, window: [20000, 40000], window_unit: steps}, better: {label: mbmf, params.task: reach-next}, worse: {label: mbmf, params.task: reach-break}}

@@ -23,6 +23,11 @@ evaluation: {every: 2000, episodes: 20}
 profiles:
   quick: {seeds: [0], budget: {episodes: 8}, evaluation: {every: 200, episodes: 5}}
   paper: {seeds: [0, 1, 2, 3, 4], budget: {episodes: 400}, evaluation: {every: 2000, episodes: 20}}
+  # The pre-registered confirmation: C8 asks for 11 seeds, C9 for 9. 12,000 real steps: the
+  # primary window ends at 10,000, where the paper's 400 episodes (40,000 steps) go on with every
+  # arm at 1.0; evaluation every 250 steps on 50 goals over it. The dense rows are shared with
+  # fig6's confirm profile (same configs, its seeds 5-13).
+  confirm: {seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15], budget: {steps: 12000}, evaluation: {every: 250, episodes: 50}}
 
 figures:
   - id: fig5
@@ -58,16 +63,27 @@ claims:
     section: "4.3.2, Fig. 5"
     text: TD3 updated with MPC and TD3 experience together beats TD3 updated with only one of them.
     figure: fig5-success
+    rationale: >
+      "Beats" over the learning phase, where the settings differ: the area under the evaluation
+      success curve over real steps 0-10,000 (the pilot's arms sit at 1.0 from 4,000-8,000 of their
+      40,000 steps, so the whole run's area is decided by its first points), both above MPC-only and
+      above TD3-only, paired by seed. The whole run's area is secondary.
     setup_differences:
       - "T_phi learns from every real transition, both actors' (the paper has one dataset D); only TD3's replay follows the experience setting"
     checks:
+      - {metric: {name: eval_success_auc, window: [0, 10000], window_unit: steps}, better: {params.experience: both}, worse: {params.experience: mpc}, primary: true}
+      - {metric: {name: eval_success_auc, window: [0, 10000], window_unit: steps}, better: {params.experience: both}, worse: {params.experience: td3}, primary: true}
       - {metric: eval_success_auc, better: {params.experience: both}, worse: {params.experience: mpc}}
       - {metric: eval_success_auc, better: {params.experience: both}, worse: {params.experience: td3}}
   - id: C9
     section: "4.3.2, Fig. 5"
     text: TD3 updated with only TD3 experience beats TD3 updated with only MPC experience.
     figure: fig5-success
+    rationale: >
+      As C8: the area under the evaluation success curve over real steps 0-10,000, TD3-only above
+      MPC-only, paired by seed; the whole run's area is secondary.
     setup_differences:
       - "T_phi learns from every real transition, both actors' (the paper has one dataset D); only TD3's replay follows the experience setting"
     checks:
+      - {metric: {name: eval_success_auc, window: [0, 10000], window_unit: steps}, better: {params.experience: td3}, worse: {params.experience: mpc}, primary: true}
       - {metric: eval_success_auc, better: {params.experience: td3}, worse: {params.experience: mpc}}

@@ -30,6 +30,14 @@ evaluation: {every: 3000, episodes: 20}
 profiles:
   quick: {seeds: [0], budget: {episodes: 6}, evaluation: {every: 200, episodes: 5}}
   paper: {seeds: [0, 1, 2, 3, 4], budget: {episodes: 300}, evaluation: {every: 3000, episodes: 20}}
+  # The pre-registered confirmation: C13, C14 at 9 seeds (the floor); C12 asks for more than
+  # the cap. The paper's 300 episodes (C14 is read at episode 300); 50 goals. Real TD3 and MPC
+  # under sparse reward serve Fig. 7b's picture and no primary endpoint: not run here.
+  confirm:
+    seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13]
+    budget: {episodes: 300}
+    evaluation: {every: 3000, episodes: 50}
+    exclude: [{label: real-td3, env.reward: sparse}, {label: mpc, env.reward: sparse}]
 
 figures:
   - id: fig7
@@ -91,40 +99,47 @@ claims:
     section: "4.3.4, Fig. 7a"
     text: Under dense reward, TD3 trained only on virtual experience is at least as good as TD3 trained on real experience, and both beat the MPC controller.
     figure: fig7
+    rationale: >
+      Fig. 7a's final evaluation return, paired by seed: virtual TD3 within 10% of real TD3's
+      distance from the best return (non-inferiority), and each above MPC; all three must hold.
     checks:
-      # At least as good: virtual TD3's final evaluation return is within 10% of real TD3's
-      # distance from the best dense return (0), i.e. margin 0.1 x |mean of real TD3|.
-      - {metric: final_eval_return, better: {label: virtual-td3, env.reward: dense}, worse: {label: real-td3, env.reward: dense}, relation: not_worse, margin: 0.1, margin_scale: worse_mean}
-      - {metric: final_eval_return, better: {label: virtual-td3, env.reward: dense}, worse: {label: mpc, env.reward: dense}}
-      - {metric: final_eval_return, better: {label: real-td3, env.reward: dense}, worse: {label: mpc, env.reward: dense}}
+      - {metric: final_eval_return, better: {label: virtual-td3, env.reward: dense}, worse: {label: real-td3, env.reward: dense}, relation: not_worse, margin: 0.1, margin_scale: worse_mean, primary: true}
+      - {metric: final_eval_return, better: {label: virtual-td3, env.reward: dense}, worse: {label: mpc, env.reward: dense}, primary: true}
+      - {metric: final_eval_return, better: {label: real-td3, env.reward: dense}, worse: {label: mpc, env.reward: dense}, primary: true}
   - id: C13
     section: "4.3.4, Fig. 7a"
     text: Under dense reward, the reachability (success rate) of virtual TD3, real TD3 and MPC is 100%.
     figure: fig7-reached
+    rationale: >
+      The paper's own criterion of section 4.3.4, the goal reached at some step of the episode, at
+      the end of training: at least 95% (100% up to one goal in 20) for each of the three rows.
     checks:
-      # Reachability as section 4.3.4 defines it: the goal reached at some step of the
-      # evaluation episode (final-step success is in the figure's table beside it).
-      - {metric: final_eval_reached, select: {label: virtual-td3, env.reward: dense}, at_least: 0.95}
-      - {metric: final_eval_reached, select: {label: real-td3, env.reward: dense}, at_least: 0.95}
-      - {metric: final_eval_reached, select: {label: mpc, env.reward: dense}, at_least: 0.95}
+      - {metric: final_eval_reached, select: {label: virtual-td3, env.reward: dense}, at_least: 0.95, primary: true}
+      - {metric: final_eval_reached, select: {label: real-td3, env.reward: dense}, at_least: 0.95, primary: true}
+      - {metric: final_eval_reached, select: {label: mpc, env.reward: dense}, at_least: 0.95, primary: true}
   - id: C14
     section: "4.3.4, Fig. 7b"
     text: Under sparse reward without HER, virtual TD3 still reaches above 90% success after 300 episodes.
     figure: fig7-reached
+    rationale: >
+      The paper's criterion of section 4.3.4 (reachability, return > -T) at its own episode count, 300.
     checks:
-      # "Reachability ... above 90%": a sparse return above -T, i.e. the goal reached at some step.
-      - {metric: {name: eval_reached_at_episode, episode: 300}, select: {label: virtual-td3, env.reward: sparse}, at_least: 0.9}
+      - {metric: {name: eval_reached_at_episode, episode: 300}, select: {label: virtual-td3, env.reward: sparse}, at_least: 0.9, primary: true}
   - id: C13s
     section: "4.3.4, Fig. 7a"
+    family: project
     text: C13 on final-step success instead of reachability - under dense reward, virtual TD3, real TD3 and MPC end at the goal in at least 95% of evaluation episodes.
     figure: fig7-success
+    rationale: The project's stricter reading of C13, on final-step success.
     checks:
-      - {metric: final_eval_success, select: {label: virtual-td3, env.reward: dense}, at_least: 0.95}
-      - {metric: final_eval_success, select: {label: real-td3, env.reward: dense}, at_least: 0.95}
-      - {metric: final_eval_success, select: {label: mpc, env.reward: dense}, at_least: 0.95}
+      - {metric: final_eval_success, select: {label: virtual-td3, env.reward: dense}, at_least: 0.95, primary: true}
+      - {metric: final_eval_success, select: {label: real-td3, env.reward: dense}, at_least: 0.95, primary: true}
+      - {metric: final_eval_success, select: {label: mpc, env.reward: dense}, at_least: 0.95, primary: true}
   - id: C14s
     section: "4.3.4, Fig. 7b"
+    family: project
     text: C14 on final-step success instead of reachability - under sparse reward without HER, virtual TD3 ends at the goal in above 90% of evaluation episodes after 300 episodes.
     figure: fig7-success
+    rationale: The project's stricter reading of C14, on final-step success.
     checks:
-      - {metric: {name: eval_success_at_episode, episode: 300}, select: {label: virtual-td3, env.reward: sparse}, at_least: 0.9}
+      - {metric: {name: eval_success_at_episode, episode: 300}, select: {label: virtual-td3, env.reward: sparse}, at_least: 0.9, primary: true}

@@ -42,6 +42,11 @@ profiles:
     params: {data_steps: 500, model_hidden: [32, 32], model_steps: 300, plan_horizon: 5, td3_updates: 300, net_arch: [32, 32]}
   paper:   # 5 seeds like the other paper suites (the benchmark was first run on seeds 0-2)
     seeds: [0, 1, 2, 3, 4]
+  # The pre-registered confirmation: 9 seeds for C15 and C16a (cheap runs; the floor at Holm's
+  # 0.05/3 is 6); 100 goals as the pilot.
+  confirm:
+    seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13]
+
 figures:
   - id: fig8-planners
     title: "Planners alone on a frozen T_phi: final-step success against the number of sampled sequences"
@@ -90,22 +95,43 @@ figures:
           - {label: "MPPI, TD3 prior", select: {label: mppi-td3-prior}}
 claims:
   - id: C15
-    section: "3.3, Alg. 3 (never run in the paper); planner benchmark of issue 14"
+    section: "3.3, Alg. 3 (never run in the paper); the planner benchmark"
+    family: proposals
     text: >
       MPPI needs fewer samples than random shooting for the same success: on the same frozen
-      T_phi, MPPI with a zero prior reaches 90% final-step success with fewer sampled sequences
-      (per seed, the smallest K or N of 16-4096 whose run reaches 90%; censored at 2x 4096).
-    figure: fig8-planners
+      T_phi, MPPI with a zero prior plans better than random shooting at equal, small numbers of
+      sampled sequences.
+    figure: fig8-planners-return
+    rationale: >
+      "Fewer samples for the same success" is, at equal samples, the better plan: the evaluation
+      return (minus the steps spent outside the goal ball, 100 goals) averaged over K = N = 1, 2, 4,
+      8 and 16, where the planners differ (final-step success saturates from 64 samples on), MPPI
+      above random shooting, paired by seed (both plan on one T_phi per seed). The pilot's encoding,
+      the smallest sample count reaching 90% final-step success, is secondary: it took only the
+      values 16 or 64.
     checks:
+      - metric: {name: param_mean, param: samples, of: final_eval_return}
+        better: {label: mppi-zero-prior, params.samples: {any: [1, 2, 4, 8, 16]}}
+        worse: {label: random-shooting, params.samples: {any: [1, 2, 4, 8, 16]}}
+        primary: true
       - metric: {name: param_to_reach, param: samples, of: final_eval_success, level: 0.9}
         better: {label: mppi-zero-prior}
         worse: {label: random-shooting}
   - id: C16a
-    section: "3.3, Alg. 3 (never run in the paper); planner benchmark of issue 14"
+    section: "3.3, Alg. 3 (never run in the paper); the planner benchmark"
+    family: proposals
     text: >
-      MPPI seeded by the TD3 actor beats MPPI with a zero prior at equal K (final-step success
-      on the same frozen T_phi, K = 16 and K = 64).
-    figure: fig8-planners
+      MPPI seeded by the TD3 actor beats MPPI with a zero prior at equal K (on the same frozen
+      T_phi).
+    figure: fig8-planners-return
+    rationale: >
+      As C15: the evaluation return averaged over K = 1, 2, 4, 8 and 16, where a prior can matter,
+      the TD3 prior above the zero prior, paired by seed. Final-step success at K = 16 and 64 (the
+      pilot's encoding, 0.85-1.0 already) is secondary.
     checks:
+      - metric: {name: param_mean, param: samples, of: final_eval_return}
+        better: {label: mppi-td3-prior, params.samples: {any: [1, 2, 4, 8, 16]}}
+        worse: {label: mppi-zero-prior, params.samples: {any: [1, 2, 4, 8, 16]}}
+        primary: true
       - {metric: final_eval_success, better: {label: mppi-td3-prior, params.samples: 16}, worse: {label: mppi-zero-prior, params.samples: 16}}
       - {metric: final_eval_success, better: {label: mppi-td3-prior, params.samples: 64}, worse: {label: mppi-zero-prior, params.samples: 64}}
