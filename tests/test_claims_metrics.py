@@ -120,9 +120,9 @@ def reaching_at(step):
 
 @pytest.mark.parametrize(
     "good_at, bad_at, verdict",
-    [([1000, 2000, 2000, 2000, 2000], [4000, 4000, 5000, 5000, 4000], "holds"),  # ratio 0.4
-     ([4000, 4000, 5000, 4000, 4000], [4000, 5000, 5000, 5000, 5000], "fails"),  # ratio 0.88
-     ([1000, 4000, 1000, 4000, 2000], [3000, 4000, 3000, 5000, 4000], "inconclusive")],  # ratio 0.63, wide
+    [([1000, 2000, 2000, 2000, 2000], [4000, 4000, 5000, 5000, 4000], "holds"),  # ratio 0.4, below 2/3 on every seed
+     ([4000, 4000, 5000, 4000, 4000], [4000, 5000, 5000, 5000, 5000], "fails"),  # ratio 0.88, above 2/3 on every seed
+     ([1000, 4000, 1000, 4000, 2000], [3000, 4000, 3000, 5000, 4000], "inconclusive")],  # ratio 0.63, 3 seeds below, 2 above
 )
 def test_ratio_relation_for_much_faster(tmp_path, good_at, bad_at, verdict):
     make = by_label(lambda seed: ([], reaching_at(good_at[seed])), lambda seed: ([], reaching_at(bad_at[seed])))
@@ -130,8 +130,20 @@ def test_ratio_relation_for_much_faster(tmp_path, good_at, bad_at, verdict):
              "relation": "ratio", "max_ratio": 0.6667}
     result = check_result(tmp_path, check, make)
     assert result.verdict == verdict
-    assert result.ratio.estimate == pytest.approx(np.mean(good_at) / np.mean(bad_at))
-    assert "ratio of means" in result.reason and "needs <= 0.6667" in result.reason
+    assert result.paired and "at most 0.6667 x" in result.description
+    assert f"ratio of means {np.mean(good_at) / np.mean(bad_at):.3g}" in result.reason
+    # The test is on the per-seed difference 0.6667 x worse - better (> 0: the claim's way).
+    differences = 0.6667 * np.array(bad_at) - np.array(good_at)
+    np.testing.assert_allclose(result.differences, differences)
+    assert (result.lean_holds, result.lean_fails) == (int(np.sum(differences > 0)), int(np.sum(differences < 0)))
+    assert result.estimate.estimate == pytest.approx(np.mean(good_at) - np.mean(bad_at))
+    # Five seeds leaning one way give the exact test's smallest p, 1/32.
+    if verdict == "holds":
+        assert result.p_holds == pytest.approx(1 / 32)
+    if verdict == "fails":
+        assert result.p_fails == pytest.approx(1 / 32)
+    if verdict == "inconclusive":
+        assert result.p_holds > 0.05 and result.p_fails > 0.05
 
 
 def test_ratio_reason_counts_censored_seeds(tmp_path):
@@ -139,8 +151,11 @@ def test_ratio_reason_counts_censored_seeds(tmp_path):
     make = by_label(lambda seed: ([], reaching_at(1000)), lambda seed: ([], never))
     check = {"metric": "steps_to_success", "better": {"label": "good"}, "worse": {"label": "bad"}, "relation": "ratio", "max_ratio": 0.5}
     result = check_result(tmp_path, check, make)
-    assert result.verdict == "holds" and result.ratio.estimate == pytest.approx(1000 / 6000)
-    assert "worse: 5 of 5 censored" in result.reason
+    # A censored seed counts at the horizon (min(T, 6000)): 1000 <= 0.5 x 6000 on every seed.
+    assert result.verdict == "holds" and result.p_holds == pytest.approx(1 / 32)
+    assert "ratio of means 0.167" in result.reason
+    assert "worse: 5 of 5 censored at 6000" in result.reason
+    assert "worse: restricted mean 6000 [6000, 6000] up to 6000, 5 censored" in result.reason
 
 
 @pytest.mark.parametrize(
@@ -170,7 +185,10 @@ def test_horizon_scaled_margin(tmp_path, better_level, verdict):
              "relation": "not_worse", "margin": 0.02, "margin_scale": "horizon"}
     result = check_result(tmp_path, check, by_label(returns_of(better_level), returns_of(-10.0)))
     assert result.verdict == verdict
-    assert "margin 0.02 x horizon = 1" in result.reason
+    assert "margin 1;" in result.reason
+    # Every seed is 0.5 above (or 2 below) the margin's line -1: the exact test's smallest p.
+    assert (result.p_holds if verdict == "holds" else result.p_fails) == pytest.approx(1 / 32)
+    np.testing.assert_allclose(result.differences, [better_level + 10.0 + 1.0] * 5)
 
 
 def test_a_horizon_scaled_margin_needs_one_horizon(tmp_path):
@@ -187,15 +205,19 @@ def test_margin_relative_to_the_worse_mean(tmp_path, better_level, verdict):
              "margin": 0.25, "margin_scale": "worse_mean"}
     result = check_result(tmp_path, check, by_label(returns_of(better_level), returns_of(-10.0)))
     assert result.verdict == verdict
-    assert "margin 0.25 x worse_mean = 2.5" in result.reason
+    assert "margin 2.5;" in result.reason
+    # 4 above the reference is 1.5 beyond the margin on every seed; 1 above it is 1.5 short.
+    np.testing.assert_allclose(result.differences, [better_level + 10.0 - 2.5] * 5)
+    assert result.effect == pytest.approx(better_level + 10.0 - 2.5)
 
 
 def test_a_better_check_fails_when_the_improvement_is_surely_below_its_margin(tmp_path):
-    # Clearly better (P(improvement) = 1), but by 0.05 where the claim says "a great deal" (0.2).
+    # Better on every seed, but by 0.05 where the claim says "a great deal" (0.2).
     auc = lambda level: lambda seed: ([], evals([level + jitter(seed, 0.01)] * 3))  # noqa: E731
     check = {"metric": "eval_success_auc", "better": {"label": "good"}, "worse": {"label": "bad"}, "margin": 0.2}
     result = check_result(tmp_path, check, by_label(auc(0.55), auc(0.5)))
-    assert result.probability_of_improvement.low > 0.5 and result.verdict == "fails"
+    assert result.estimate.low > 0 and result.estimate.estimate == pytest.approx(0.05)
+    assert result.verdict == "fails" and result.lean_fails == 5 and result.p_fails == pytest.approx(1 / 32)
     assert check_result(tmp_path, check, by_label(auc(0.9), auc(0.5))).verdict == "holds"
 
 
@@ -377,16 +399,19 @@ TO_REACH = {"name": "param_to_reach", "param": "gain", "of": "final_eval_success
 def test_param_to_reach_in_a_comparison(tmp_path, dense_from, sparse_from, verdict):
     check = {"metric": TO_REACH, "better": {"env.reward": "dense"}, "worse": {"env.reward": "sparse"}}
     result = check_result(tmp_path, check, sweep_maker(dense_from, sparse_from), sweep=True)
-    assert result.verdict == verdict and result.seeds == {"better": 5, "worse": 5}
-    assert result.difference.estimate == pytest.approx(np.mean(sparse_from) - np.mean(dense_from))  # lower is better
+    assert result.verdict == verdict and result.seeds == {"better": 5, "worse": 5} and result.paired
+    # The estimate is better - worse in the metric's units; lower is better, so the test is on
+    # worse - better per seed.
+    assert result.estimate.estimate == pytest.approx(np.mean(dense_from) - np.mean(sparse_from))
+    np.testing.assert_allclose(result.differences, np.array(sparse_from) - np.array(dense_from))
 
 
 def test_param_to_reach_censors_a_seed_that_never_gets_there(tmp_path):
     check = {"metric": TO_REACH, "select": {"env.reward": "sparse"}, "at_least": 10.0}
     result = check_result(tmp_path, check, sweep_maker([1] * 5, [8, 8, 99, 99, 99]), sweep=True)
     # Two seeds reach at 8, three never: censored at twice the largest gain tried (16).
-    assert result.mean.estimate == pytest.approx((8 + 8 + 16 * 3) / 5)
-    assert "select: 3 of 5 censored" in result.reason
+    assert result.estimate.estimate == pytest.approx((8 + 8 + 16 * 3) / 5)
+    assert "select: 3 of 5 censored at 16" in result.reason
 
 
 def test_param_to_reach_needs_the_param_to_be_an_axis(tmp_path):
@@ -397,36 +422,50 @@ def test_param_to_reach_needs_the_param_to_be_an_axis(tmp_path):
 
 @pytest.mark.parametrize(
     "good_at, bad_at, relation, verdict",
-    [  # 99999: never reaches 90% (censored at budget + one period, 6000 steps)
-        ([99999] * 5, [99999] * 5, "ratio", "inconclusive"),  # both never: ratio 1.0 is no evidence of "not much faster"
-        ([5000] * 5, [99999] * 5, "ratio", "inconclusive"),  # 5000 vs "more than 5000": the ratio may be small
-        ([99999] * 5, [1000] * 5, "ratio", "fails"),  # the better side never got there, the worse did: a real fail
-        ([1000] * 5, [99999] * 5, "ratio", "holds"),  # censored worse side only makes the ratio smaller still
-        ([99999] * 5, [99999] * 5, "better", "inconclusive"),
+    [  # 99999: never reaches 90%, so the seed sits at the horizon, budget + one period = 6000 steps.
+        # Restricted at the horizon, a censored seed is what it is: not there within the budget.
+        ([99999] * 5, [99999] * 5, "ratio", "fails"),  # both 6000: not 2/3 of the other's time within the budget
+        ([5000] * 5, [99999] * 5, "ratio", "fails"),  # 5000 against 6000 (ratio 0.83) on every seed
+        ([99999] * 5, [1000] * 5, "ratio", "fails"),  # the better side never got there, the worse did
+        ([1000] * 5, [99999] * 5, "ratio", "holds"),  # 1000 against 6000 or more: the ratio is smaller still
+        ([99999] * 5, [99999] * 5, "better", "inconclusive"),  # tied on every seed: leans neither way
         ([99999, 99999, 99999, 5000, 5000], [1000] * 5, "better", "fails"),
         ([2000] * 5, [4000, 4000, 4000, 99999, 99999], "better", "holds"),
-        ([1000, 1000, 1000, 99999, 99999], [5000] * 5, "better", "inconclusive"),  # would hold, but two better seeds are bounds
+        # 4000 faster on three seeds, 1000 slower on two (at the horizon): p = 4/32, no verdict either way.
+        ([1000, 1000, 1000, 99999, 99999], [5000] * 5, "better", "inconclusive"),
     ],
 )
-def test_censored_seeds_never_make_a_verdict_the_data_cannot_show(tmp_path, good_at, bad_at, relation, verdict):
+def test_censored_seeds_count_at_the_horizon(tmp_path, good_at, bad_at, relation, verdict):
     make = by_label(lambda seed: ([], reaching_at(good_at[seed])), lambda seed: ([], reaching_at(bad_at[seed])))
     check = {"metric": {"name": "steps_to_success", "threshold": 0.9}, "better": {"label": "good"}, "worse": {"label": "bad"}}
     if relation == "ratio":
         check.update(relation="ratio", max_ratio=0.6667)
     result = check_result(tmp_path, check, make)
     assert result.verdict == verdict, result.reason
-    if verdict == "inconclusive" and 99999 in good_at + bad_at and relation == "ratio":
-        assert "censored" in result.reason
+    good, bad = np.minimum(good_at, 6000), np.minimum(bad_at, 6000)
+    oriented = 0.6667 * bad - good if relation == "ratio" else bad - good  # lower is better
+    np.testing.assert_allclose(result.differences, oriented)
+    for side, at in (("better", good_at), ("worse", bad_at)):
+        censored = sum(a == 99999 for a in at)
+        assert (f"{side}: {censored} of 5 censored at 6000" in result.reason) == (censored > 0)
+    if good_at == [1000, 1000, 1000, 99999, 99999]:
+        assert result.p_holds == pytest.approx(4 / 32) and result.lean == "holds"
+    if good_at == bad_at and relation == "better":
+        assert result.lean == "neither" and result.p_holds == result.p_fails == 1.0
 
 
 @pytest.mark.parametrize(
     "at, bound, verdict",
     [([1000, 2000, 1000, 2000, 1000], 3000, "holds"),
-     ([1000, 2000, 99999, 99999, 1000], 5000, "inconclusive"),  # mean of bounds 3400 <= 5000, but two seeds never got there
-     ([4000, 5000, 99999, 99999, 4000], 2000, "fails")],  # the measured seeds alone already exceed the bound
+     # Two seeds never got there (6000, past the bound): three lean holds, two fails, p = 4/32.
+     ([1000, 2000, 99999, 99999, 1000], 5000, "inconclusive"),
+     ([4000, 5000, 99999, 99999, 4000], 2000, "fails")],  # past the bound on every seed, censored or not
 )
-def test_a_threshold_on_a_censored_metric_holds_only_on_measured_values(tmp_path, at, bound, verdict):
+def test_a_threshold_on_a_censored_metric_counts_censored_seeds_at_the_horizon(tmp_path, at, bound, verdict):
     make = lambda run: ([], reaching_at(at[run.config.seed]))  # noqa: E731
     check = {"metric": {"name": "steps_to_success", "threshold": 0.9}, "select": {"label": "good"}, "at_most": bound}
     result = check_result(tmp_path, check, make)
     assert result.verdict == verdict, result.reason
+    np.testing.assert_allclose(result.differences, bound - np.minimum(at, 6000))  # oriented: bound - value
+    if verdict == "inconclusive":
+        assert result.p_holds == pytest.approx(4 / 32) and "select: 2 of 5 censored at 6000" in result.reason

@@ -1,154 +1,146 @@
 """Why a claim does not hold (harness.reports.diagnosis), the "Does it replicate?" table and
-the log manifest: on synthetic logs of the paper's own suite files, in each direction."""
+the log manifest: on hand-built results for each category, and on synthetic logs of the
+paper's own suite files."""
 
 import csv
+import dataclasses
 import hashlib
-import math
 from pathlib import Path
 
 import pytest
 
 from harness.errors import ReachbenchError
-from harness.reports.claims import CheckResult, ClaimResult, _margin_settle, evaluate_claim
+from harness.reports.claims import CheckResult, ClaimResult, evaluate_claim
 from harness.reports.data import SuiteData
-from harness.reports.diagnosis import diagnose
+from harness.reports.diagnosis import diagnose, lean_text
+from harness.reports.families import adjust_families
+from harness.reports.inference import seeds_for_power
 from harness.reports.replication import README_END, README_START, update_readme
 from harness.reports.report import build_report
 from harness.reports.sections import claim_notes
-from harness.reports.spec import CheckSpec, ClaimSpec, load_declarations
-from harness.reports.stats import Interval, effective_seeds, seeds_to_settle
+from harness.reports.spec import ClaimSpec, load_declarations
 from harness.reports.synthetic import evaluation, write_log, write_suite_logs
 from harness.store import ResultStore
 from harness.suite import load_suite
-from tests.test_claims_paper import PAPER, claim_on, jitter, reaching_90_at
+from tests.test_claims_paper import PAPER, c4_make, claim_on, shifted
 from tests.test_reference_report import unresolved
 
 
-def test_seeds_to_settle_scales_the_interval_as_one_over_root_seeds():
-    # Estimate 0.8 below a bound of 0.85; the interval reaches 0.15 up: 5 * (0.15 / 0.05)^2 = 45.
-    assert seeds_to_settle(Interval(0.8, 0.7, 0.95), 0.85, 5) == 45
-    # Above the bound, the reach downward counts: 4 * (0.3 / 0.1)^2 = 36.
-    assert seeds_to_settle(Interval(0.6, 0.3, 0.65), 0.5, 4) == 36
-    assert seeds_to_settle(Interval(0.5, 0.2, 0.8), 0.5, 5) == math.inf
-    assert seeds_to_settle(Interval(0.9, 0.88, 0.95), 0.5, 5) == 5  # settled already
-    assert seeds_to_settle(Interval(0.8, 0.699, 0.95), 0.7, 5) == 6  # never fewer than one more seed
-    assert seeds_to_settle(Interval(0.6, 0.3, 0.65), 0.5, 3.75) == 34  # 33.75, up
-    assert seeds_to_settle(Interval(0.8, 0.699, 0.95), 0.7, 3.75) == 4
+def _check(verdict, effect=0.1, seeds=5, without_value=0, lean=(5, 0), paired=True):
+    """A paired check whose per-seed differences lean `lean` = (holds, fails) seeds."""
+    p_holds, p_fails = {"holds": (1 / 32, 1.0), "fails": (1.0, 1 / 32)}.get(verdict, (0.2, 0.8))
+    return CheckResult("a check", verdict, "the reason", {"better": seeds, "worse": seeds}, comparison=True, paired=paired,
+                       p_holds=p_holds, p_fails=p_fails, effect=effect, spread=0.2, lean_holds=lean[0] if paired else 0,
+                       lean_fails=lean[1] if paired else 0, without_value=without_value)
 
 
-def test_unequal_sides_count_as_their_harmonic_mean():
-    assert effective_seeds(5, 5) == 5 and effective_seeds(5, 3) == 3.75 and effective_seeds(3, 5) == 3.75
-
-
-def _check(verdict, settle=None, seeds=5, without_value=0):
-    return CheckResult("a check", verdict, "mean 0.5 [0.2, 0.8] (95% CI over seeds)", {"select": seeds}, settle_seeds=settle,
-                       without_value=without_value)
-
-
-def _claim(verdict, checks, setup=(), missing=(), claim_id="X1", caveats=()):
-    spec = ClaimSpec(id=claim_id, section="t", text="t", checks=[{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}],
-                     setup_differences=list(setup), caveats=list(caveats))
-    return ClaimResult(spec, verdict, checks, list(missing))
+def _claim(verdict, checks, setup=(), missing=(), claim_id="X1", caveats=(), seeds_needed=0, family=None):
+    spec = ClaimSpec(id=claim_id, section="t", text="t", family=family, setup_differences=list(setup), caveats=list(caveats),
+                     checks=[{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}] * len(checks))
+    p_holds, p_fails = checks[0].p_holds, checks[0].p_fails
+    return ClaimResult(spec, verdict, checks, list(missing), p_holds, p_fails, p_holds, p_fails, 1, seeds_needed)
 
 
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_a_claims_caveats_are_printed_whatever_its_verdict(verdict):
-    notes = claim_notes(_claim(verdict, [_check(verdict)], caveats=["the setup tilts it", "so does this"]))
+    notes = claim_notes(_claim(verdict, [_check(verdict, effect=0.1 if verdict == "holds" else -0.1)],
+                               caveats=["the setup tilts it", "so does this"]))
     assert "caveats: the setup tilts it; so does this" in notes
     # A caveat is no setup difference: it never becomes the reason a claim fails.
     assert not any(n.startswith("why not holds: a difference of setup") for n in notes)
-    assert claim_notes(_claim(verdict, [_check(verdict)])) == ([] if verdict == "holds" else [n for n in notes if n.startswith("why")])
+    plain = claim_notes(_claim(verdict, [_check(verdict, effect=0.1 if verdict == "holds" else -0.1)]))
+    # Every claim states its endpoint's numbers; one that does not hold says why.
+    assert plain[0].startswith("primary endpoint (project family of 1): one-sided p 0.0312 for holds" if verdict == "holds"
+                               else "primary endpoint (project family of 1): one-sided p 1 for holds, 0.0312 for fails")
+    assert plain == [n for n in notes if not n.startswith("caveats")]
+    assert any(n.startswith("why not holds") for n in plain) == (verdict == "fails")
 
 
 @pytest.mark.parametrize(("claim", "category", "seeds"), [
     (_claim("holds", [_check("holds")]), None, None),
-    (_claim("inconclusive", [_check("inconclusive", 12.0)], missing=["abc (t, seed 1)"]), "incomplete", None),
+    # Missing runs come first for an open claim, whatever else it lacks.
+    (_claim("inconclusive", [_check("inconclusive")], missing=["abc (t, seed 1)"], seeds_needed=9), "incomplete", None),
     (_claim("inconclusive", [_check("inconclusive", seeds=1)], missing=["abc (t, seed 1)"]), "incomplete", None),
+    # One seed with a value because the others' runs are too short for the window: longer runs.
     (_claim("inconclusive", [_check("inconclusive", seeds=1, without_value=4)]), "too_short", None),
-    (_claim("inconclusive", [_check("inconclusive", seeds=1)]), "too_few_seeds", None),  # a one-seed profile
-    (_claim("fails", [_check("fails"), _check("holds")]), "not_reproduced", None),
-    # A surely failing check decides, whatever the others lack: every check must hold.
-    (_claim("fails", [_check("fails"), _check("inconclusive", seeds=1)], missing=["abc (t, seed 1)"]), "not_reproduced", None),
-    (_claim("fails", [_check("fails")], setup=["50-step episodes"]), "setup_difference", None),
-    (_claim("inconclusive", [_check("inconclusive", 12.0), _check("inconclusive", 30.0), _check("holds")]), "too_few_seeds", 30),
-    (_claim("inconclusive", [_check("inconclusive", 12.0), _check("inconclusive", None)]), "too_short", None),
-    (_claim("inconclusive", [_check("inconclusive", math.inf)]), "not_reproduced", None),
-    (_claim("inconclusive", [_check("inconclusive", 500.0)]), "not_reproduced", None),
+    # One seed because the profile runs one: no test at all.
+    (_claim("inconclusive", [_check("inconclusive", seeds=1)]), "unpowered", None),
+    (_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5)), _check("holds")]), "not_reproduced", None),
+    # A fail stands with runs missing (it names them, see below).
+    (_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5))], missing=["abc (t, seed 1)"]), "not_reproduced", None),
+    (_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5))], setup=["50-step episodes"]), "setup_difference", None),
+    # Leaning one way, decidable within the cap: how many seeds per side would decide it.
+    (_claim("inconclusive", [_check("inconclusive", lean=(4, 1))], seeds_needed=9), "not_powered", 9),
+    (_claim("inconclusive", [_check("inconclusive", effect=-0.1, lean=(1, 4))], seeds_needed=14), "not_powered", 14),
+    # Leaning one way, but the cap's seeds would not give the power.
+    (_claim("inconclusive", [_check("inconclusive", lean=(3, 2))], seeds_needed=None), "unpowered", None),
+    # Equal on every seed: no number of seeds decides it.
+    (_claim("inconclusive", [_check("inconclusive", effect=0.0, lean=(0, 0))], seeds_needed=None), "undecidable", None),
 ])
 def test_each_way_a_claim_can_fall_short_gets_its_own_diagnosis(claim, category, seeds):
     diagnosis = diagnose(claim)
     assert (diagnosis.category if diagnosis else None) == category
-    assert (diagnosis.seeds_to_settle if diagnosis else None) == seeds
+    assert (diagnosis.seeds_needed if diagnosis else None) == seeds
     if category == "setup_difference":
         assert "50-step episodes" in diagnosis.text
+    if category == "not_powered":
+        assert f"about {seeds} seeds per side would decide it" in diagnosis.text
+    if category == "not_reproduced" and claim.missing_runs:
+        assert "(1 run(s) still missing)" in diagnosis.text
+    if category == "unpowered" and claim.seeds_needed is None:
+        assert "more than 20 seeds per side would be needed" in diagnosis.text
 
 
-@pytest.mark.parametrize(("claim_id", "label", "effect"), [
-    ("C12", "the paper's result does not reproduce", "the effect the paper reports"),
-    ("C11b", "the paper's result does not reproduce", "the effect the paper reports"),
-    ("S1", "the claimed result does not show", "the effect the claim states"),
-    ("X1", "the claimed result does not show", "the effect the claim states"),
+def test_the_lean_counts_seeds_where_the_test_is_paired_and_names_the_direction_alone_where_not():
+    assert lean_text(_claim("inconclusive", [_check("inconclusive", lean=(4, 1))])) == "leans holds: 4 of 5 seeds"
+    assert lean_text(_claim("inconclusive", [_check("inconclusive", effect=-0.1, lean=(1, 4))])) == "leans fails: 4 of 5 seeds"
+    assert lean_text(_claim("inconclusive", [_check("inconclusive", paired=False)])) == "leans holds"
+    assert lean_text(_claim("inconclusive", [_check("inconclusive", effect=0.0, lean=(0, 0))])) == "leans neither way"
+    # One primary check leaning fails makes the claim lean fails, whatever the others do.
+    mixed = _claim("inconclusive", [_check("inconclusive"), _check("inconclusive", effect=-0.1, lean=(2, 3))])
+    assert mixed.lean == "fails" and mixed.deciding_check() is mixed.checks[1]
+    assert lean_text(mixed) == "leans fails: 3 of 5 seeds"
+
+
+@pytest.mark.parametrize(("claim_id", "family", "label"), [
+    ("C12", None, "the paper's result does not reproduce"),
+    ("A1", "proposals", "the paper's proposal does not show"),  # the paper never ran its proposals
+    ("C11b", None, "the claimed result does not show"),  # a suffixed id is one of the project's readings
+    ("S1", None, "the claimed result does not show"),
+    ("X1", None, "the claimed result does not show"),
 ])
-def test_only_the_papers_claims_are_said_not_to_reproduce_the_paper(claim_id, label, effect):
-    at_bound = diagnose(_claim("inconclusive", [_check("inconclusive", math.inf)], claim_id=claim_id))
-    failing = diagnose(_claim("fails", [_check("fails")], claim_id=claim_id))
-    assert at_bound.category == failing.category == "not_reproduced"
-    assert at_bound.label == failing.label == label
-    assert effect in at_bound.text
+def test_only_the_papers_results_are_said_not_to_reproduce(claim_id, family, label):
+    failing = diagnose(_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5))], claim_id=claim_id, family=family))
+    assert failing.category == "not_reproduced" and failing.label == label
+    assert "with no difference of setup known to explain it" in failing.text
 
 
-def _c4(tmp_path, td3_at, spread):
-    def make(run):
-        if run.label not in ("td3-her", "ddpg-her"):
-            return None
-        base = td3_at if run.label == "td3-her" else 6000
-        return [], reaching_90_at(base + 1000 * round(jitter(run, spread)))
-
-    return claim_on(tmp_path, "fig2", "C4", make)
-
-
-def test_an_interval_across_the_bound_says_how_many_seeds_would_settle_it(tmp_path):
-    # TD3 + HER at 3000 +- 2000 steps against DDPG + HER at 6000 +- 2000: the ratio's interval
-    # spans the bound of 2/3.
-    result = _c4(tmp_path, td3_at=3000, spread=2)
+def test_an_estimate_that_leans_holds_says_how_many_seeds_would_decide_it(tmp_path):
+    # TD3 + HER 4 of 5 seeds within 2/3 of DDPG + HER's steps, one well outside: p 0.125.
+    result = adjust_families([claim_on(tmp_path, "fig2", "C4", c4_make([1000, 5000, 3000, 2000, 4000], shifted(6000, spread=2)))])[0]
     check = result.checks[0]
-    assert result.verdict == "inconclusive" and check.ratio is not None
-    assert check.ratio.low < 0.6667 < check.ratio.high
-    assert check.settle_seeds == seeds_to_settle(check.ratio, 0.6667, 5) > 5
+    assert result.verdict == "inconclusive" and result.p_holds == pytest.approx(4 / 32)
+    assert (check.lean_holds, check.lean_fails) == (4, 1)
+    # The power analysis takes the pilot's effect and spread as the truth, at the family's level.
+    expected = seeds_for_power(check.effect, check.spread, 0.05)
+    assert result.seeds_needed == expected and 5 < expected <= 20
     diagnosis = diagnose(result)
-    assert diagnosis is not None and diagnosis.category == "too_few_seeds"
-    assert diagnosis.seeds_to_settle == int(check.settle_seeds)
-
-
-def test_seeds_to_settle_unequal_sides_starts_from_the_equal_sides_as_wide(tmp_path):
-    # The same runs as above, but DDPG + HER's seeds 3 and 4 missing: 5 vs 3 seeds are as wide
-    # as 3.75 per side, so scaling from 5 per side (the larger side) would ask too many.
-    def make(run):
-        if run.label == "ddpg-her" and run.config.seed >= 3:
-            return None
-        if run.label not in ("td3-her", "ddpg-her"):
-            return None
-        base = 3000 if run.label == "td3-her" else 6000
-        return [], reaching_90_at(base + 1000 * round(jitter(run, 2)))
-
-    check = claim_on(tmp_path, "fig2", "C4", make).checks[0]
-    assert check.seeds == {"better": 5, "worse": 3} and check.ratio.low < 0.6667 < check.ratio.high
-    assert check.settle_seeds == seeds_to_settle(check.ratio, 0.6667, 3.75)
-    assert check.settle_seeds < seeds_to_settle(check.ratio, 0.6667, 5)
+    assert diagnosis.category == "not_powered" and diagnosis.seeds_needed == expected
+    assert diagnosis.text.startswith(f"leans holds: 4 of 5 seeds, adjusted p 0.125: about {expected} seeds per side")
 
 
 def test_a_fail_is_a_setup_difference_only_where_the_suite_names_one(tmp_path):
-    c4 = _c4(tmp_path, td3_at=5000, spread=1)  # C4 names the hyperparameters the paper leaves out
-    assert c4.verdict == "fails" and diagnose(c4).category == "setup_difference"
-    assert "stable-baselines3's defaults" in diagnose(c4).text
+    # C4 names the hyperparameters the paper leaves out: TD3 + HER faster, but not by a third, on every seed.
+    c4 = claim_on(tmp_path, "fig2", "C4", c4_make(shifted(5000), shifted(6000)))
+    assert c4.verdict == "fails" and c4.claim.setup_differences
+    diagnosis = diagnose(c4)
+    assert diagnosis.category == "setup_difference" and diagnosis.label == "a difference of setup"
+    assert all(difference in diagnosis.text for difference in c4.claim.setup_differences)
 
-    def c3_make(run):  # HER makes no difference under sparse reward: C3 fails, and names no difference
-        if run.config.env.reward != "sparse":
-            return None
-        return [], [evaluation(s, s // 100, 0.1) for s in range(0, 30001, 1000)]
-
-    c3 = claim_on(tmp_path, "fig2", "C3", c3_make)
-    assert c3.verdict == "fails" and diagnose(c3).category == "not_reproduced"
+    # The same fail of a claim that names no difference is not reproduced.
+    bare = dataclasses.replace(c4, claim=c4.claim.model_copy(update={"setup_differences": []}))
+    assert diagnose(bare).category == "not_reproduced" and diagnose(bare).label == "the paper's result does not reproduce"
+    assert diagnose(bare).text.startswith("fails (steps_to_success(>= 0.9): [label=td3-her] at most 0.6667 x [label=ddpg-her])")
 
 
 def _fig3_logs(results: Path, dense_success: float, missing_seed: int | None = None, missing_reward: str | None = None):
@@ -180,10 +172,16 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     text = readme.read_text()
     assert "old table" not in text and text.startswith("# title\n") and text.endswith("rest\n")
     row = next(line for line in text.splitlines() if line.startswith("| **C5**"))
-    assert "| 5 vs 4 |" in row  # the seeds of each side: sparse misses one...
-    assert "**inconclusive** (runs missing: 1)" in row  # ...so it cannot hold, and says why
+    # The sides' seeds differ (sparse misses seed 4), so the test is unpaired: 5 vs 4, and its
+    # lean has a direction but no seed count.
+    assert "| 5 vs 4 |" in row
+    assert "**inconclusive** (leans holds; runs missing: 1)" in row  # it cannot hold, and says why
+    assert "| difference 0.90 [0.90, 0.90] |" in row  # 0.95 of 10 goals is 1.0, against 0.1
+    # The exact permutation test of 5 against 4 seeds: 1 of C(9, 4) = 126 splits.
+    assert f"| {1 / 126:.3g} (holds; family of 1) |" in row
     assert "[fig3-success](reports/paper/figures/fig3-success.png)" in row
     assert (readme.parent / "reports/paper/figures/fig3-success.png").is_file()
+    assert "Evidence: exploratory: pilot, seeds 0-4. The paper's results: 0 holds, 0 fails, 1 inconclusive (of 1)." in text
     index = (out / "index.md").read_text()
     assert "## Does it replicate?" in index and "[fig3-success](figures/fig3-success.png)" in index
     assert ".mcap" not in index  # no link to a log the report is kept without
@@ -210,16 +208,20 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     assert "CPUs in the run logs: Some CPU (1 runs), not recorded (8 runs);" in index
 
 
-def test_the_table_reports_a_claim_that_fails_with_its_diagnosis(tmp_path):
+def test_the_table_reports_a_claim_that_cannot_be_decided_with_its_diagnosis(tmp_path):
     results, out = tmp_path / "results", tmp_path / "out"
     suite = _fig3_logs(results, dense_success=0.1)  # dense no better than sparse: every pair ties
     build_report([suite], ResultStore(results), out)
     index = (out / "index.md").read_text()
     row = next(line for line in index.splitlines() if line.startswith("| **C5**"))
-    assert "| **inconclusive** (the paper's result does not reproduce) | P(improvement) 0.50 [0.50, 0.50] | 5 vs 5 |" in row
-    assert "why not holds: the paper's result does not reproduce: the estimate sits at the bound" in index
-    assert "the estimate sits on the bound: no number of seeds settles it" in index
+    assert ("| **inconclusive** (leans neither way; undecidable as designed) | difference 0.00 [0.00, 0.00] "
+            "| 1 (holds; family of 1) | 5 pairs |") in row
+    assert ("why not holds: undecidable as designed: leans neither way: the primary endpoint's estimate sits on its "
+            "bound, so no number of seeds decides it") in index
+    assert "primary endpoint (paper family of 1): one-sided p 1 for holds, 1 for fails" in index
     assert ".mcap)" in index  # by default the logs are linked
+    # The per-seed differences plot: every seed at 0.
+    assert (out / "figures" / "claim-C5-differences.png").stat().st_size > 1000
 
 
 def test_a_readme_without_the_markers_is_refused_with_what_it_needs(tmp_path):
@@ -231,42 +233,29 @@ def test_a_readme_without_the_markers_is_refused_with_what_it_needs(tmp_path):
         update_readme(tmp_path / "absent.md", "| table |")
 
 
-def _comparison_spec(**extra):
-    return CheckSpec.model_validate({"metric": "eval_success_auc", "better": {"seed": 0}, "worse": {"seed": 1}, **extra})
-
-
-def test_an_open_comparison_settles_toward_the_verdict_its_estimates_point_to():
-    better = _comparison_spec()
-    # P(improvement) 0.7 [0.4, 0.9], difference above the margin: a hold needs P's low end
-    # above 0.5: 5 * ((0.7 - 0.4) / 0.2)^2 = 11.25 -> 12.
-    assert _margin_settle(better, Interval(0.7, 0.4, 0.9), Interval(0.1, -0.05, 0.2), 0.0, 5) == 12
-    # P(improvement) 0.4 [0.1, 0.6]: a fail needs P's high end below 0.5: 5 * (0.2 / 0.1)^2 = 20.
-    assert _margin_settle(better, Interval(0.4, 0.1, 0.6), Interval(-0.1, -0.3, 0.05), 0.0, 5) == 20
-    # A margin of 0.2 with a difference of 0.1 [-0.1, 0.3]: no hold is in sight, a fail needs the
-    # difference's high end below the margin: 5 * ((0.3 - 0.1) / 0.1)^2 = 20.
-    assert _margin_settle(better, Interval(0.7, 0.4, 0.9), Interval(0.1, -0.1, 0.3), 0.2, 5) == 20
-    not_worse = _comparison_spec(relation="not_worse", margin=0.1)
-    # not_worse holds when the difference's low end is above -margin: 5 * (0.2 / 0.05)^2 = 80.
-    assert _margin_settle(not_worse, Interval(0.5, 0.3, 0.9), Interval(-0.05, -0.25, 0.1), 0.1, 5) == 80
-
-
 @pytest.mark.parametrize(("dense_success", "missing_seed", "verdict", "category"), [
     (0.95, None, "holds", None),
-    # Every check holds on the runs there are, but a hold must rest on all of them.
+    # The primary endpoint holds on the runs there are, but a hold must rest on all of them.
     (0.95, 4, "inconclusive", "incomplete"),
     # A fail stands with runs missing, and names them.
-    (0.02, None, "fails", "not_reproduced"),
-    (0.02, 4, "fails", "not_reproduced"),
+    (0.02, None, "fails", "failed"),
+    (0.02, 4, "fails", "failed"),
 ])
 def test_a_claim_with_runs_missing_never_holds_but_may_fail(tmp_path, dense_success, missing_seed, verdict, category):
     suite = _fig3_logs(tmp_path / "results", dense_success, missing_seed=missing_seed, missing_reward="sparse")
     claim = next(c for c in load_declarations(suite).claims if c.id == "C5")
     result = evaluate_claim(claim, SuiteData(suite, ResultStore(tmp_path / "results")))
     assert result.verdict == verdict and len(result.missing_runs) == (missing_seed is not None)
-    assert all(c.verdict == verdict for c in result.checks) or verdict == "inconclusive"
+    # The check's own verdict ignores missing runs: with seed 4 missing it still holds.
+    assert result.checks[0].verdict == ("holds" if dense_success > 0.1 else "fails")
+    # Complete, the sides pair by seed (1/32); with one missing they do not (1/126).
+    assert result.checks[0].paired == (missing_seed is None)
+    assert min(result.p_holds, result.p_fails) == pytest.approx(1 / 32 if missing_seed is None else 1 / 126)
     diagnosis = diagnose(result)
+    if category == "failed":  # either way of failing, as the suite declares C5
+        category = "setup_difference" if claim.setup_differences else "not_reproduced"
     assert (diagnosis.category if diagnosis else None) == category
     if category == "incomplete":
-        assert diagnosis.text == "1 run(s) missing; the verdict waits for them; every check holds on the runs there are"
+        assert diagnosis.text == "1 run(s) missing; the verdict waits for them; the primary endpoint holds on the runs there are"
     if verdict == "fails" and missing_seed is not None:
         assert "(1 run(s) still missing)" in diagnosis.text

@@ -46,7 +46,7 @@ CLAIMS = [
     {"id": "K2", "section": "t", "text": "random beats oracle", "figure": "succ",
      "checks": [{"metric": "final_eval_success", "better": {"algorithm": "random"}, "worse": {"algorithm": "oracle"}}]},
     {"id": "K3", "section": "t", "text": "random stays under 10%",
-     "checks": [{"metric": "final_eval_success", "select": {"algorithm": "random", "env.reward": "sparse"}, "at_most": 0.1}]},
+     "checks": [{"metric": "final_eval_success", "select": {"algorithm": "random"}, "at_most": 0.1}]},
     {"id": "K4", "section": "t", "text": "one seed only",
      "checks": [{"metric": "final_eval_success", "select": {"algorithm": "oracle", "seed": 0, "env.reward": "dense"}, "at_least": 0.9}]},
 ]
@@ -74,7 +74,7 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
     suite = load_suite(path)
     run_suite(suite, store, LocalProcessExecutor(2), out=io.StringIO())
     # Drop one finished run: the report must name it as missing, not silently skip it.
-    dropped = next(r for r in suite.runs if r.config.algorithm == "random" and r.config.env.reward == "dense")
+    dropped = next(r for r in suite.runs if r.config.algorithm == "oracle" and r.config.env.reward == "sparse")
     store.log(dropped.run_id).unlink()
     out = tmp_path / "report"
     assert main(["report", str(path), "--results", str(store.root), "--out", str(out), "--no-pictures"]) == 0
@@ -83,26 +83,34 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
             assert (out / "figures" / f"{figure}.{suffix}").stat().st_size > 1000
     markdown = (out / "index.md").read_text()
     html = (out / "index.html").read_text()
-    # K1's worse side lacks the dropped run: it cannot hold until that run is back.
+    # The four claims are one family (the project's), so Holm adjusts each over all four.
+    # Oracle (final success 1) against random (0) on runs of both rewards: two runs a seed, so
+    # the sides are compared unpaired, 5 oracle runs against 6 random ones: p = 1 / C(11, 5).
+    # K1's better side lacks the dropped run: it cannot hold until that run is back.
     assert "**K1** (t) — *oracle beats random* → **INCONCLUSIVE**" in markdown and "why not holds: runs missing" in markdown
+    # K2 is contradicted with the smallest p of the four (4 / 462 after Holm): a fail stands with a run missing.
     assert "**K2** (t) — *random beats oracle* → **FAILS**" in markdown
+    # K3: the six random runs all at 0, p = 1/64 by the sign-flip test, second smallest: 3 x 1/64 = 0.047.
     assert "**K3** (t) — *random stays under 10%* → **HOLDS**" in markdown
+    assert "primary endpoint (project family of 4): one-sided p 0.0156 for holds, 1 for fails; Holm-adjusted 0.0469 and 1" in markdown
     assert "**K4** (t) — *one seed only* → **INCONCLUSIVE**" in markdown and "needs >= 2 seeds" in markdown
-    assert "Claims: 1 holds, 1 fails, 2 inconclusive." in markdown
+    assert "Claims: The project's own claims (beyond the paper): 1 holds, 1 fails, 2 inconclusive (of 4)." in markdown
     assert f"missing runs: {dropped.run_id}" in markdown and dropped.run_id in html
     assert "Runs: 11 of 12 done." in markdown
     assert "stable-baselines3 2.9.2" in markdown and "git commit" in markdown
     for claim in ("K1", "K2", "K3", "K4"):
         assert f"<b>{claim}</b>" in html
-    # rliable's aggregates: the IQM column, a performance profile per figure, and a
-    # probability-of-improvement plot for each claim with a comparison (K1, K2), none for thresholds.
+    # rliable's aggregates: the IQM column and a performance profile per figure; and a plot of
+    # the per-seed differences for each claim that has them: K3's threshold (value against the
+    # bound, seed by seed), not the unpaired comparisons K1 and K2 or K4's single seed.
     assert "final success IQM" in markdown
-    for name in ("ret-profile.png", "succ-profile.png", "claim-K1-poi.png", "claim-K2-poi.png"):
+    for name in ("ret-profile.png", "succ-profile.png", "claim-K3-differences.png"):
         assert (out / "figures" / name).stat().st_size > 1000
         # The markdown links each image; the HTML carries it (it must open from a mail attachment).
         assert f"figures/{name}" in markdown and f"figures/{name}" not in html
         assert base64.b64encode((out / "figures" / name).read_bytes()).decode() in html
-    assert not (out / "figures" / "claim-K3-poi.png").exists()
+    for claim in ("K1", "K2", "K4"):
+        assert not (out / "figures" / f"claim-{claim}-differences.png").exists()
     # The table's final return is the mean over seeds of each run's last 10 training episodes.
     assert "final return (last 10 episodes)" in markdown
     rows = {(r.panel, r.curve): r for r in summarize_figure(load_declarations(suite).figures[0], SuiteData(suite, store), np.random.default_rng(0))}

@@ -12,7 +12,8 @@
 - `setup_difference`: the claim fails and its suite names differences from the paper's
   setup that could change its outcome (`ClaimSpec.setup_differences`);
 - `not_reproduced`: the claim fails with no such difference named. Its label speaks of the
-  paper's result only for the paper's claims; a claim of the project's own "does not show".
+  paper's result only for the paper's results; a proposal of the paper's or a claim of the
+  project's own "does not show".
 """
 
 from __future__ import annotations
@@ -40,11 +41,13 @@ class Diagnosis:
     category: Category
     text: str
     seeds_needed: int | None = None  # per side, for not_powered
-    of_paper: bool = True  # a claim of the paper's, not one of the project's own
+    family: str = "paper"  # the claim's family: only the paper's results "reproduce" or not
 
     @property
     def label(self) -> str:
-        if self.category == "not_reproduced" and not self.of_paper:
+        if self.category == "not_reproduced" and self.family == "proposals":
+            return "the paper's proposal does not show"
+        if self.category == "not_reproduced" and self.family != "paper":
             return "the claimed result does not show"
         return LABELS[self.category]
 
@@ -70,14 +73,14 @@ def diagnose(result: ClaimResult) -> Diagnosis | None:
     """The diagnosis of a claim that fails or is inconclusive; None when it holds."""
     if result.verdict == "holds":
         return None
-    of_paper = result.claim.is_paper
+    family = result.claim.family_name
     if result.verdict == "fails":
         failing = "; ".join(c.description for c in result.primary if c.lean == "fails")
         waiting = f" ({len(result.missing_runs)} run(s) still missing)" if result.missing_runs else ""
         if result.claim.setup_differences:
             return Diagnosis("setup_difference", f"fails ({failing}){waiting} where the setup differs from the paper's: {_setup(result)}")
         return Diagnosis("not_reproduced", f"fails ({failing}){waiting} with no difference of setup known to explain it",
-                         of_paper=of_paper)
+                         family=family)
     if result.missing_runs:
         so_far = "; the primary endpoint holds on the runs there are" if result.adjusted_p_holds <= 0.05 else ""
         return Diagnosis("incomplete", f"{len(result.missing_runs)} run(s) missing; the verdict waits for them{so_far}")

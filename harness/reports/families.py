@@ -41,7 +41,8 @@ def claim_seeds_needed(result: ClaimResult, level: float, cap: int = SEEDS_CAP) 
     """For a claim leaning fails, the seeds to show its failing check fails; leaning holds,
     the seeds for every primary check to hold (the most any of them needs)."""
     if result.lean == "fails":
-        return check_seeds_needed(result.deciding_check(), level, cap)
+        # A fail of any of k primary checks is a Bonferroni union: each must reach level / k.
+        return check_seeds_needed(result.deciding_check(), level / len(result.primary), cap)
     if result.lean == "neither":
         return None
     needed = [check_seeds_needed(c, level, cap) for c in result.primary]

@@ -9,23 +9,24 @@ description: >
   MPPI (zero prior), random shooting and MPPI seeded by an offline TD3 + HER actor, on a
   frozen T_phi fit on the same random real data per seed; sparse reward, random goals,
   50-step episodes; success against the number of sampled sequences (MPPI's K, random
-  shooting's N) from 16 to 4096.
+  shooting's N) from 1 to 1024 (success saturates from 64 on; 4096 with 100 goals
+  costs more than all the rest).
 # Every entry spells out the same data and T_phi settings (data_steps, model_hidden,
 # model_steps), so the runs of a seed share one T_phi.
 algorithms:
   - name: planner-bench
     label: mppi-zero-prior
     params: {planner: mppi, prior: zero, data_steps: 2000, model_hidden: [128, 128], model_steps: 2000}
-    axes: {samples: [1, 2, 4, 8, 16, 64, 256, 1024, 4096]}
+    axes: {samples: [1, 2, 4, 8, 16, 64, 256, 1024]}
   - name: planner-bench
     label: random-shooting
     params: {planner: random-shooting, data_steps: 2000, model_hidden: [128, 128], model_steps: 2000}
-    axes: {samples: [1, 2, 4, 8, 16, 64, 256, 1024, 4096]}
+    axes: {samples: [1, 2, 4, 8, 16, 64, 256, 1024]}
   - name: planner-bench
     label: mppi-td3-prior
     params: {planner: mppi, prior: td3, data_steps: 2000, model_hidden: [128, 128], model_steps: 2000,
              td3_updates: 2000, net_arch: [64, 64], batch_size: 128}
-    axes: {samples: [1, 2, 4, 8, 16, 64, 256, 1024, 4096]}
+    axes: {samples: [1, 2, 4, 8, 16, 64, 256, 1024]}
 env: {reward: sparse, goal: random, horizon: 50}
 seeds: [0, 1, 2]
 # budget.steps must equal data_steps: the run's only real steps are the random data.
