@@ -154,11 +154,11 @@ def _figure(f: FigureSection, section: SuiteSection, out_dir: Path, embedded: se
     return parts
 
 
-def html_page(sections: list[SuiteSection], out_dir: Path) -> str:
+def html_page(sections: list[SuiteSection], out_dir: Path, made: dict | None = None) -> str:
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>reachbench report</title><style>{_STYLE}</style></head><body>"]
     parts.append("<h1>reachbench report</h1>")
     provenance = "".join(
-        f"<li>{_h(line)}</li>".replace(LOG_MANIFEST, _link(LOG_MANIFEST, LOG_MANIFEST)) for line in provenance_lines(sections)
+        f"<li>{_h(line)}</li>".replace(LOG_MANIFEST, _link(LOG_MANIFEST, LOG_MANIFEST)) for line in provenance_lines(sections, made)
     )
     parts.append(f"<p>Claims: {_h(verdict_counts(sections))}.</p><ul>{provenance}</ul>")
     parts.append(_replication(sections))

@@ -76,9 +76,9 @@ def _figure(f: FigureSection, section: SuiteSection, out_dir: Path) -> list[str]
     return lines + _claims(f.claims, section.difference_plots, out_dir) + [""]
 
 
-def markdown_page(sections: list[SuiteSection], out_dir: Path) -> str:
+def markdown_page(sections: list[SuiteSection], out_dir: Path, made: dict | None = None) -> str:
     lines = ["# reachbench report", "", f"Claims: {verdict_counts(sections)}.", ""]
-    lines += [f"- {line}".replace(LOG_MANIFEST, f"[{LOG_MANIFEST}]({LOG_MANIFEST})") for line in provenance_lines(sections)] + [""]
+    lines += [f"- {line}".replace(LOG_MANIFEST, f"[{LOG_MANIFEST}]({LOG_MANIFEST})") for line in provenance_lines(sections, made)] + [""]
     lines += ["## Does it replicate?", "", replication_table(sections, out_dir), ""]
     for section in sections:
         suite = section.suite

@@ -28,6 +28,7 @@ from harness.reports.runs import curve_runs, log_link, mixed_provenance_note
 from harness.reports.sections import LOG_MANIFEST, FigureSection, SuiteSection
 from harness.reports.spec import Declarations, FigureSpec, load_declarations
 from harness.reports.stats import seeded_rng
+from harness.provenance import provenance
 from harness.reports.tables import figure_table
 from harness.store import ResultStore
 from harness.suite import Suite
@@ -110,12 +111,13 @@ def build_report(
     """Render everything into `out_dir`, with the log manifest `data/logs.csv`; with `readme`,
     put the claims table between its markers (`harness.reports.replication`). Returns the
     path of `index.html`."""
+    made = provenance()  # before the report's own files make the tree dirty
     out_dir.mkdir(parents=True, exist_ok=True)
     sections = build_sections(suites, store, out_dir, pictures, link_logs)
     write_log_manifest([s.data for s in sections], store, out_dir / LOG_MANIFEST)
     if readme is not None:
         update_readme(readme, replication_table(sections, readme.parent))
-    (out_dir / "index.md").write_text(markdown_page(sections, out_dir), encoding="utf-8")
+    (out_dir / "index.md").write_text(markdown_page(sections, out_dir, made), encoding="utf-8")
     index = out_dir / "index.html"
-    index.write_text(html_page(sections, out_dir), encoding="utf-8")
+    index.write_text(html_page(sections, out_dir, made), encoding="utf-8")
     return index

@@ -53,7 +53,9 @@ class SuiteSection:
 LOG_MANIFEST = "data/logs.csv"
 
 
-def provenance_lines(sections: list[SuiteSection]) -> list[str]:
+def provenance_lines(sections: list[SuiteSection], made: dict | None = None) -> list[str]:
+    """The report's provenance; `made` is the rendering code's (`harness.provenance`), taken
+    before the report writes anything (its own outputs would make a clean tree look dirty)."""
     versions: dict[str, set[str]] = {}
     commits: set[str] = set()
     for section in sections:
@@ -62,7 +64,7 @@ def provenance_lines(sections: list[SuiteSection]) -> list[str]:
                 versions.setdefault(name, set()).add(version)
             if run.provenance.get("git_commit"):
                 commits.add(run.provenance["git_commit"])
-    made = provenance()
+    made = made or provenance()
     runs = {r.run.run_id: r for section in sections for r in section.data.runs}
     seeds = sorted({r.run.config.seed for r in runs.values()})
     done = sum(r.data is not None for r in runs.values())
