@@ -104,6 +104,23 @@ class _ModelBased(Algorithm):
         self.fits = 0
         self._reset_states: list[np.ndarray] = []
 
+    # ---- snapshots: taken at the start of an episode of `train` (its `safe_point`) ----
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "rng": self.rng.bit_generator.state, "data": self.data.state_dict(), "model": self.model.full_state_dict(),
+            "trainer": self.trainer.state_dict(), "planner": self.planner.state_dict(),
+            "model_accurate": self.model_accurate, "fits": self.fits, "reset_states": list(self._reset_states),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.rng.bit_generator.state = state["rng"]
+        self.data.load_state_dict(state["data"])
+        self.model.load_full_state_dict(state["model"])
+        self.trainer.load_state_dict(state["trainer"])
+        self.planner.load_state_dict(state["planner"])
+        self.model_accurate, self.fits = state["model_accurate"], state["fits"]
+        self._reset_states = list(state["reset_states"])
+
     def reset_real(self) -> Obs:
         """Reset the real env; its initial observation joins the reset states."""
         obs, _ = self.env.reset()
@@ -196,8 +213,9 @@ class MPC(_ModelBased):
     MPC-controller row of Fig. 7. `predict` is the planner."""
 
     def train(self, total_steps: int) -> None:
-        self.warmup()
+        self.warmup()  # a run resumed past the warm-up finds D full enough
         while True:
+            self.safe_point()
             self.fit_model()
             self.mpc_episode()
 
@@ -218,6 +236,13 @@ class _WithTD3(_ModelBased):
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.agent = GoalTD3Agent(self.obs_dim, self.goal_dim, self.act_dim, self.task, self.config, self.rng, device=self.device)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {**super().state_dict(), "agent": self.agent.state_dict()}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        super().load_state_dict(state)
+        self.agent.load_state_dict(state["agent"])
 
     @property
     def td3(self) -> TD3Learner:
@@ -262,6 +287,17 @@ class MBMFMPC(_WithTD3):
 
     Config = MBMFConfig
     default_actor = "td3"
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._td3_turn = False  # whose episode comes next in the while-iteration: MPC's, then TD3's
+
+    def state_dict(self) -> dict[str, Any]:
+        return {**super().state_dict(), "td3_turn": self._td3_turn}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        super().load_state_dict(state)
+        self._td3_turn = state["td3_turn"]
 
     def observe(self, obs: Obs, action: np.ndarray, next_obs: Obs, actor: str) -> None:
         super().observe(obs, action, next_obs, actor)
@@ -317,15 +353,16 @@ class MBMFMPC(_WithTD3):
     def train(self, total_steps: int) -> None:
         self.warmup()
         while True:
-            for episode in (self.mpc_episode, self.td3_episode):
-                if episode == self.mpc_episode or self.config.refit == "episode":
-                    self.fit_model()
-                self.agent.refresh_normalizer()
-                self.agent.start_episode()
-                try:
-                    episode()
-                finally:
-                    self.flush_losses()
+            self.safe_point()
+            if not self._td3_turn or self.config.refit == "episode":
+                self.fit_model()
+            self.agent.refresh_normalizer()
+            self.agent.start_episode()
+            try:
+                (self.td3_episode if self._td3_turn else self.mpc_episode)()
+            finally:
+                self.flush_losses()
+            self._td3_turn = not self._td3_turn
 
 
 class VirtualConfig(TD3PartsConfig):
@@ -358,6 +395,17 @@ class Virtual(_WithTD3):
         )
         self.learned_env.np_random, _ = gym.utils.seeding.np_random(self.seed)
 
+    def state_dict(self) -> dict[str, Any]:
+        env = self.learned_env
+        learned = {"np_random": env.np_random.bit_generator.state, "state": env._state, "goal": env.goal, "t": env._t}
+        return {**super().state_dict(), "learned_env": learned}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        super().load_state_dict(state)
+        env, learned = self.learned_env, state["learned_env"]
+        env.np_random.bit_generator.state = learned["np_random"]
+        env._state, env.goal, env._t = learned["state"], learned["goal"], learned["t"]
+
     def _learn_from_virtual_step(self, obs: Obs, action: np.ndarray, next_obs: Obs) -> None:
         self.agent.store(obs, action, next_obs)
         self.env.count_virtual(1)
@@ -372,6 +420,7 @@ class Virtual(_WithTD3):
     def train(self, total_steps: int) -> None:
         self.warmup()
         while True:
+            self.safe_point()
             result = self.fit_model()
             if result.accurate:
                 for _ in range(self.config.virtual_episodes):

@@ -51,6 +51,7 @@ class MBMFMPPI(MBMFMPC):
     def train(self, total_steps: int) -> None:
         self.warmup()
         while True:
+            self.safe_point()
             self.fit_model()
             self.agent.refresh_normalizer()
             self.agent.start_episode()

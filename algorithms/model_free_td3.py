@@ -48,8 +48,15 @@ class ModelFreeTD3(Algorithm):
             for _ in range(self.config.updates_per_step):
                 self.agent.update(self.agent.sample())
 
+    def state_dict(self) -> dict[str, Any]:
+        return {"agent": self.agent.state_dict()}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.agent.load_state_dict(state["agent"])
+
     def train(self, total_steps: int) -> None:
         while True:
+            self.safe_point()  # every episode starts alike: the agent's state is the whole loop state
             self.agent.refresh_normalizer()
             self.agent.start_episode()
             try:

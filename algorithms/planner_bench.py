@@ -99,6 +99,18 @@ class PlannerBench(Algorithm):
         self.planner: Planner | None = None  # built once everything is frozen
         self._planned_steps = 0
         self._last_goals: np.ndarray | None = None
+        self._data_rng = np.random.default_rng(_stream_seed(self.seed, _DATA_STREAM))
+
+    # ---- snapshots: taken between the random episodes of the data collection ----------
+    def state_dict(self) -> dict[str, Any]:
+        # Safe points come only before T_phi is fit: the fit, the offline TD3 and the planner
+        # are built afresh from what is saved here.
+        return {"data": self.data.state_dict(), "replay": self.replay.state_dict(), "data_rng": self._data_rng.bit_generator.state}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.data.load_state_dict(state["data"])
+        self.replay.load_state_dict(state["replay"])
+        self._data_rng.bit_generator.state = state["data_rng"]
 
     # ---- train: data, T_phi, TD3, freeze ----------------------------------------------
     def train(self, total_steps: int) -> None:
@@ -116,9 +128,10 @@ class PlannerBench(Algorithm):
 
     def collect_random_data(self) -> None:
         """`data_steps` real steps of uniform random actions into D (and TD3's replay)."""
-        rng = np.random.default_rng(_stream_seed(self.seed, _DATA_STREAM))
+        rng = self._data_rng
         self.env.actor = "random"
         while len(self.data) < self.config.data_steps:
+            self.safe_point()
             obs, _ = self.env.reset()
             self.replay.start_episode()
             for _ in range(self.horizon):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field
@@ -17,12 +17,20 @@ class _NonLearning(Algorithm):
     """Acts with `predict` in the real env until the budget is spent."""
 
     def train(self, total_steps: int) -> None:
-        obs, _ = self.env.reset()
-        for _ in range(total_steps):
-            action = self.predict({k: v[None] for k, v in obs.items()})[0]
-            obs, _, terminated, truncated, _ = self.env.step(action)
-            if terminated or truncated:
-                obs, _ = self.env.reset()
+        while self.env.real_steps < total_steps:
+            self.safe_point()
+            obs, _ = self.env.reset()
+            while self.env.real_steps < total_steps:
+                action = self.predict({k: v[None] for k, v in obs.items()})[0]
+                obs, _, terminated, truncated, _ = self.env.step(action)
+                if terminated or truncated:
+                    break
+
+    def state_dict(self) -> dict[str, Any]:
+        return {}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        pass
 
 
 class OracleConfig(AlgorithmConfig):
@@ -62,6 +70,12 @@ class RandomAgent(_NonLearning):
     def __init__(self, *args, **kwargs) -> None:  # type: ignore[no-untyped-def]
         super().__init__(*args, **kwargs)
         self._rng = np.random.default_rng(self.seed)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"rng": self._rng.bit_generator.state}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self._rng.bit_generator.state = state["rng"]
 
     def predict(self, observation: Observation) -> np.ndarray:
         batch = observation["observation"].shape[0]

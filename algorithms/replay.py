@@ -8,7 +8,7 @@ are treated alike.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -62,6 +62,23 @@ class ReplayBuffer:
         self._lengths[-1] += 1
         self._next = (i + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
+
+    def state_dict(self) -> dict[str, Any]:
+        """The filled rows (all of them once the ring has wrapped) and where the next goes."""
+        n = self.size
+        return {
+            "data": {name: values[:n] for name, values in self._data.items()},
+            "episode": self._episode[:n], "t": self._t[:n], "lengths": np.asarray(self._lengths, dtype=np.int64),
+            "next": self._next, "size": n, "open": self._open,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        n = state["size"]
+        for name, values in state["data"].items():
+            self._data[name][:n] = values
+        self._episode[:n], self._t[:n] = state["episode"], state["t"]
+        self._lengths = [int(length) for length in state["lengths"]]
+        self._next, self.size, self._open = state["next"], n, state["open"]
 
     def indices(self, n: int, rng: np.random.Generator) -> np.ndarray:
         return rng.integers(0, self.size, size=n)

@@ -8,7 +8,7 @@ experience comes from, never in the TD3 implementation.
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable
 
 import gymnasium as gym
 import numpy as np
@@ -60,6 +60,16 @@ class GoalTD3Agent:
         self.replay = ReplayBuffer(obs_dim, act_dim, goal_dim, config.buffer_size)
         self.relabel = HindsightRelabeler(config.n_sampled_goal) if config.her else None
         self._losses: list[dict[str, float]] = []
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"td3": self.td3.state_dict(), "replay": self.replay.state_dict(), "rng": self.rng.bit_generator.state, "losses": list(self._losses)}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.td3.load_state_dict(state["td3"])
+        self.replay.load_state_dict(state["replay"])
+        # In place: an algorithm may share this generator with the agent.
+        self.rng.bit_generator.state = state["rng"]
+        self._losses = list(state["losses"])
 
     def act(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """Deterministic actions for a batch."""

@@ -18,6 +18,7 @@ weights on every device.
 from __future__ import annotations
 
 import copy
+from typing import Any
 
 import numpy as np
 import torch
@@ -88,6 +89,20 @@ class TD3Learner:
         horizon = 1.0 / (1.0 - config.gamma) if config.gamma < 1 else float("inf")
         self.q_range = (min(0.0, reward_range[0] * horizon), max(0.0, reward_range[1] * horizon))
         self.updates = 0
+
+    _MODULES = ("actor", "critics", "actor_target", "critics_target", "actor_optimizer", "critic_optimizer")
+
+    def state_dict(self) -> dict[str, Any]:
+        """Networks, target networks, optimisers, input normaliser and update count."""
+        state: dict[str, Any] = {name: getattr(self, name).state_dict() for name in self._MODULES}
+        return {**state, "input_norm": self.input_norm.state_dict(), "updates": self.updates}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        # In place: the foreach target update holds the parameters themselves.
+        for name in self._MODULES:
+            getattr(self, name).load_state_dict(state[name])
+        self.input_norm.load_state_dict(state["input_norm"])
+        self.updates = state["updates"]
 
     def fit_normalizer(self, obs: np.ndarray, goal: np.ndarray) -> None:
         self.input_norm.fit(np.concatenate([obs, goal], axis=-1))

@@ -9,7 +9,7 @@ loop (`train`) and a deterministic, batched policy (`predict`) that the harness 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Any, ClassVar
+from typing import Any, Callable, ClassVar
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
@@ -41,6 +41,8 @@ class Algorithm(ABC):
     Config: ClassVar[type[AlgorithmConfig]] = AlgorithmConfig
     #: Label of the actor whose episodes the recorder logs unless the algorithm says otherwise.
     default_actor: ClassVar[str] = "policy"
+    #: Set by the harness; called by `safe_point`.
+    _safe_point_hook: Callable[[], None] | None = None
 
     def __init__(self, config: Any, env: RealEnv, seed: int, log: AlgorithmLog) -> None:
         self.config = config
@@ -60,3 +62,25 @@ class Algorithm(ABC):
     def predict(self, observation: Observation) -> np.ndarray:
         """Deterministic actions for a batch: each value of `observation` has a leading
         batch axis; returns an array of shape (batch, action_dim)."""
+
+    # ---- snapshots (optional) -------------------------------------------------------
+    # An algorithm that implements these three lets an interrupted run resume; one that
+    # does not (the default) still runs, and an interrupted run of it starts from zero.
+
+    def state_dict(self) -> dict[str, Any] | None:
+        """Everything the rest of `train` depends on (networks, optimisers, buffers, the
+        generators it owns, where its loop is), as plain data for `torch.save`, or None
+        (the default): this algorithm cannot be snapshot. Called only from `safe_point`.
+        The harness saves the global generators (random, numpy, torch) and the envs itself."""
+        return None
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Take back a `state_dict()` into a freshly built algorithm of the same config; the
+        next `train(total_steps)` then goes on from the `safe_point` where it was taken."""
+        raise NotImplementedError(f"{type(self).__name__} takes no snapshot")
+
+    def safe_point(self) -> None:
+        """Called by `train` where `state_dict()` holds all it depends on (built-in loops:
+        at the start of each episode); the harness may write a snapshot here."""
+        if self._safe_point_hook is not None:
+            self._safe_point_hook()

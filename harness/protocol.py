@@ -8,6 +8,7 @@ runs with the same seed.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from typing import Any, Callable, SupportsFloat
 
@@ -17,6 +18,7 @@ import numpy as np
 # The record types are defined in `harness.contract` and re-exported here, where callers
 # have always imported them.
 from harness.contract import EpisodeRecord, EvalEpisode, EvalResult, Observation, RealEnv
+from harness.env_state import capture_env, restore_env
 from harness.envs import EnvSpec, goal_distance, make_env
 from harness.errors import BudgetExhausted, ReachbenchError
 
@@ -131,6 +133,19 @@ class RealStepRecorder(RealEnv):
                 hook(self.real_steps)
         return obs, reward, terminated, truncated, info
 
+    def state_dict(self) -> dict[str, Any]:
+        """The counters, the episode in progress and the env's state (for a snapshot)."""
+        return {
+            "real_steps": self.real_steps, "virtual_steps": self.virtual_steps, "episodes": self.episodes,
+            "actor": self.actor, "trajectory": copy.deepcopy(self._trajectory), "env": capture_env(self.env),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.real_steps, self.virtual_steps = state["real_steps"], state["virtual_steps"]
+        self.episodes, self.actor = state["episodes"], state["actor"]
+        self._trajectory = copy.deepcopy(state["trajectory"])
+        restore_env(self.env, state["env"])
+
     def finish_episode(self, complete: bool) -> None:
         """Record the episode in progress, if it has any step; `complete=False` marks one
         cut off by the end of the budget."""
@@ -222,6 +237,15 @@ class Evaluator:
             reached=[bool(r) for r in reached],
             trajectories=trajectories,
         )
+
+    def state_dict(self) -> list[dict[str, Any]]:
+        """The evaluation envs' states: each reset reseeds its goal, but MuJoCo's solver warm
+        start carries over from one evaluation to the next."""
+        return [capture_env(env) for env in self.envs]
+
+    def load_state_dict(self, state: list[dict[str, Any]]) -> None:
+        for env, env_state in zip(self.envs, state, strict=True):
+            restore_env(env, env_state)
 
     def close(self) -> None:
         for env in self.envs:

@@ -13,14 +13,16 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from harness.checkpoint import DEFAULT_CHECKPOINT_EVERY, Checkpointer, SnapshotHook, global_rng_state, set_global_rng_state
 from harness.config import RunConfig
 from harness.devices import DeviceConfig, resolve
 from harness.envs import make_env, upstream_env_id
-from harness.errors import BudgetExhausted
+from harness.errors import BudgetExhausted, ReachbenchError
 from harness.protocol import Evaluator, EvalResult, RealStepRecorder
 from harness.provenance import provenance
 from harness.registry import algorithm_source, load_algorithm
 from harness.runlog.writer import RunLogWriter, TrainingLog
+from harness.snapshot import Snapshot, SnapshotRefused, identity, load_snapshot, remove_snapshot, snapshot_path
 
 
 def seed_everything(seed: int) -> None:
@@ -39,12 +41,27 @@ def peak_rss_mb() -> float:
     return round(peak / (1024 * 1024 if sys.platform == "darwin" else 1024), 1)
 
 
+def find_snapshot(results_dir: Path, config: RunConfig, expected: dict) -> Snapshot | None:
+    """The run's snapshot in `results_dir` if there is one to resume from; a refused one is
+    left in place (the run's first snapshot replaces it) and its reason printed."""
+    path = snapshot_path(results_dir, config.run_id)
+    if not path.exists():
+        return None
+    try:
+        return load_snapshot(path, expected)
+    except SnapshotRefused as refused:
+        print(f"{config.label()}: starting from zero, snapshot refused: {refused}", file=sys.stderr)
+        return None
+
+
 def execute_run(
     config: RunConfig,
     results_dir: Path,
     progress: bool = False,
     on_evaluation: EvaluationHook | None = None,
     on_steps: Callable[[int], None] | None = None,
+    checkpoint_every: float | None = DEFAULT_CHECKPOINT_EVERY,
+    on_snapshot: SnapshotHook | None = None,
 ) -> Path:
     """Run `config` to the end of its budget and return the path of its finished log.
 
@@ -53,6 +70,13 @@ def execute_run(
     so far after every real step (a suite's progress bar; it must be cheap). On any
     exception the partial log is removed and the exception propagates; a finished log is
     only ever created by the final rename.
+
+    A valid snapshot of the run in `results_dir` is resumed from: the log then ends as the
+    uninterrupted run's would (wall times aside). While the run trains, a snapshot is
+    written at the first evaluation mark `checkpoint_every` seconds after the last one
+    (None: never), at the algorithm's next safe point; `on_snapshot` is called after each.
+    The snapshot outlives a run that raises (the next attempt resumes from it), unless
+    `on_evaluation` stopped the run; it is removed when the run finishes.
     """
     # One torch thread per training process: the cores go to parallel runs.
     torch.set_num_threads(1)
@@ -66,11 +90,15 @@ def execute_run(
         # Which device computed the numbers: `auto` is one run id on every machine, so the
         # log says where it resolved (and a cuda run on a node without one stops here).
         meta["torch_device"] = str(resolve(algo_config.device))
-    writer = RunLogWriter(results_dir, config, meta)
+    expected = identity(config.run_id, config.canonical_json(), meta["algorithm_source"])
+    snapshot = find_snapshot(results_dir, config, expected)
+    saved = snapshot.state if snapshot is not None else None
+    writer = RunLogWriter(results_dir, config, meta, resume=saved and saved["writer"])
     evaluator: Evaluator | None = None
     recorder: RealStepRecorder | None = None
     max_steps = config.budget.max_steps(config.env.horizon)
     bar = tqdm(total=max_steps, desc=config.label(), unit="step", disable=not progress, leave=False)
+    stopped_by_caller = False
     try:
         recorder = RealStepRecorder(
             make_env(config.env), max_steps, writer.episode,
@@ -80,25 +108,69 @@ def execute_run(
         algorithm = algo_cls(algo_config, recorder, config.seed, TrainingLog(writer, recorder))
         evaluator = Evaluator(config.env, config.evaluation.episodes, config.seed)
         evaluations: list[EvalResult] = []
+        # The run's own time: this attempt's plus what the attempts before its snapshot took.
+        clock_start, earlier = time.perf_counter(), 0.0
+        # When the second half of the budget starts: its rate is the run's steady cost, past
+        # warm-up and learning_starts (what a short probe of the run measures).
+        halfway: list[float] = []
+
+        def elapsed() -> float:
+            return earlier + time.perf_counter() - clock_start
+
+        def capture() -> dict:
+            algorithm_state = algorithm.state_dict()
+            if algorithm_state is None:
+                raise ReachbenchError(f"algorithm {config.algorithm!r} takes no snapshot (its state_dict() is None)")
+            return {
+                "algorithm": algorithm_state, "recorder": recorder.state_dict(), "evaluator": evaluator.state_dict(),
+                "writer": writer.state_dict(), "evaluations": evaluations, "elapsed": elapsed(),
+                "halfway": list(halfway), "rng": global_rng_state(),
+            }
+
+        checkpointer = Checkpointer(
+            snapshot_path(results_dir, config.run_id), expected, checkpoint_every, capture,
+            lambda: {"real_steps": recorder.real_steps, "episodes": recorder.episodes,
+                     "budget_steps": config.budget.steps, "budget_episodes": config.budget.episodes},
+            on_snapshot, marks=config.evaluation.every > 0,
+        )
+        algorithm._safe_point_hook = checkpointer.safe_point
 
         def evaluate(step: int) -> None:
+            nonlocal stopped_by_caller
             result = evaluator.evaluate(algorithm.predict, step, recorder.episodes)
             evaluations.append(result)
             writer.evaluation(result)
             bar.set_postfix(success=f"{result.success_rate:.2f}")
             if on_evaluation is not None:
-                on_evaluation(list(evaluations))
+                try:
+                    on_evaluation(list(evaluations))
+                except BaseException:
+                    stopped_by_caller = True
+                    raise
 
+        def mark(step: int) -> None:
+            evaluate(step)
+            checkpointer.evaluation_mark()
+
+        if saved is not None:
+            algorithm.load_state_dict(saved["algorithm"])
+            recorder.load_state_dict(saved["recorder"])
+            evaluator.load_state_dict(saved["evaluator"])
+            evaluations.extend(saved["evaluations"])
+            earlier, halfway[:] = saved["elapsed"], saved["halfway"]
+            # Last: building the algorithm (SB3 seeds them) drew from the global generators.
+            set_global_rng_state(saved["rng"])
+            print(f"{config.label()}: resuming from its snapshot at real step {recorder.real_steps}", file=sys.stderr)
+        bar.update(recorder.real_steps)
         recorder.on_step(lambda _: bar.update(1))
         if on_steps is not None:
             recorder.on_step(on_steps)
-        recorder.every(config.evaluation.every, evaluate)
-        # When the second half of the budget starts: its rate is the run's steady cost, past
-        # warm-up and learning_starts (what a short probe of the run measures).
-        halfway: list[float] = []
-        recorder.on_step(lambda step: halfway.append(time.perf_counter()) if step == max_steps // 2 else None)
-        started = time.perf_counter()
-        evaluate(0)
+            on_steps(recorder.real_steps)
+        recorder.every(config.evaluation.every, mark)
+        recorder.on_step(lambda step: halfway.append(elapsed()) if step == max_steps // 2 else None)
+        clock_start = time.perf_counter()
+        if saved is None:
+            evaluate(0)
         try:
             algorithm.train(max_steps)
         except BudgetExhausted:
@@ -106,8 +178,7 @@ def execute_run(
         recorder.finish_episode(complete=False)
         if evaluations[-1].step != recorder.real_steps:
             evaluate(recorder.real_steps)
-        ended = time.perf_counter()
-        wall = ended - started
+        wall = elapsed()
         summary = {
             "real_steps": recorder.real_steps,
             "virtual_steps": recorder.virtual_steps,
@@ -118,11 +189,15 @@ def execute_run(
             "peak_rss_mb": peak_rss_mb(),
         }
         if halfway:
-            summary["second_half_seconds"] = round(ended - halfway[0], 3)
+            summary["second_half_seconds"] = round(wall - halfway[0], 3)
             summary["second_half_steps"] = recorder.real_steps - max_steps // 2
-        return writer.finish(summary)
+        final = writer.finish(summary)
+        remove_snapshot(results_dir, config.run_id)
+        return final
     except BaseException:
         writer.abort()
+        if stopped_by_caller:
+            remove_snapshot(results_dir, config.run_id)
         raise
     finally:
         bar.close()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 
@@ -41,6 +43,20 @@ class TransitionData:
         # Never hold out the first transition, so there is always something to train on.
         self._val[self.size] = self.size > 0 and self._rng.random() < self.val_fraction
         self.size += 1
+
+    def state_dict(self) -> dict[str, Any]:
+        n = self.size
+        return {"obs": self._obs[:n], "act": self._act[:n], "next": self._next[:n], "val": self._val[:n],
+                "capacity": len(self._obs), "rng": self._rng.bit_generator.state}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        n, capacity = len(state["obs"]), state["capacity"]
+        for name, key in (("_obs", "obs"), ("_act", "act"), ("_next", "next"), ("_val", "val")):
+            array = np.zeros((capacity, *getattr(self, name).shape[1:]), dtype=getattr(self, name).dtype)
+            array[:n] = state[key]
+            setattr(self, name, array)
+        self.size = n
+        self._rng.bit_generator.state = state["rng"]
 
     def split(self, validation: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(obs, action, next_obs) of the training (False) or validation (True) split."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import torch
 from torch import nn
@@ -41,6 +43,17 @@ class DynamicsModel(nn.Module):
         self.members = nn.ModuleList(mlp(obs_dim + act_dim, obs_dim, hidden) for _ in range(ensemble)).to(self.device)
         self.input_norm = Normalizer(obs_dim + act_dim, device=self.device)
         self.target_norm = Normalizer(obs_dim, device=self.device)
+
+    def full_state_dict(self) -> dict[str, Any]:
+        """The members' weights and both normalizers (which `state_dict` leaves out)."""
+        return {"members": self.state_dict(), "input_norm": self.input_norm.state_dict(),
+                "target_norm": self.target_norm.state_dict(), "training": self.training}
+
+    def load_full_state_dict(self, state: dict[str, Any]) -> None:
+        self.load_state_dict(state["members"])
+        self.input_norm.load_state_dict(state["input_norm"])
+        self.target_norm.load_state_dict(state["target_norm"])
+        self.train(state["training"])
 
     def fit_normalizers(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> None:
         self.input_norm.fit(np.concatenate([obs, action], axis=-1))

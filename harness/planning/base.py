@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 import torch
@@ -61,6 +61,13 @@ class Planner(ABC):
 
     def reset(self, batch_size: int = 1) -> None:
         """Start of an episode for `batch_size` parallel envs."""
+
+    def state_dict(self) -> dict[str, Any]:
+        """What later plans depend on (generators, a warm-started sequence); none by default."""
+        return {}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Take back a `state_dict()`."""
 
     @abstractmethod
     def plan(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:

@@ -15,7 +15,7 @@ uses too); by default ties are left to the weights.
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 import torch
@@ -90,6 +90,13 @@ class MPPI(Planner):
 
     def reset(self, batch_size: int = 1) -> None:
         self.nominal = None
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"generator": self.generator.get_state(), "nominal": self.nominal}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.generator.set_state(state["generator"])
+        self.nominal = None if state["nominal"] is None else state["nominal"].to(self.device)
 
     def _roll_prior(self, obs: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
         actions, state = [], obs

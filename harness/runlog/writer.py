@@ -9,6 +9,11 @@ only when the run finished, so a killed run never leaves a file that looks compl
 Beside it, `<run_id>.<pid>@<host>.progress.json` says how far the run is (`status` reads
 it): the partial MCAP file cannot, since its messages wait in a compressed chunk that is
 written out only when full.
+
+For the same reason a run's snapshot cannot point into the partial file: the writer keeps
+every message it has written (their encoded bytes, a few MB for a paper run), `state_dict`
+hands them to the snapshot, and a writer built with `resume=` writes them again, with
+their original log times, into a fresh partial file.
 """
 
 from __future__ import annotations
@@ -141,9 +146,9 @@ class ProgressFile:
 
     MIN_INTERVAL_S = 1.0
 
-    def __init__(self, path: Path, config: RunConfig) -> None:
+    def __init__(self, path: Path, config: RunConfig, resume: dict[str, Any] | None = None) -> None:
         self.path = path
-        self._state: dict[str, Any] = {
+        self._state: dict[str, Any] = {**resume, "resumed_from_step": resume["real_steps"]} if resume is not None else {
             "run_id": config.run_id,
             "label": config.label(),
             "budget_steps": config.budget.steps,
@@ -175,6 +180,9 @@ class ProgressFile:
             pass  # progress is for the eye; a full disk or a vanished directory must not end the run
         self._written_at = time.monotonic()
 
+    def state_dict(self) -> dict[str, Any]:
+        return dict(self._state)
+
     def remove(self) -> None:
         self.path.unlink(missing_ok=True)
 
@@ -184,18 +192,27 @@ def _json(payload: Any) -> bytes:
 
 
 class RunLogWriter:
-    def __init__(self, results_dir: Path, config: RunConfig, provenance: dict[str, Any]) -> None:
+    """One run's log. With `resume` (a `state_dict()` of the writer of an earlier attempt of
+    the same run), the log starts with everything that writer had written."""
+
+    def __init__(
+        self, results_dir: Path, config: RunConfig, provenance: dict[str, Any], resume: dict[str, Any] | None = None,
+    ) -> None:
         self.final_path = log_path(results_dir, config.run_id)
         self.partial_path = partial_path_for(self.final_path)
         self.final_path.parent.mkdir(parents=True, exist_ok=True)
         remove_stale_partials(self.final_path.parent, config.run_id)
         self._stream = open(self.partial_path, "wb")
-        self._progress = ProgressFile(progress_path_for(self.partial_path), config)
+        self._progress = ProgressFile(progress_path_for(self.partial_path), config, resume and resume["progress"])
         self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
         self._writer.start(profile="reachbench", library="reachbench")
         self._channels: dict[str, int] = {}
         self._sequence = 0
+        self._messages: list[tuple[str, int, bytes]] = []
         self._last_evaluation: tuple[EvalResult, int] | None = None
+        # An earlier attempt's provenance and start: the log describes the run, not its last attempt.
+        self._provenance = resume["provenance"] if resume is not None else provenance
+        self._started_at = resume["started_at"] if resume is not None else time.strftime("%Y-%m-%dT%H:%M:%S%z")
         schema_ids: dict[str, int] = {}  # one schema record per schema, however many channels use it
         for topic, schema in CHANNELS.items():
             if schema["title"] not in schema_ids:
@@ -214,17 +231,30 @@ class RunLogWriter:
                 "config": config.canonical_json(),
                 "seed": str(config.seed),
                 "algorithm": config.algorithm,
-                "provenance": json.dumps(provenance, sort_keys=True),
-                "started_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                "provenance": json.dumps(self._provenance, sort_keys=True),
+                "started_at": self._started_at,
             },
         )
+        if resume is not None:
+            for topic, log_time, data in resume["messages"]:
+                self._write(topic, log_time, data)
+            self._last_evaluation = resume["last_evaluation"]
+
+    def state_dict(self) -> dict[str, Any]:
+        """What a writer needs to go on from here in another process (see `resume`)."""
+        return {
+            "messages": list(self._messages), "last_evaluation": self._last_evaluation,
+            "provenance": self._provenance, "started_at": self._started_at, "progress": self._progress.state_dict(),
+        }
 
     def _add(self, topic: str, payload: dict[str, Any], log_time: int | None = None) -> None:
-        now = time.time_ns() if log_time is None else log_time
+        self._write(topic, time.time_ns() if log_time is None else log_time, _json(payload))
+
+    def _write(self, topic: str, log_time: int, data: bytes) -> None:
         self._writer.add_message(
-            channel_id=self._channels[topic], log_time=now, publish_time=now,
-            data=_json(payload), sequence=self._sequence,
+            channel_id=self._channels[topic], log_time=log_time, publish_time=log_time, data=data, sequence=self._sequence,
         )
+        self._messages.append((topic, log_time, data))
         self._sequence += 1
 
     def episode(self, record: EpisodeRecord) -> None:
