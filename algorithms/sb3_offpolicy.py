@@ -5,7 +5,9 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, Literal
+import copy
+import io
+from typing import Any, Callable, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
@@ -14,8 +16,11 @@ from stable_baselines3 import TD3 as SB3TD3
 from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import Logger
+from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.save_util import load_from_zip_file
+from stable_baselines3.common.vec_env import VecEnv
 
 from harness.algorithm import Algorithm, Observation
 from harness.devices import DeviceConfig, resolve
@@ -43,12 +48,36 @@ class TD3Config(OffPolicyConfig):
     target_noise_clip: float = Field(default=0.5, ge=0)
 
 
-class _LossRecorder(BaseCallback):
-    """Copies SB3's latest train/* values into the run log once per episode."""
+# The learn loop's position, which `save` holds beside the (unchanging) hyperparameters.
+_LOOP_ATTRIBUTES = (
+    "num_timesteps", "_episode_num", "_n_updates", "_last_obs", "_last_original_obs", "_last_episode_starts",
+    "_current_progress_remaining", "ep_info_buffer", "ep_success_buffer", "action_noise",
+)
+# What `learn(reset_num_timesteps=False)` recomputes at its start and a resumed run puts back.
+_PROGRESS_ATTRIBUTES = ("_num_timesteps_at_start", "_total_timesteps", "start_time")
+_MONITOR_ATTRIBUTES = ("needs_reset", "rewards", "episode_returns", "episode_lengths", "episode_times", "total_steps")
+_VEC_NORMALIZE_ATTRIBUTES = ("obs_rms", "ret_rms", "returns", "old_obs", "old_reward")
 
-    def __init__(self, write: Any) -> None:
+
+class _LossRecorder(BaseCallback):
+    """Copies SB3's latest train/* values into the run log once per episode; at the start
+    of each rollout that starts an episode, offers the harness a safe point."""
+
+    def __init__(self, write: Any, safe_point: Callable[[], None] = lambda: None, restore: dict[str, Any] | None = None) -> None:
         super().__init__()
         self._write = write
+        self._safe_point = safe_point
+        self._restore = restore or {}
+
+    def _on_training_start(self) -> None:
+        for name, value in self._restore.items():
+            setattr(self.model, name, value)
+
+    def _on_rollout_start(self) -> None:
+        # Between rollouts the previous step is stored and trained on; at an episode's
+        # start the env has just been reset, so nothing is left half done.
+        if self.model._last_episode_starts.all():
+            self._safe_point()
 
     def _on_step(self) -> bool:
         if np.any(self.locals["dones"]):
@@ -112,7 +141,67 @@ class SB3OffPolicyAlgorithm(Algorithm):
         return min(self.config.buffer_size, budget + 1) if budget else self.config.buffer_size
 
     def train(self, total_steps: int) -> None:
-        self.model.learn(total_timesteps=total_steps, callback=_LossRecorder(self.log.losses), log_interval=None)
+        restore = getattr(self, "_resumed_progress", None)
+        # Resumed: SB3 counts the remaining steps on from num_timesteps and keeps `_last_obs`.
+        self.model.learn(
+            total_timesteps=total_steps - (self.model.num_timesteps if restore else 0),
+            callback=_LossRecorder(self.log.losses, self.safe_point, restore), log_interval=None,
+            reset_num_timesteps=restore is None,
+        )
+
+    # ---- snapshots: SB3's own files for the model and its replay, plus what they leave out ----
+    def _innermost_vec_env(self) -> VecEnv:
+        venv: VecEnv = self.model.get_env()
+        while not hasattr(venv, "envs"):
+            venv = venv.venv  # VecEnvWrapper, e.g. VecNormalize
+        return venv
+
+    def _monitor(self) -> Monitor:
+        monitor = self._innermost_vec_env().envs[0]
+        assert isinstance(monitor, Monitor), f"expected SB3's Monitor around the env, found {type(monitor).__name__}"
+        return monitor
+
+    def state_dict(self) -> dict[str, Any]:
+        model, replay = io.BytesIO(), io.BytesIO()
+        self.model.save(model)
+        self.model.save_replay_buffer(replay)
+        vec_normalize = self.model.get_vec_normalize_env()
+        return {
+            "model": model.getvalue(),
+            "replay": replay.getvalue(),
+            "progress": {name: getattr(self.model, name) for name in _PROGRESS_ATTRIBUTES},
+            # learning_starts' random actions draw from the action space's own generator.
+            "spaces": [space.np_random.bit_generator.state for space in (self.model.action_space, self.model.observation_space)],
+            "monitor": {name: copy.deepcopy(getattr(self._monitor(), name)) for name in _MONITOR_ATTRIBUTES},
+            "logger": (dict(self.model.logger.name_to_value), dict(self.model.logger.name_to_count)),
+            "vec_normalize": None if vec_normalize is None else {
+                name: copy.deepcopy(getattr(vec_normalize, name)) for name in _VEC_NORMALIZE_ATTRIBUTES
+            },
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        model = self.model
+        data, params, _ = load_from_zip_file(io.BytesIO(state["model"]), device=model.device)
+        for name in _LOOP_ATTRIBUTES:
+            setattr(model, name, data[name])
+        model.set_parameters(params, exact_match=True, device=model.device)
+        # The run goes on in the same episode order: no trajectory is cut at the load.
+        model.load_replay_buffer(io.BytesIO(state["replay"]), truncate_last_traj=False)
+        for space, rng_state in zip((model.action_space, model.observation_space), state["spaces"], strict=True):
+            space.np_random.bit_generator.state = rng_state
+        for name, value in state["monitor"].items():
+            setattr(self._monitor(), name, value)
+        model.logger.name_to_value.update(state["logger"][0])
+        model.logger.name_to_count.update(state["logger"][1])
+        vec_normalize = model.get_vec_normalize_env()
+        if (vec_normalize is None) != (state["vec_normalize"] is None):
+            raise ValueError("the snapshot's VecNormalize statistics do not match this model's env")
+        if vec_normalize is not None:
+            for name, value in state["vec_normalize"].items():
+                setattr(vec_normalize, name, value)
+        # The constructor's seed is for the first reset, which a resumed run does not do again.
+        self._innermost_vec_env()._reset_seeds()
+        self._resumed_progress = state["progress"]
 
     def predict(self, observation: Observation) -> np.ndarray:
         actions, _ = self.model.predict(observation, deterministic=True)

@@ -64,6 +64,17 @@ CASES = {
     "mf-td3": ("mf-td3", {**FAST_TD3, "her": True}, {"horizon": 20}, 200, 40, (70, 150)),
     "mbmf-mpc": ("mbmf-mpc", {**FAST_MODEL, **FAST_TD3, "virtual_updates": 1, "gate_threshold": 10.0, "her": True},
                  {"horizon": 20, "reward": "dense"}, 200, 40, (90, 150)),
+    "virtual": ("virtual", {**FAST_MODEL, **FAST_TD3, "virtual_episodes": 1, "gate_threshold": 10.0},
+                {"horizon": 20}, 200, 40, (90, 150)),
+    "mbmf-mppi": ("mbmf-mppi", {**FAST_MODEL, **FAST_TD3, "samples": 16, "virtual_updates": 1, "gate_threshold": 10.0},
+                  {"horizon": 20, "reward": "dense"}, 160, 40, (70, 130)),
+    "mpc": ("mpc", {**FAST_MODEL, "task": "reach-break"}, {"horizon": 20, "reward": "dense"}, 200, 40, (90, 150)),
+    "planner-bench": ("planner-bench", {"data_steps": 200, "model_hidden": [16, 16], "model_steps": 40, "model_batch_size": 32,
+                                        "plan_horizon": 3, "samples": 16, "prior": "td3", "td3_updates": 20, "net_arch": [16, 16],
+                                        "batch_size": 16}, {"horizon": 20}, 200, 40, (70, 150)),
+    # learning_starts past the first snapshot: the random actions' generator is saved too.
+    "td3-her": ("td3", {"her": True, "net_arch": [16, 16], "batch_size": 16, "learning_starts": 60},
+                {"horizon": 20}, 200, 40, (70, 150)),
 }
 
 
