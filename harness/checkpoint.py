@@ -15,9 +15,6 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-import numpy as np
-import torch
-
 from harness.errors import ReachbenchError
 from harness.snapshot import write_snapshot
 from harness.time_limit import parse_duration
@@ -37,6 +34,10 @@ def parse_checkpoint_every(text: str) -> float | None:
 
 
 def global_rng_state() -> dict[str, Any]:
+    # numpy and torch here, not at import: the driver needs only the period's default and parser.
+    import numpy as np
+    import torch
+
     return {
         "python": random.getstate(),
         "numpy": np.random.get_state(),
@@ -46,6 +47,9 @@ def global_rng_state() -> dict[str, Any]:
 
 
 def set_global_rng_state(state: dict[str, Any]) -> None:
+    import numpy as np
+    import torch
+
     random.setstate(state["python"])
     np.random.set_state(state["numpy"])
     torch.set_rng_state(state["torch"])

@@ -11,6 +11,7 @@ from typing import Any, Sequence
 
 import yaml
 
+from harness.checkpoint import DEFAULT_CHECKPOINT_EVERY, parse_checkpoint_every
 from harness.errors import ReachbenchError
 from harness.time_limit import parse_duration
 
@@ -40,6 +41,13 @@ def parse_assignments(text: str, flag: str) -> dict[str, Any]:
         except yaml.YAMLError:
             raise ReachbenchError(f"{flag}: cannot parse the value of {key.strip()!r}: {raw!r}") from None
     return result
+
+
+def _checkpoint_every(text: str) -> float | None:
+    try:
+        return parse_checkpoint_every(text)
+    except ReachbenchError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 def _merge_assignments(values: list[str] | None, flag: str) -> dict[str, Any]:
@@ -140,11 +148,13 @@ def _run_suites(args: argparse.Namespace) -> int:
         executor = LocalProcessExecutor(args.jobs)
     try:
         report = run_suites(
-            suites, store, executor, retry_failed=args.retry_failed, progress=not args.quiet, time_limit=time_limit
+            suites, store, executor, retry_failed=args.retry_failed, progress=not args.quiet, time_limit=time_limit,
+            checkpoint_every=args.checkpoint_every,
         )
         failed = [(o.run_id, o.label) for o in report.failed] + [(r.run_id, r.title) for r in report.skipped_failed]
     except KeyboardInterrupt:
-        print("reachbench: interrupted; finished logs are kept, the next `run` redoes only unfinished runs", file=sys.stderr)
+        print("reachbench: interrupted; finished logs and snapshots are kept, the next `run` resumes the unfinished runs "
+              "from their snapshots (or starts them again)", file=sys.stderr)
         return 130
     if failed:
         print(f"{len(failed)} run(s) failed (details in {store.root}/<run_id>.failed.json; rerun them with --retry-failed):")
@@ -170,6 +180,9 @@ def _print_status(plan, store: Any) -> None:
         in_flight = store.in_flight(run.run_id) if status == "missing" else []
         shown[run.run_id] = "running" if in_flight else status
         detail = "".join(f"  [{f.describe()}]" for f in in_flight)
+        snapshot = store.snapshot(run.run_id) if status == "missing" and not in_flight else None
+        if snapshot is not None:
+            detail += f"  [snapshot at step {snapshot.get('real_steps')}, episode {snapshot.get('episodes')}: `run` resumes from it]"
         print(f"  {shown[run.run_id]:<8} {run.run_id}  {run.title:<24} {config.env.label():<28} seed={config.seed:<3} {amount}{detail}")
     counts = {s: sum(1 for v in shown.values() if v == s) for s in ("done", "running", "missing", "failed", "corrupt")}
     print("  " + ", ".join(f"{n} {s}" for s, n in counts.items() if n or s not in ("corrupt", "running")))
@@ -181,18 +194,24 @@ def _missing_configs(plans: list, retry_failed: bool) -> list:
 
 
 def _cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = False, count_in_flight: bool = False) -> str:
-    """One line: the estimated wall time of the runs `run` would start (each run id once).
-    With `count_in_flight` (for `status`), a run in flight counts only the part it has left;
-    a `run` started beside it would compute it whole, so `--dry-run` counts it whole."""
+    """One line: the estimated wall time of the runs `run` would start (each run id once); a
+    run with a snapshot counts only the part after it. With `count_in_flight` (for `status`),
+    a run in flight counts only the part it has left; a `run` started beside it would
+    compute it whole (from its snapshot, if any), so `--dry-run` counts it so."""
     from harness.estimate import CostModel, estimate
+
+    from harness.store import fraction_done
 
     configs = _missing_configs(plans, retry_failed)
     done: dict[str, float] = {}
-    if count_in_flight:
-        for config in configs:
-            fractions = [f for f in (flight.fraction_done() for flight in store.in_flight(config.run_id)) if f is not None]
-            if fractions:
-                done[config.run_id] = max(fractions)
+    for config in configs:
+        # A `run` resumes a run from its snapshot: only the rest of it is left to do.
+        snapshot = store.snapshot(config.run_id)
+        fractions = [f for f in [fraction_done(snapshot or {})] if f is not None]
+        if count_in_flight:
+            fractions += [f for f in (flight.fraction_done() for flight in store.in_flight(config.run_id)) if f is not None]
+        if fractions:
+            done[config.run_id] = max(fractions)
     return "  " + estimate(configs, CostModel.from_results(store.root), workers, done).describe()
 
 
@@ -281,7 +300,7 @@ def _run_single(args: argparse.Namespace) -> int:
     else:
         if status == "corrupt":
             print(f"{store.log(config.run_id)} is not a whole MCAP file; moved to {store.set_aside(config.run_id)}")
-        path = execute_run(config, store.root, progress=not args.quiet)
+        path = execute_run(config, store.root, progress=not args.quiet, checkpoint_every=args.checkpoint_every)
     from harness.runlog.reader import read_run
 
     log = read_run(path)
@@ -413,7 +432,8 @@ def build_parser() -> argparse.ArgumentParser:
         "run",
         help="run suite files, or one algorithm on one env spec and seed; one MCAP log per run",
         description="`reachbench run SUITE.yaml...` runs every missing run of the suites in parallel; "
-        "`reachbench run --algo NAME ...` runs one run.",
+        "`reachbench run --algo NAME ...` runs one run. Either way a run that was interrupted (Ctrl-C, a kill, "
+        "a lost node) resumes from its last snapshot (--checkpoint-every) and ends with the same log.",
     )
     run.add_argument("suites", nargs="*", metavar="SUITE.yaml", help="suite files to run")
     run.add_argument("--profile", help="suite profile overriding seeds and budgets (e.g. quick, paper)")
@@ -439,6 +459,15 @@ def build_parser() -> argparse.ArgumentParser:
     _add_results_flag(run, deprecated_out=True)
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
+        "--checkpoint-every", metavar="DURATION", type=_checkpoint_every, default=DEFAULT_CHECKPOINT_EVERY,
+        help="while a run trains it writes a snapshot beside its partial log (<results>/<run_id>.snapshot: networks, "
+        "optimisers, replay buffers, generators, the log so far) at the first evaluation mark DURATION after the "
+        "last one (seconds or e.g. 5m, 1h; default 5m; 0: no snapshots). `run` resumes every unfinished run "
+        "that has a snapshot from it, and the log ends as the uninterrupted run's would (wall times aside); a "
+        "snapshot of other code, another config or a damaged file is refused with its reason and the run starts "
+        "from zero. A finished run's snapshot is deleted",
+    )
+    run.add_argument(
         "--time-limit", metavar="DURATION",
         help="start a run only if the cost model expects it to end within DURATION from now (e.g. 2h30m, 90m, "
         f"5400); the others stay missing for the next call, and the exit status is then {TIME_LIMIT_EXIT} (even "
@@ -451,8 +480,10 @@ def build_parser() -> argparse.ArgumentParser:
         description="Expand the suites and show each run's status in the results directory: done (a finished "
         "log), running (a partial log whose process is alive, or on another host: how far it is, from the "
         "progress file beside it), missing, failed (a failure record) or corrupt (a log that is not a whole MCAP "
-        "file). Runs nothing; the estimate of the time left counts a running run at the part of its budget "
-        "its progress file says is left (whole where no progress file says).",
+        "file). A missing run with a snapshot shows the step it was taken at (the next `run` resumes from "
+        "there), and a running run that resumed says from which step. Runs nothing; the estimate of the time "
+        "left counts a running run at the part of its budget its progress file says is left (whole where no "
+        "progress file says), and a run with a snapshot at the part after it.",
     )
     status.add_argument("suites", nargs="+", metavar="SUITE.yaml")
     status.add_argument("--profile", help="suite profile")

@@ -26,6 +26,7 @@ from multiprocessing.managers import SyncManager
 from pathlib import Path
 from typing import Any, Callable, Iterable, Protocol
 
+from harness.checkpoint import DEFAULT_CHECKPOINT_EVERY, SnapshotHook
 from harness.progress import StepReporter, drain
 from harness.runlog.writer import remove_stale_partials
 
@@ -35,6 +36,8 @@ class RunTask:
     run_id: str
     label: str
     config_json: str
+    #: Seconds between the run's snapshots at least (see `harness.checkpoint`); None: none.
+    checkpoint_every: float | None = DEFAULT_CHECKPOINT_EVERY
 
 
 @dataclass(frozen=True)
@@ -55,11 +58,13 @@ AdmitHook = Callable[[RunTask], bool]
 gets no outcome); the caller keeps account of what it passed over."""
 
 
-def execute_task(task: RunTask, results_dir: str, reports: Any = None) -> RunOutcome:
-    """Run one task in this process; never raises for a failing run (only on interrupt).
+def execute_task(task: RunTask, results_dir: str, reports: Any = None, on_snapshot: SnapshotHook | None = None) -> RunOutcome:
+    """Run one task in this process, resuming from its snapshot in `results_dir` if it has
+    one; never raises for a failing run (only on interrupt).
 
     :param reports: a queue on which the run's real steps so far are put as it goes
         (see `harness.progress.StepReporter`); None: no reports
+    :param on_snapshot: called after each snapshot the run writes
     """
     from harness.config import RunConfig
     from harness.run import execute_run
@@ -68,7 +73,9 @@ def execute_task(task: RunTask, results_dir: str, reports: Any = None) -> RunOut
     reporter = StepReporter(reports, task.run_id) if reports is not None else None
     try:
         config = RunConfig.model_validate_json(task.config_json)
-        path = execute_run(config, Path(results_dir), on_steps=reporter)
+        path = execute_run(
+            config, Path(results_dir), on_steps=reporter, checkpoint_every=task.checkpoint_every, on_snapshot=on_snapshot,
+        )
     except (Exception, SystemExit):  # a plugin calling sys.exit() fails its own run, not the suite
         return RunOutcome(task.run_id, task.label, False, time.perf_counter() - started, error=traceback.format_exc())
     finally:

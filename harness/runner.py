@@ -9,6 +9,7 @@ from typing import TextIO
 
 from tqdm import tqdm
 
+from harness.checkpoint import DEFAULT_CHECKPOINT_EVERY
 from harness.estimate import CostModel
 from harness.executors import Executor, RunOutcome, RunTask
 from harness.progress import SuiteProgress, clock_text
@@ -56,6 +57,7 @@ def run_suites(
     out: TextIO | None = None,
     progress: bool = True,
     time_limit: float | None = None,
+    checkpoint_every: float | None = DEFAULT_CHECKPOINT_EVERY,
 ) -> SuiteReport:
     """Run every missing run of the suites (or, with `retry_failed`, only the failed ones).
 
@@ -68,6 +70,9 @@ def run_suites(
     With `time_limit` (seconds from now), a run starts only if the cost model, re-read from
     the finished logs at each start, expects it to end within the time left
     (`harness.time_limit`); the others stay missing and are listed in `deferred`.
+
+    A missing run with a valid snapshot in the store resumes from it; the runs write
+    snapshots every `checkpoint_every` seconds at least (`harness.checkpoint`; None: none).
     """
     out = out or sys.stdout
     report = SuiteReport()
@@ -95,7 +100,10 @@ def run_suites(
         print(f"{name}: nothing to run", file=out)
         return report
     labels = {run.run_id: f"{run.title} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run.values()}
-    tasks = [RunTask(r.run_id, r.title, r.config.model_dump_json()) for r in to_run.values() if r.broken is None]
+    tasks = [
+        RunTask(r.run_id, r.title, r.config.model_dump_json(), checkpoint_every)
+        for r in to_run.values() if r.broken is None
+    ]
     report.started = list(to_run)
     report.progress = accounting = _suite_progress(to_run, store, executor)
     # Into a log file (nohup, CI) a redraw every 0.1 s would fill it: redraw every 30 s there.

@@ -23,8 +23,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import torch
-
 from harness.provenance import _REPO_ROOT, git_commit, package_versions
 
 SNAPSHOT_SUFFIX = ".snapshot"
@@ -83,6 +81,8 @@ def identity(run_id: str, canonical_json: str, algorithm_source: str) -> dict[st
 
 def write_snapshot(path: Path, header: dict[str, Any], state: dict[str, Any]) -> int:
     """Write `state` with `header` atomically over `path`; returns the file's size in bytes."""
+    import torch  # here, not at import: the driver reads headers only, without torch
+
     buffer = io.BytesIO()
     torch.save(state, buffer)
     payload = buffer.getbuffer()
@@ -163,6 +163,8 @@ def load_snapshot(path: Path, expected: dict[str, Any]) -> Snapshot:
         raise SnapshotRefused(f"{path.name}: truncated ({len(payload)} of {header['payload_bytes']} payload bytes)")
     if hashlib.sha256(payload).hexdigest() != header.get("payload_sha256"):
         raise SnapshotRefused(f"{path.name}: damaged (its payload does not match the header's sha256)")
+    import torch
+
     try:
         # The file is this harness's own (its digest just matched): full unpickling is intended.
         state = torch.load(io.BytesIO(payload), map_location="cpu", weights_only=False)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+from harness.snapshot import SnapshotRefused, read_header, snapshot_path
 from harness.runlog.writer import (
     CORRUPT_SUFFIX,
     PARTIAL_SUFFIX,
@@ -29,6 +30,15 @@ from harness.runlog.writer import (
 RunStatus = Literal["done", "failed", "missing", "corrupt"]
 
 
+def fraction_done(progress: dict[str, Any]) -> float | None:
+    """The part of its budget a run has done by a progress file or a snapshot header (its
+    episodes or steps, as the budget counts); None where it does not say."""
+    for done, budget in (("episodes", "budget_episodes"), ("real_steps", "budget_steps")):
+        if isinstance(progress.get(budget), int) and progress[budget] > 0 and isinstance(progress.get(done), int):
+            return min(max(progress[done] / progress[budget], 0.0), 1.0)
+    return None
+
+
 @dataclass(frozen=True)
 class InFlight:
     """A partial log of a run and what its progress file says (None: the writer predates
@@ -42,11 +52,7 @@ class InFlight:
     def fraction_done(self) -> float | None:
         """The part of its budget the run has done (its episodes or steps, as the budget counts),
         or None when its progress file does not say."""
-        p = self.progress or {}
-        for done, budget in (("episodes", "budget_episodes"), ("real_steps", "budget_steps")):
-            if isinstance(p.get(budget), int) and p[budget] > 0 and isinstance(p.get(done), int):
-                return min(max(p[done] / p[budget], 0.0), 1.0)
-        return None
+        return fraction_done(self.progress or {})
 
     def describe(self, now: float | None = None) -> str:
         """`85/300 episodes, last evaluation 40% at step 8000, 12 min in, pid 28315@vm`."""
@@ -55,6 +61,8 @@ class InFlight:
             return owner
         p = self.progress
         parts = []
+        if isinstance(p.get("resumed_from_step"), int):
+            parts.append(f"resumed from its snapshot at step {p['resumed_from_step']}")
         if p.get("budget_episodes"):
             parts.append(f"{p.get('episodes', 0)}/{p['budget_episodes']} episodes")
         if p.get("budget_steps"):
@@ -103,6 +111,18 @@ class ResultStore:
                 progress = None
             found.append(InFlight(pid, host, alive, progress if isinstance(progress, dict) else None))
         return found
+
+    def snapshot(self, run_id: str) -> dict[str, Any] | None:
+        """The header of the run's snapshot (how far it got: `real_steps`, `episodes`), or
+        None where it has none that can be read; whether it will be resumed from is decided
+        by the run, which checks the code version and the payload."""
+        path = snapshot_path(self.root, run_id)
+        if not path.exists():
+            return None
+        try:
+            return read_header(path)
+        except (OSError, SnapshotRefused):
+            return None
 
     def record_failure(self, run_id: str, label: str, config_json: str, error: str) -> Path:
         path = self.failure(run_id)

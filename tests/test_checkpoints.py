@@ -90,3 +90,127 @@ def test_a_run_interrupted_twice_ends_with_the_uninterrupted_log(name, tmp_path)
     log, resumed_from = run_with_interruptions(config, tmp_path / "twice", CASES[name][-1])
     assert len(resumed_from) == 2 and 0 < resumed_from[0] < resumed_from[1] < config.budget.steps
     assert_same_log(log, reference)
+
+
+# ---- refused snapshots ----------------------------------------------------------------
+
+def _interrupted_once(tmp_path: Path, name: str = "mf-td3"):
+    config = _config(name)
+    results = tmp_path / "results"
+    with pytest.raises(Killed):
+        execute_run(config, results, on_steps=_kill_at(70), checkpoint_every=EVERY_MARK)
+    return config, results, snapshot_path(results, config.run_id)
+
+
+def _rewrite_header(path: Path, **changes) -> None:
+    data = path.read_bytes()
+    line_end = data.index(b"\n", len(MAGIC))
+    header = {**json.loads(data[len(MAGIC):line_end]), **changes}
+    path.write_bytes(MAGIC + json.dumps(header).encode() + data[line_end:])
+
+
+def _truncate(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+
+
+def _flip_a_payload_byte(path: Path) -> None:
+    data = bytearray(path.read_bytes())
+    data[-100] ^= 0xFF
+    path.write_bytes(bytes(data))
+
+
+def _garbage(path: Path) -> None:
+    path.write_bytes(b"\x00" * 64)
+
+
+@pytest.mark.parametrize(("damage", "reason"), [
+    (_truncate, "truncated"),
+    (_flip_a_payload_byte, "damaged (its payload does not match the header's sha256)"),
+    (_garbage, "not a reachbench snapshot"),
+    (lambda path: _rewrite_header(path, code_version="0123abcd"), "made with code_version '0123abcd', this run has"),
+    (lambda path: _rewrite_header(path, config_sha256="f" * 64), "made with config_sha256 'fff"),
+])
+def test_a_damaged_or_foreign_snapshot_is_refused_and_the_run_starts_from_zero(damage, reason, tmp_path, capsys):
+    config, results, path = _interrupted_once(tmp_path)
+    damage(path)
+    capsys.readouterr()
+    log = execute_run(config, results, checkpoint_every=None)
+    err = capsys.readouterr().err
+    refusals = [line for line in err.splitlines() if "snapshot refused" in line]
+    assert len(refusals) == 1 and reason in refusals[0] and path.name in refusals[0], err
+    assert "resuming" not in err
+    assert_same_log(log, execute_run(config, tmp_path / "once", checkpoint_every=None))
+    assert not path.exists()
+
+
+def test_the_snapshot_of_another_run_is_refused_naming_the_run_ids(tmp_path, capsys):
+    config, results, path = _interrupted_once(tmp_path)
+    other = resolve_run_config("mf-td3", {**FAST_TD3, "her": False}, {"horizon": 20}, 0, {"steps": 200}, {"every": 40, "episodes": 3})
+    path.rename(snapshot_path(results, other.run_id))
+    execute_run(other, results, checkpoint_every=None)
+    err = capsys.readouterr().err
+    assert f"made with run_id '{config.run_id}', this run has '{other.run_id}'" in err
+
+
+def test_a_write_killed_before_its_rename_leaves_the_previous_snapshot_whole(tmp_path, monkeypatch):
+    from harness import snapshot
+
+    path = tmp_path / "run.snapshot"
+    snapshot.write_snapshot(path, {"run_id": "a"}, {"value": 1})
+
+    def killed(*_):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(snapshot.os, "replace", killed)
+    with pytest.raises(KeyboardInterrupt):
+        snapshot.write_snapshot(path, {"run_id": "a"}, {"value": 2})
+    assert snapshot.load_snapshot(path, {"run_id": "a"}).state == {"value": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["run.snapshot"]
+
+
+# ---- the command line: status, resuming in a fresh process --------------------------
+
+def test_status_shows_the_snapshot_and_run_resumes_from_it_in_a_fresh_process(tmp_path, capsys):
+    import yaml
+
+    from harness.cli import main
+    from harness.suite import load_suite
+
+    _, params, env, steps, every, _ = CASES["mf-td3"]
+    suite_file = tmp_path / "tiny.yaml"
+    suite_file.write_text(yaml.safe_dump({
+        "name": "tiny", "algorithms": [{"name": "mf-td3", "params": params}], "env": env, "seeds": [0],
+        "budget": {"steps": steps}, "evaluation": {"every": every, "episodes": 3},
+    }))
+    config = load_suite(suite_file).runs[0].config
+    results = tmp_path / "results"
+    with pytest.raises(Killed):
+        execute_run(config, results, on_steps=_kill_at(70), checkpoint_every=EVERY_MARK)
+    at = read_header(snapshot_path(results, config.run_id))["real_steps"]
+    capsys.readouterr()
+    assert main(["status", str(suite_file), "--results", str(results)]) == 0
+    assert f"snapshot at step {at}, episode {at // 20}: `run` resumes from it" in capsys.readouterr().out
+    # A resumed attempt reports the snapshot's steps at once (the suite's bar starts there).
+    reported: list[int] = []
+
+    def report_then_kill(real_steps: int) -> None:
+        reported.append(real_steps)
+        raise Killed
+
+    with pytest.raises(Killed):
+        execute_run(config, results, on_steps=report_then_kill, checkpoint_every=EVERY_MARK)
+    assert reported == [at]
+    assert main(["run", str(suite_file), "--results", str(results), "--jobs", "1", "--quiet", "--checkpoint-every", "0.000001"]) == 0
+    assert_same_log(results / f"{config.run_id}.mcap", execute_run(config, tmp_path / "once", checkpoint_every=None))
+    assert not list(results.glob("*.snapshot*"))
+
+
+def test_checkpoint_every_takes_seconds_or_durations_and_zero_turns_it_off():
+    from harness.checkpoint import parse_checkpoint_every
+    from harness.cli import build_parser
+
+    assert parse_checkpoint_every("300") == 300.0 and parse_checkpoint_every("5m") == 300.0
+    assert parse_checkpoint_every("0.5") == 0.5 and parse_checkpoint_every("0") is None
+    assert build_parser().parse_args(["run", "x.yaml"]).checkpoint_every == 300.0
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["run", "x.yaml", "--checkpoint-every", "soon"])
