@@ -7,6 +7,12 @@ local run. So results land in the same place whether or not the cluster shares a
 filesystem with the driver, and a node that dies mid-run never leaves a partial file in
 the results. A task whose worker process dies is retried by Ray (`max_retries`); a run
 that raises is a failed run, not retried.
+
+Snapshots travel the same way, through a small relay actor: a task hands each snapshot
+it writes to the relay, the driver copies the relay's new ones into its results
+directory, and a task (a retry on another node, or a run the driver had a snapshot of)
+starts from the relay's latest snapshot of its run. So a retried run resumes where the
+last attempt's snapshot was taken, and a later `run` resumes from the driver's copy.
 """
 
 from __future__ import annotations
@@ -18,14 +24,54 @@ from typing import Any, Callable, Iterable
 from harness.errors import ReachbenchError
 from harness.executors import AdmitHook, RunOutcome, RunTask, StepsHook, execute_task
 from harness.runlog.writer import log_path, partial_path_for, publish, write_durably
+from harness.snapshot import remove_snapshot, snapshot_path, write_snapshot_bytes
 
 INSTALL_HINT = "pip install 'reachbench[ray]' (or `.venv/bin/pip install ray`)"
+#: Seconds between the driver's copies of new snapshots from the relay.
+_POLL_SECONDS = 1.0
 
 
-def run_on_node(task: RunTask) -> tuple[RunOutcome, bytes | None]:
-    """The Ray task: one run in a scratch directory; returns its outcome and log bytes."""
+class SnapshotRelay:
+    """The latest snapshot file of each run in flight, held for the driver and for retries
+    (a Ray actor)."""
+
+    def __init__(self) -> None:
+        self._latest: dict[str, bytes] = {}
+        self._new: set[str] = set()
+
+    def put(self, run_id: str, data: bytes) -> None:
+        self._latest[run_id] = data
+        self._new.add(run_id)
+
+    def get(self, run_id: str) -> bytes | None:
+        return self._latest.get(run_id)
+
+    def take_new(self) -> dict[str, bytes]:
+        new, self._new = {run_id: self._latest[run_id] for run_id in self._new}, set()
+        return new
+
+    def drop(self, run_id: str) -> None:
+        self._latest.pop(run_id, None)
+        self._new.discard(run_id)
+
+
+def run_on_node(task: RunTask, relay: Any = None) -> tuple[RunOutcome, bytes | None]:
+    """The Ray task: one run in a scratch directory, from the relay's snapshot of it if it
+    has one, shipping each new snapshot to the relay; returns its outcome and log bytes."""
+    import ray
+
     with tempfile.TemporaryDirectory(prefix="reachbench-ray-") as scratch:
-        outcome = execute_task(task, scratch)
+        on_snapshot = None
+        if relay is not None:
+            data = ray.get(relay.get.remote(task.run_id))
+            if data is not None:
+                write_snapshot_bytes(snapshot_path(Path(scratch), task.run_id), data)
+
+            def on_snapshot(path: Path, _: int) -> None:
+                # Waited for: once the run goes on, its snapshot is off this node.
+                ray.get(relay.put.remote(task.run_id, path.read_bytes()))
+
+        outcome = execute_task(task, scratch, on_snapshot=on_snapshot)
         data = Path(outcome.log).read_bytes() if outcome.ok and outcome.log else None
     return outcome, data
 
@@ -66,21 +112,44 @@ class RayExecutor:
             raise ReachbenchError("the Ray executor hands every run to the cluster at once: it cannot hold runs back (--time-limit)")
         ray = self.ray
         self._connect()
+        results_dir = Path(results_dir)
         remote = ray.remote(
             num_cpus=1, num_gpus=self.gpus_per_run, max_retries=self.max_retries, retry_exceptions=False
         )(run_on_node)
-        pending = {remote.remote(task): task for task in tasks}
+        tasks = list(tasks)
+        relay = ray.remote(num_cpus=0)(SnapshotRelay).remote()
+        for task in tasks:
+            if (path := snapshot_path(results_dir, task.run_id)).exists():
+                ray.get(relay.put.remote(task.run_id, path.read_bytes()))
+        ray.get(relay.take_new.remote())  # those are the driver's own already
+        pending = {remote.remote(task, relay): task for task in tasks}
         try:
             while pending:
-                done, _ = ray.wait(list(pending), num_returns=1)
+                done, _ = ray.wait(list(pending), num_returns=1, timeout=_POLL_SECONDS)
+                self._keep_snapshots(relay, results_dir, pending.values())
                 for ref in done:
-                    on_outcome(self._collect(ref, pending.pop(ref), Path(results_dir)))
+                    task = pending.pop(ref)
+                    outcome = self._collect(ref, task, results_dir)
+                    if outcome.ok:
+                        relay.drop.remote(task.run_id)
+                        remove_snapshot(results_dir, task.run_id)
+                    on_outcome(outcome)
         except BaseException:
             for ref in pending:
                 ray.cancel(ref, force=True)
             raise
         finally:
             ray.shutdown()
+
+    def _keep_snapshots(self, relay: Any, results_dir: Path, in_flight: Iterable[RunTask]) -> None:
+        """Copy the relay's new snapshots of runs still in flight into the results directory."""
+        running = {task.run_id for task in in_flight}
+        new = self.ray.get(relay.take_new.remote())
+        if new:
+            results_dir.mkdir(parents=True, exist_ok=True)
+        for run_id, data in new.items():
+            if run_id in running:
+                write_snapshot_bytes(snapshot_path(results_dir, run_id), data)
 
     def _collect(self, ref: Any, task: RunTask, results_dir: Path) -> RunOutcome:
         try:

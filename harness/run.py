@@ -93,7 +93,12 @@ def execute_run(
     expected = identity(config.run_id, config.canonical_json(), meta["algorithm_source"])
     snapshot = find_snapshot(results_dir, config, expected)
     saved = snapshot.state if snapshot is not None else None
-    writer = RunLogWriter(results_dir, config, meta, resume=saved and saved["writer"])
+    writer_state = None
+    if saved is not None:
+        # The progress file counts finished episodes; the snapshot's step is the recorder's.
+        counts = {key: saved["recorder"][key] for key in ("real_steps", "episodes")}
+        writer_state = {**saved["writer"], "progress": {**saved["writer"]["progress"], **counts}}
+    writer = RunLogWriter(results_dir, config, meta, resume=writer_state)
     evaluator: Evaluator | None = None
     recorder: RealStepRecorder | None = None
     max_steps = config.budget.max_steps(config.env.horizon)

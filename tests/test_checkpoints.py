@@ -47,6 +47,7 @@ def run_with_interruptions(config, results: Path, kills: tuple[int, ...]) -> tup
     resumed_from.append(read_header(snapshot_path(results, config.run_id))["real_steps"])
     log = execute_run(config, results, checkpoint_every=EVERY_MARK)
     assert not snapshot_path(results, config.run_id).exists(), "a finished run's snapshot is removed"
+    assert json.loads(read_run(log).meta["resumed_from_steps"]) == resumed_from
     return log, resumed_from
 
 

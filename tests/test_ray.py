@@ -1,6 +1,7 @@
 """The Ray executor against a real local Ray cluster (`ray start --head` on loopback)."""
 
 import hashlib
+import json
 import os
 import secrets
 import shutil
@@ -113,6 +114,39 @@ def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ra
     assert {name: _digest(out / name) for name in finished} == finished
     for path in out.glob("*.mcap"):
         assert read_run(path).summary["real_steps"] in (200, 6000)
+
+
+def test_a_killed_ray_task_resumes_from_the_snapshot_it_shipped_to_the_driver(tmp_path, ray_address):
+    spec = {"name": "resume", "algorithms": [{"name": "random"}], "env": {"horizon": 50}, "seeds": [0],
+            "budget": {"steps": 6000}, "evaluation": {"every": 500, "episodes": 2}}
+    suite = tmp_path / "resume.yaml"
+    suite.write_text(yaml.safe_dump(spec))
+    out, local = tmp_path / "results", tmp_path / "local"
+    proc = subprocess.Popen([sys.executable, "-m", "harness.cli", "run", str(suite), "--executor", "ray", "--address",
+                             ray_address, "--results", str(out), "--checkpoint-every", "0.000001"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=RAY_ENV)
+    killed = None
+    deadline = time.time() + 180
+    while killed is None and time.time() < deadline and proc.poll() is None:
+        # The driver holds a copy of the task's snapshot: the node's own copy can go.
+        if list(out.glob("*.snapshot")):
+            for pid in map(int, subprocess.run(["pgrep", "-f", "ray::run_on_node"], capture_output=True, text=True).stdout.split()):
+                if _title(pid).startswith("ray::run_on_node"):
+                    os.kill(pid, signal.SIGKILL)
+                    killed = pid
+                    break
+        time.sleep(0.05)
+    stdout, stderr = proc.communicate(timeout=600)
+    assert killed is not None, "no snapshot reached the driver while a Ray worker ran the task"
+    assert proc.returncode == 0, stdout + stderr
+    assert "1 finished, 0 failed" in stdout
+    assert not list(out.glob("*.snapshot*")), "a finished run's snapshot is removed"
+    assert reachbench("run", suite, "--jobs", "1", "--results", local, "--checkpoint-every", "0").returncode == 0
+    (resumed,), (whole,) = list(out.glob("*.mcap")), list(local.glob("*.mcap"))
+    a, b = read_run(resumed), read_run(whole)
+    resumed_from = json.loads(a.meta["resumed_from_steps"])
+    assert len(resumed_from) == 1 and 0 < resumed_from[0] < 6000
+    assert a.episodes.equals(b.episodes) and a.evaluations.equals(b.evaluations)
 
 
 def _title(pid: int) -> str:

@@ -213,6 +213,8 @@ class RunLogWriter:
         # An earlier attempt's provenance and start: the log describes the run, not its last attempt.
         self._provenance = resume["provenance"] if resume is not None else provenance
         self._started_at = resume["started_at"] if resume is not None else time.strftime("%Y-%m-%dT%H:%M:%S%z")
+        # The real steps of the snapshots each attempt resumed from: the log says it was pieced together.
+        self._resumed_from = [*resume["resumed_from"], resume["progress"]["real_steps"]] if resume is not None else []
         schema_ids: dict[str, int] = {}  # one schema record per schema, however many channels use it
         for topic, schema in CHANNELS.items():
             if schema["title"] not in schema_ids:
@@ -233,6 +235,7 @@ class RunLogWriter:
                 "algorithm": config.algorithm,
                 "provenance": json.dumps(self._provenance, sort_keys=True),
                 "started_at": self._started_at,
+                **({"resumed_from_steps": json.dumps(self._resumed_from)} if self._resumed_from else {}),
             },
         )
         if resume is not None:
@@ -245,6 +248,7 @@ class RunLogWriter:
         return {
             "messages": list(self._messages), "last_evaluation": self._last_evaluation,
             "provenance": self._provenance, "started_at": self._started_at, "progress": self._progress.state_dict(),
+            "resumed_from": list(self._resumed_from),
         }
 
     def _add(self, topic: str, payload: dict[str, Any], log_time: int | None = None) -> None:
