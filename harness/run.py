@@ -54,6 +54,10 @@ def find_snapshot(results_dir: Path, config: RunConfig, expected: dict) -> Snaps
         return None
 
 
+class _UnusableSnapshot(Exception):
+    """A snapshot that passed its checks but could not be taken back into the run's objects."""
+
+
 def execute_run(
     config: RunConfig,
     results_dir: Path,
@@ -78,6 +82,20 @@ def execute_run(
     The snapshot outlives a run that raises (the next attempt resumes from it), unless
     `on_evaluation` stopped the run; it is removed when the run finishes.
     """
+    arguments = (config, results_dir, progress, on_evaluation, on_steps, checkpoint_every, on_snapshot)
+    try:
+        return _execute(*arguments, resume=True)
+    except _UnusableSnapshot as unusable:
+        print(f"{config.label()}: starting from zero, snapshot refused: {unusable}", file=sys.stderr)
+        remove_snapshot(results_dir, config.run_id)
+        return _execute(*arguments, resume=False)
+
+
+def _execute(
+    config: RunConfig, results_dir: Path, progress: bool, on_evaluation: EvaluationHook | None,
+    on_steps: Callable[[int], None] | None, checkpoint_every: float | None, on_snapshot: SnapshotHook | None,
+    resume: bool,
+) -> Path:
     # One torch thread per training process: the cores go to parallel runs.
     torch.set_num_threads(1)
     seed_everything(config.seed)
@@ -91,7 +109,7 @@ def execute_run(
         # log says where it resolved (and a cuda run on a node without one stops here).
         meta["torch_device"] = str(resolve(algo_config.device))
     expected = identity(config.run_id, config.canonical_json(), meta["algorithm_source"])
-    snapshot = find_snapshot(results_dir, config, expected)
+    snapshot = find_snapshot(results_dir, config, expected) if resume else None
     saved = snapshot.state if snapshot is not None else None
     writer_state = None
     if saved is not None:
@@ -158,9 +176,13 @@ def execute_run(
             checkpointer.evaluation_mark()
 
         if saved is not None:
-            algorithm.load_state_dict(saved["algorithm"])
-            recorder.load_state_dict(saved["recorder"])
-            evaluator.load_state_dict(saved["evaluator"])
+            try:
+                algorithm.load_state_dict(saved["algorithm"])
+                recorder.load_state_dict(saved["recorder"])
+                evaluator.load_state_dict(saved["evaluator"])
+            except Exception as error:  # noqa: BLE001 - whatever does not fit, the run starts afresh
+                path = snapshot_path(results_dir, config.run_id).name
+                raise _UnusableSnapshot(f"{path}: does not fit this run's objects ({type(error).__name__}: {error})") from None
             evaluations.extend(saved["evaluations"])
             earlier, halfway[:] = saved["elapsed"], saved["halfway"]
             # Last: building the algorithm (SB3 seeds them) drew from the global generators.

@@ -215,3 +215,43 @@ def test_checkpoint_every_takes_seconds_or_durations_and_zero_turns_it_off():
     assert build_parser().parse_args(["run", "x.yaml"]).checkpoint_every == 300.0
     with pytest.raises(SystemExit):
         build_parser().parse_args(["run", "x.yaml", "--checkpoint-every", "soon"])
+
+
+def test_a_snapshot_is_due_at_the_first_evaluation_mark_after_the_period(tmp_path, monkeypatch):
+    from harness import checkpoint
+
+    now = [0.0]
+    monkeypatch.setattr(checkpoint.time, "monotonic", lambda: now[0])
+    written = []
+    every = checkpoint.Checkpointer(tmp_path / "r.snapshot", {"run_id": "r"}, 300.0, lambda: {"x": 1}, lambda: {},
+                                    on_snapshot=lambda _, n: written.append(now[0]))
+    for t, mark in [(100, True), (200, False), (310, False), (320, True), (330, False), (500, True), (640, True)]:
+        now[0] = t
+        if mark:
+            every.evaluation_mark()
+        every.safe_point()
+    # 310: the period has passed but no mark since; 500: a mark, but only 180 s after 320.
+    assert written == [320, 640]
+    never = checkpoint.Checkpointer(tmp_path / "n.snapshot", {}, None, lambda: {"x": 1}, lambda: {})
+    now[0] = 10_000
+    never.evaluation_mark()
+    never.safe_point()
+    assert never.written == 0 and not (tmp_path / "n.snapshot").exists()
+
+
+def test_a_snapshot_whose_state_does_not_fit_the_algorithm_is_refused(tmp_path, capsys):
+    import torch
+
+    from harness.snapshot import load_snapshot, write_snapshot
+
+    config, results, path = _interrupted_once(tmp_path)
+    snapshot = load_snapshot(path, {})
+    state = snapshot.state
+    state["algorithm"]["agent"]["td3"]["actor"] = {"0.weight": torch.zeros(1)}
+    header = {k: v for k, v in snapshot.header.items() if not k.startswith("payload_")}
+    write_snapshot(path, header, state)
+    capsys.readouterr()
+    log = execute_run(config, results, checkpoint_every=None)
+    err = capsys.readouterr().err
+    assert "snapshot refused" in err and "does not fit this run's objects (RuntimeError" in err, err
+    assert_same_log(log, execute_run(config, tmp_path / "once", checkpoint_every=None))
