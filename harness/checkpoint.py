@@ -87,13 +87,16 @@ class Checkpointer:
         self.last_size = 0
 
     def evaluation_mark(self) -> None:
-        self._mark_passed = True
+        # Only a mark after the period counts: one just before it does not make the next
+        # safe point (maybe minutes later, past the period) due.
+        self._mark_passed = self._mark_passed or self._period_passed()
+
+    def _period_passed(self) -> bool:
+        return self.period is not None and time.monotonic() - self._last >= self.period
 
     @property
     def due(self) -> bool:
-        if self.period is None or (self._marks and not self._mark_passed):
-            return False
-        return time.monotonic() - self._last >= self.period
+        return self._period_passed() and (self._mark_passed or not self._marks)
 
     def safe_point(self) -> None:
         if not self.due:

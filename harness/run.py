@@ -192,7 +192,8 @@ def _execute(
         recorder.on_step(lambda _: bar.update(1))
         if on_steps is not None:
             recorder.on_step(on_steps)
-            on_steps(recorder.real_steps)
+            if saved is not None:
+                on_steps(recorder.real_steps)  # the suite's bar starts a resumed run at its snapshot
         recorder.every(config.evaluation.every, mark)
         recorder.on_step(lambda step: halfway.append(elapsed()) if step == max_steps // 2 else None)
         clock_start = time.perf_counter()
