@@ -76,6 +76,9 @@ CASES = {
     # learning_starts past the first snapshot: the random actions' generator is saved too.
     "td3-her": ("td3", {"her": True, "net_arch": [16, 16], "batch_size": 16, "learning_starts": 60},
                 {"horizon": 20}, 200, 40, (70, 150)),
+    # VecNormalize's running statistics are part of the snapshot.
+    "td3-her-normalize": ("td3", {"her": True, "normalize": True, "net_arch": [16, 16], "batch_size": 16, "learning_starts": 60},
+                          {"horizon": 20}, 200, 40, (70, 150)),
 }
 
 
