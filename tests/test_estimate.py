@@ -3,7 +3,7 @@ import pytest
 from harness.cli import main
 from harness.config import resolve_run_config
 from harness.estimate import CostModel, estimate, pack_onto_workers
-from harness.run import execute_run
+from harness.run import execute_run, peak_rss_mb
 from harness.runlog.reader import read_run
 
 
@@ -21,12 +21,14 @@ def _oracle(steps: int, seed: int):
 
 
 def test_the_cost_model_is_calibrated_on_finished_logs(results_dir):
+    before = peak_rss_mb()
     logs = [read_run(execute_run(_oracle(100, seed), results_dir)) for seed in (0, 1, 2)]
     rates = sorted(log.summary["wall_seconds"] / log.summary["real_steps"] for log in logs)
     for log in logs:
         assert log.summary["real_steps_per_second"] == pytest.approx(100 / log.summary["wall_seconds"], rel=1e-2)
-        # The process's peak memory: at least what torch and MuJoCo take, well under 1 GB for a tiny run.
-        assert 100 < log.summary["peak_rss_mb"] < 1024
+        # The process's peak memory so far: at least what torch and MuJoCo take, and never below
+        # what it was before (in a full test session, earlier tests set the peak).
+        assert 100 < log.summary["peak_rss_mb"] and log.summary["peak_rss_mb"] >= before
     model = CostModel.from_results(results_dir)
     family = next(key for key in model.logs if key.startswith("family:"))
     assert model.logs == {family: 3, "oracle": 3, "oracle@mujoco": 3} and model.calibration_logs == 3

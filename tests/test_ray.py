@@ -126,7 +126,8 @@ def test_a_killed_ray_task_resumes_from_the_snapshot_it_shipped_to_the_driver(tm
                              ray_address, "--results", str(out), "--checkpoint-every", "0.000001"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=RAY_ENV)
     killed = None
-    deadline = time.time() + 180
+    # Generous: Ray's workers start slowly on a loaded machine; the loop ends at the first kill.
+    deadline = time.time() + 480
     while killed is None and time.time() < deadline and proc.poll() is None:
         # The driver holds a copy of the task's snapshot: the node's own copy can go.
         if list(out.glob("*.snapshot")):
