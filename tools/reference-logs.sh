@@ -70,8 +70,9 @@ save() {
   [ "$(git -C "$dir" rev-parse --abbrev-ref HEAD 2>/dev/null)" = "$BRANCH" ] \
     || die "$dir is not a worktree of the branch $BRANCH (restore it first)"
   [ "$(git rev-parse --abbrev-ref HEAD)" = main ] || die "record the logs from a checkout of main"
-  # Not in the .gitignore of a branch made before progress files: a running run's progress.
-  git -C "$dir" add -A -- . ':!*.progress.json'
+  # Not in the .gitignore of a branch made before progress files and snapshots: a running
+  # run's progress and its resumable state.
+  git -C "$dir" add -A -- . ':!*.progress.json' ':!*.snapshot*'
   if ! git -C "$dir" diff --cached --quiet; then
     git -C "$dir" commit --quiet -m "$message"
   fi
