@@ -1,4 +1,4 @@
-"""The planner benchmark: one planner alone on a frozen learned model (issue 14, C15/C16a).
+"""The planner benchmark: one planner alone on a frozen learned model (claims C15 and C16a).
 
 `train` collects `data_steps` real steps of uniformly random actions, fits T_phi once on
 them, optionally trains a TD3 actor offline on the same data (HER relabelling), and then

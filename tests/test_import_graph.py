@@ -24,7 +24,7 @@ from harness.protocol import RealStepRecorder
 from harness.runlog.writer import TrainingLog
 
 HARNESS_DIR = Path(harness.__file__).parent
-#: The modules issue 17 (point 6) named as one import circle.
+#: The modules that once formed one import circle: the contract layer.
 CONTRACT_MODULES = [
     "harness.algorithm",
     "harness.config",

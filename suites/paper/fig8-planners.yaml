@@ -1,4 +1,4 @@
-# The planner benchmark of issue 14 (claims C15 and C16a, section 3.3): each planner alone on a
+# The planner benchmark (claims C15 and C16a, section 3.3): each planner alone on a
 # frozen learned model. Per seed, every run collects the same 2000 real random-action steps,
 # fits the same T_phi once on them (and, for the TD3 prior, trains a TD3 + HER actor offline
 # on the same data), freezes everything and is evaluated with the planner as the policy.
