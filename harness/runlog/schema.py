@@ -3,9 +3,16 @@ without this code."""
 
 from __future__ import annotations
 
+import json
+from importlib.resources import files
 from typing import Any
 
-from harness.runlog.foxglove_schema import SCENE_UPDATE_SCHEMA
+# Foxglove's `foxglove.SceneUpdate` JSON Schema, verbatim as Foxglove publishes it (data/SOURCE.md):
+# logs embed it so that Foxglove, which knows its well-known schemas by name, and any JSON
+# Schema validator read the `/foxglove/*` channels without this code.
+SCENE_UPDATE_SCHEMA: dict[str, Any] = json.loads(
+    files("harness.runlog").joinpath("data", "foxglove.SceneUpdate.json").read_text(encoding="utf-8")
+)
 
 _ARRAY_3D = {
     "type": "array",
