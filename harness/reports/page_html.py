@@ -176,4 +176,4 @@ def html_page(sections: list[SuiteSection], out_dir: Path, made: dict | None = N
         rows = [(_link(section.log_links[r[0]], r[0]) if r[0] in section.log_links else _h(r[0]), *r[1:]) for r in runs_table(section)]
         parts.append("<details><summary>Runs</summary>" + _table(RUNS_HEADER, rows, raw_columns=(0,)) + "</details>")
     parts.append("</body></html>")
-    return "\n".join(parts)
+    return "\n".join(part for part in parts if part)  # no empty line for a figure without pictures or claims

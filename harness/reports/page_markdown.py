@@ -73,7 +73,8 @@ def _figure(f: FigureSection, section: SuiteSection, out_dir: Path) -> list[str]
         lines += [f"![{f.figure.id} performance profile]({_rel(f.profile[0], out_dir)})", ""]
     lines += _pictures(f, out_dir)
     lines += ["Runs of this figure:", "", _table(CURVE_RUNS_HEADER, [_curve_runs_row(e, section.log_links) for e in f.runs]), ""]
-    return lines + _claims(f.claims, section.difference_plots, out_dir) + [""]
+    claims = _claims(f.claims, section.difference_plots, out_dir)
+    return lines + (claims + [""] if claims else [])  # one blank line before the next heading, claims or none
 
 
 def markdown_page(sections: list[SuiteSection], out_dir: Path, made: dict | None = None) -> str:
