@@ -6,14 +6,14 @@ for a README (`reachbench report --readme`).
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from harness.errors import ReachbenchError
 from harness.reports.claims import CheckResult, ClaimResult
 from harness.reports.diagnosis import Diagnosis, diagnose, lean_text
-from harness.reports.runs import relative_href
+from harness.reports.document import Block, ByPage, Inline, Label, Link, Paragraph, Small, Strong, Table, Verdict, text
+from harness.reports.page_markdown import markdown
 from harness.reports.sections import SuiteSection, family_counts
 from harness.reports.spec import FAMILIES, PAPER_CLAIM_ID
 
@@ -82,33 +82,23 @@ def check_seeds(check: CheckResult) -> str:
     return " vs ".join(str(n) for n in check.seeds.values()) or "0"
 
 
-def verdict_text(row: ClaimRow) -> str:
-    """`**holds**`, or `**inconclusive** (leans fails: 5 of 5 seeds; not powered at these seeds:
-    about 9 seeds per side would decide it)`."""
+def diagnosis_text(row: ClaimRow) -> str:
+    """The parenthesis beside a verdict, `(leans fails: 5 of 5 seeds; not powered at these seeds:
+    about 9 seeds per side would decide it)`; empty for a claim that holds."""
     if row.diagnosis is None:
-        return f"**{row.result.verdict}**"
+        return ""
     detail = ""
     if row.diagnosis.category == "not_powered":
         detail = f": about {row.diagnosis.seeds_needed} seeds per side would decide it"
     elif row.diagnosis.category == "incomplete":
         detail = f": {len(row.result.missing_runs)}"
     lean = f"{lean_text(row.result)}; " if row.result.verdict == "inconclusive" else ""
-    return f"**{row.result.verdict}** ({lean}{row.diagnosis.label}{detail})"
-
-
-def diagnosis_text(row: ClaimRow) -> str:
-    """The parenthesis beside a verdict, without the verdict (empty for a claim that holds)."""
-    text = verdict_text(row)
-    return text[text.index("(") :] if "(" in text else ""
+    return f"({lean}{row.diagnosis.label}{detail})"
 
 
 def p_text(result: ClaimResult) -> str:
     direction = "fails" if result.lean == "fails" else "holds"
     return f"{result.p_value:.3g} ({direction}; family of {result.family_size})"
-
-
-def _cell(text: str) -> str:
-    return " ".join(text.replace("|", "/").split())
 
 
 def evidence_label(sections: list[SuiteSection]) -> str:
@@ -128,41 +118,45 @@ def _seed_range(seeds: list[int]) -> str:
     return ", ".join(map(str, seeds))
 
 
-def replication_table(sections: list[SuiteSection], link_from: Path) -> str:
-    """The claims as one markdown table per family, with figure links relative to the
-    directory `link_from` (the report's, or the README's)."""
+def _cells(row: ClaimRow) -> list[list[Inline]]:
+    result, claim = row.result, row.result.claim
+    figure = ByPage(
+        html=[Link(claim.figure, f"#fig-{claim.figure}")] if claim.figure else [],
+        markdown=[Link(row.figure.stem, row.figure)] if row.figure is not None else [],
+    )
+    return [
+        text(Strong(claim.id), " ", Small(f"({claim.section})")), text(claim.text), text(endpoint_text(result)),
+        text(Verdict(result.verdict, result.verdict, prominent=True), " " + diagnosis_text(row)),
+        text("; ".join(check_interval(c) for c in result.primary)), text(p_text(result)),
+        text("; ".join(check_seeds(c) for c in result.primary)), [figure],
+    ]
 
-    def link(path: Path | None) -> str:
-        return f"[{path.stem}]({relative_href(path, link_from)})" if path is not None else ""
 
-    def table(rows: list[ClaimRow]) -> list[str]:
-        lines = ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
-        for row in rows:
-            result = row.result
-            claim = result.claim
-            primary = result.primary
-            cells = (
-                f"**{claim.id}** ({claim.section})", claim.text, endpoint_text(result), verdict_text(row),
-                "; ".join(check_interval(c) for c in primary), p_text(result), "; ".join(check_seeds(c) for c in primary),
-                link(row.figure),
-            )
-            lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
-        return lines
-
+def replication_blocks(sections: list[SuiteSection]) -> list[Block]:
+    """The claims as one table per family. Each claim's figure links to its place on the
+    HTML page, and to its image (the figure's, else the claim's per-seed differences) in Markdown."""
     rows = claim_rows(sections)
     runs = {r.run.run_id: r.data is not None for section in sections for r in section.data.runs}
-    lines = [
-        f"Evidence: {evidence_label(sections)}. {family_counts([r.result for r in rows])}. From {sum(runs.values())} of the "
-        f"{len(runs)} runs of the suites; each verdict is its primary endpoint's one-sided exact test at 5% after "
-        "Holm's correction within its family.",
-    ]
+    evidence = f"Evidence: {evidence_label(sections)}."
+    summary = (
+        f"{family_counts([r.result for r in rows])}. From {sum(runs.values())} of the {len(runs)} runs of the suites; each "
+        "verdict is its primary endpoint's one-sided exact test at 5% after Holm's correction within its family."
+    )
+    blocks: list[Block] = [ByPage(html=[Paragraph(text(evidence))], markdown=[Paragraph(text(f"{evidence} {summary}"))])]
     for family, heading in FAMILIES.items():
         chosen = [r for r in rows if r.family == family]
         if chosen:
-            lines += ["", f"{heading}:", ""] + table(chosen)
+            blocks += [Label(3, heading), Table(HEADER, [_cells(r) for r in chosen])]
     if not rows:
-        lines += ["", "(none of the rendered suites declares a claim)"]
-    return "\n".join(lines)
+        blocks.append(ByPage(html=[Paragraph(text("No claim in these suites."))],
+                             markdown=[Paragraph(text("(none of the rendered suites declares a claim)"))]))
+    return blocks
+
+
+def replication_table(sections: list[SuiteSection], link_from: Path) -> str:
+    """The claims tables in Markdown, with figure links relative to the directory `link_from`
+    (the report's, or the README's)."""
+    return markdown(replication_blocks(sections), link_from)
 
 
 def update_readme(readme: Path, table: str) -> None:

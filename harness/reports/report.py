@@ -19,6 +19,7 @@ from harness.reports.claims import evaluate_claim
 from harness.reports.data import SuiteData
 from harness.reports.export import write_figure_csvs, write_log_manifest
 from harness.reports.families import adjust_families
+from harness.reports.outline import TITLE, report_document
 from harness.reports.page_html import html_page
 from harness.reports.page_markdown import markdown_page
 from harness.reports.pictures import render_pictures
@@ -117,7 +118,8 @@ def build_report(
     write_log_manifest([s.data for s in sections], store, out_dir / LOG_MANIFEST)
     if readme is not None:
         update_readme(readme, replication_table(sections, readme.parent))
-    (out_dir / "index.md").write_text(markdown_page(sections, out_dir, made), encoding="utf-8")
+    document = report_document(sections, made)
+    (out_dir / "index.md").write_text(markdown_page(document, out_dir), encoding="utf-8")
     index = out_dir / "index.html"
-    index.write_text(html_page(sections, out_dir, made), encoding="utf-8")
+    index.write_text(html_page(document, out_dir, TITLE), encoding="utf-8")
     return index
