@@ -15,10 +15,11 @@ JOBS ?=
 RESULTS ?= results
 TIME_LIMIT ?=
 PAPER_SUITES := $(sort $(wildcard suites/paper/*.yaml))
-# The reference replication adds the project's model-free baselines (claims B1-B3) at 5 seeds;
-# a quick first look leaves them out.
+# The reference replication (the pilot, `paper`, and the confirmatory `confirm`) adds the
+# project's model-free baselines (claims B1-B3); a quick first look leaves them out.
 REFERENCE_SUITES := $(PAPER_SUITES) suites/baselines.yaml
-SUITES = $(if $(filter paper,$(PROFILE)),$(REFERENCE_SUITES),$(PAPER_SUITES))
+REFERENCE_PROFILES := paper confirm
+SUITES = $(if $(filter $(REFERENCE_PROFILES),$(PROFILE)),$(REFERENCE_SUITES),$(PAPER_SUITES))
 
 setup: $(STAMP)
 
@@ -36,8 +37,8 @@ $(STAMP): requirements.lock pyproject.toml
 test: setup
 	$(BIN)/python -m pytest -q tests
 
-# reports/paper is committed (the reference replication): PROFILE=paper re-renders it in the
-# form it is committed in, so `git diff reports/paper` compares a rerun with the reference.
+# reports/paper is committed (the reference replication): PROFILE=paper (and confirm) renders
+# in the form it is committed in, so `git diff reports/paper` compares a rerun with the reference.
 REFERENCE_FORM := --no-log-links --no-pictures
 
 # Runs every paper suite (resuming where it stopped), then renders the report even if some
@@ -45,7 +46,7 @@ REFERENCE_FORM := --no-log-links --no-pictures
 replicate: setup
 	@status=0; \
 	$(BIN)/reachbench run $(SUITES) --profile $(PROFILE) --results '$(RESULTS)' $(if $(JOBS),--jobs $(JOBS)) $(if $(TIME_LIMIT),--time-limit '$(TIME_LIMIT)') || status=$$?; \
-	$(BIN)/reachbench report $(SUITES) --profile $(PROFILE) --results '$(RESULTS)' --out reports/$(PROFILE) $(if $(filter paper,$(PROFILE)),$(REFERENCE_FORM)) || status=$$?; \
+	$(BIN)/reachbench report $(SUITES) --profile $(PROFILE) --results '$(RESULTS)' --out reports/$(PROFILE) $(if $(filter $(REFERENCE_PROFILES),$(PROFILE)),$(REFERENCE_FORM)) || status=$$?; \
 	echo "open reports/$(PROFILE)/index.html"; \
 	exit $$status
 
