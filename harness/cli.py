@@ -14,6 +14,7 @@ import yaml
 from harness.checkpoint import DEFAULT_CHECKPOINT_EVERY, parse_checkpoint_every
 from harness.errors import ReachbenchError
 from harness.time_limit import parse_duration
+from harness.validation import check_directory_path
 
 #: `run`'s exit status when a time limit held runs back (EX_TEMPFAIL: call again to go on).
 TIME_LIMIT_EXIT = 75
@@ -409,6 +410,10 @@ class _DeprecatedResultsAlias(argparse.Action):
         setattr(namespace, self.dest, values)
 
 
+#: Flags naming a directory a command creates or writes into, by their dest.
+DIRECTORY_FLAGS = {"results": "--results", "out": "--out", "dir": "--dir"}
+
+
 RESULTS_HELP = "results directory holding the run logs (default: results)"
 
 
@@ -561,6 +566,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     args = build_parser().parse_args(argv)
     try:
+        for dest, flag in DIRECTORY_FLAGS.items():
+            if getattr(args, dest, None):
+                check_directory_path(Path(getattr(args, dest)), flag)
         return int(args.handler(args))
     except ReachbenchError as error:
         print(f"reachbench: error: {error}", file=sys.stderr)

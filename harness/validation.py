@@ -83,3 +83,14 @@ def read_yaml(path: Path, what: str) -> Any:
         where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
         problem = getattr(error, "problem", None) or str(error)
         raise ReachbenchError(f"{where}: YAML syntax error: {problem}") from None
+
+
+def check_directory_path(path: Path, flag: str) -> None:
+    """A directory that a command creates or writes into: a file where it (or a folder above
+    it) should be is a one-line error naming both, rather than mkdir's traceback."""
+    for place in (path, *path.parents):
+        if place.exists():
+            if place.is_dir():
+                return
+            where = "exists and is not a directory" if place == path else f"{place} is a file, not a directory"
+            raise ReachbenchError(f"{flag} {path}: {where}")

@@ -163,3 +163,36 @@ def test_a_reader_that_goes_away_ends_the_command_quietly(tmp_path):
     os.close(write_end)
     assert proc.returncode == 141
     assert proc.stderr == ""
+
+
+OUTPUT_DIRECTORY_COMMANDS = {  # command line (PATH for the directory flag's value) -> the flag
+    "run --results": (["run", "--algo", "oracle", "--steps", "20", "--results", "PATH"], "--results"),
+    "run suites --results": (["run", "suites/smoke.yaml", "--results", "PATH"], "--results"),
+    "status --results": (["status", "suites/smoke.yaml", "--results", "PATH"], "--results"),
+    "report --results": (["report", "suites/smoke.yaml", "--results", "PATH"], "--results"),
+    "report --out": (["report", "suites/smoke.yaml", "--out", "PATH"], "--out"),
+    "tune --results": (["tune", "study.yaml", "--results", "PATH"], "--results"),
+    "tune-report --results": (["tune-report", "study.yaml", "--results", "PATH"], "--results"),
+    "tune-report --out": (["tune-report", "study.yaml", "--out", "PATH"], "--out"),
+    "new-algorithm --dir": (["new-algorithm", "my-algo", "--dir", "PATH"], "--dir"),
+}
+
+
+@pytest.mark.parametrize("command", OUTPUT_DIRECTORY_COMMANDS)
+def test_a_file_where_a_directory_goes_is_one_line_naming_it(command, tmp_path, capsys):
+    argv, flag = OUTPUT_DIRECTORY_COMMANDS[command]
+    taken = tmp_path / "results.txt"
+    taken.write_text("a file, not a directory")
+    assert main([str(taken) if arg == "PATH" else arg for arg in argv]) == 2
+    assert capsys.readouterr().err == f"reachbench: error: {flag} {taken}: exists and is not a directory\n"
+    below = taken / "results"  # a directory under a file
+    assert main([str(below) if arg == "PATH" else arg for arg in argv]) == 2
+    assert capsys.readouterr().err == f"reachbench: error: {flag} {below}: {taken} is a file, not a directory\n"
+    assert taken.read_text() == "a file, not a directory"
+
+
+def test_the_deprecated_out_of_run_names_the_results_flag(tmp_path, capsys):
+    taken = tmp_path / "results.txt"
+    taken.write_text("")
+    assert main(["run", "--algo", "oracle", "--steps", "20", "--out", str(taken)]) == 2
+    assert capsys.readouterr().err.endswith(f"reachbench: error: --results {taken}: exists and is not a directory\n")
