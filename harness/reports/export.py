@@ -7,10 +7,10 @@ exact file the report was made from (a rerun's log differs, if only in its wall 
 from __future__ import annotations
 
 import csv
-import hashlib
 import math
 from pathlib import Path
 
+from harness.digest import file_sha256
 from harness.reports.curves import run_curve
 from harness.reports.data import SuiteData
 from harness.reports.metrics import MetricSpec, compute_metric, is_censored
@@ -25,7 +25,7 @@ RUN_COLUMNS = ("figure", "panel", "curve", "run_id", "seed", "status")
 CENSORED = "steps_to_success_0.9_censored"
 
 
-def _table_metrics(figure: FigureSpec, actor: str | None) -> dict[str, MetricSpec]:
+def table_metrics(figure: FigureSpec, actor: str | None) -> dict[str, MetricSpec]:
     """The per-run metrics behind the figure's table, by CSV column name. A run that never
     reached 90% has its budget plus one evaluation period as steps to 90% (the table's
     lower bound); the CENSORED column says which runs those are."""
@@ -52,14 +52,14 @@ def _swept(figure: FigureSpec, params: dict[str, object]) -> list[str]:
 def write_seed_table(figure: FigureSpec, data: SuiteData, path: Path) -> Path:
     """One row per run of each curve: done runs with their metrics, missing runs with empty cells."""
     sweep = [f"params.{figure.sweep_param}"] if figure.sweep_param is not None else []
-    metric_names = list(_table_metrics(figure, None))
+    metric_names = list(table_metrics(figure, None))
     censored = [CENSORED] if figure.sweep_param is None else []
     with open(path, "w", newline="", encoding="utf-8") as stream:
         writer = csv.writer(stream)
         writer.writerow([*RUN_COLUMNS, *sweep, *metric_names, *censored])
         for panel in figure.panels:
             for curve in panel.curves:
-                metrics = _table_metrics(figure, curve.actor)
+                metrics = table_metrics(figure, curve.actor)
                 selected = data.select(curve.select)
                 for run in sorted(selected.found, key=lambda r: r.run.config.seed):
                     assert run.data is not None
@@ -104,14 +104,6 @@ def write_figure_csvs(figure: FigureSpec, data: SuiteData, out_dir: Path) -> lis
 
 LOG_COLUMNS = ("run_id", "suites", "run", "algorithm", "env", "seed", "status", "git_commit", "sha256", "bytes", "wall_seconds",
                "cpu")
-
-
-def file_sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as stream:
-        for block in iter(lambda: stream.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def write_log_manifest(suites: list[SuiteData], store: ResultStore, path: Path) -> Path:
