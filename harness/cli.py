@@ -376,6 +376,15 @@ def cmd_tune_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from harness.reports.compare import compare, describe, parse_margins
+
+    margins = parse_margins(args.margin or [])
+    comparison = compare(Path(args.a), Path(args.b), _load_suites(args), margins)
+    print("\n".join(describe(comparison)))
+    return 0 if comparison.consistent else 1
+
+
 def cmd_reference_new(args: argparse.Namespace) -> int:
     from harness.reference_logs import new_logs, repository_root
 
@@ -468,7 +477,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Benchmark harness for goal-conditioned reaching (FetchReach), replicating "
         "'Model-based RL with DDPG for Arbitrarily Positional Reaching'. Every command that "
         "runs or reports the runs of suites or studies takes --results DIR; --out names outputs only; "
-        "reference takes its directories as arguments.",
+        "compare and reference take their directories as arguments.",
     )
     parser.add_argument("--version", action=_VersionAction, help="print the version and git commit, and exit")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -592,6 +601,27 @@ def build_parser() -> argparse.ArgumentParser:
     new.add_argument("name", help="algorithm name as used in suites, e.g. my-algo")
     new.add_argument("--dir", default=".", help="parent directory of the new package (default: .)")
     new.set_defaults(handler=cmd_new_algorithm)
+
+    compare_parser = sub.add_parser(
+        "compare", help="compare two results directories over the same suites (a rerun against the reference)",
+        description="Compare the run logs of results directory B with those of A (the reference) over the same "
+        "suites. A seeded run repeats bit for bit only on the same kind of CPU, so per run family (the same config "
+        "but the seed) with logs in both, each per-run metric of the figures' tables and the claims' primary "
+        "endpoints is compared over seeds: consistent when the values are equal seed by seed, or when the 90% "
+        "Welch t interval of mean(B) - mean(A) lies within +-margin (two one-sided tests at 5%). Each claim's "
+        "verdict is evaluated on A and on B (B's logs where it has them, A's elsewhere). Exits 1 on any "
+        "inconsistent metric, changed verdict or log that records another config than its name's.",
+    )
+    compare_parser.add_argument("a", metavar="A", help="the reference results directory")
+    compare_parser.add_argument("b", metavar="B", help="the results directory to compare with it (e.g. a rerun of some of its runs)")
+    compare_parser.add_argument("suites", nargs="+", metavar="SUITE.yaml")
+    compare_parser.add_argument("--profile", help="suite profile the runs were made with")
+    compare_parser.add_argument(
+        "--margin", action="append", metavar="METRIC=VALUE",
+        help="equivalence margin of a metric, e.g. final_eval_success=0.1: in the metric's units for success-type "
+        "metrics (default 0.15), a fraction of |mean of A| for the others, returns and real steps (default 0.2)",
+    )
+    compare_parser.set_defaults(handler=cmd_compare)
 
     reference = sub.add_parser(
         "reference", help="the reference replication's logs: pull, verify, save, pack",

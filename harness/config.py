@@ -48,6 +48,16 @@ class EvalProtocol(BaseModel):
     episodes: int = Field(default=20, gt=0, description="evaluation goals (one episode each)")
 
 
+def canonical_json(values: dict[str, Any]) -> str:
+    """A config's JSON values in the one form its run id is computed from."""
+    return json.dumps(values, sort_keys=True, separators=(",", ":"))
+
+
+def run_id_of(config_json: str) -> str:
+    """The run id of a config in canonical JSON (what a run log records as its config)."""
+    return hashlib.sha256(config_json.encode()).hexdigest()[:16]
+
+
 class RunConfig(BaseModel):
     """Everything that determines a run's results."""
 
@@ -62,11 +72,11 @@ class RunConfig(BaseModel):
     protocol_version: int = PROTOCOL_VERSION
 
     def canonical_json(self) -> str:
-        return json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+        return canonical_json(self.model_dump(mode="json"))
 
     @property
     def run_id(self) -> str:
-        return hashlib.sha256(self.canonical_json().encode()).hexdigest()[:16]
+        return run_id_of(self.canonical_json())
 
     def label(self) -> str:
         return f"{self.algorithm} {self.env.label()} seed={self.seed}"

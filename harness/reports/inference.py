@@ -273,6 +273,44 @@ def unpaired_permutation(
     return TestResult(interval.estimate, float(result.pvalue), n, method, interval)
 
 
+# --------------------------------------------------------------------------- equivalence
+
+#: Equivalence at the 5% level: two one-sided 5% tests, so the interval to read is a 90% one.
+EQUIVALENCE_CONFIDENCE = 0.90
+
+
+@dataclass(frozen=True)
+class Equivalence:
+    """mean(y) - mean(x), its Welch t interval at EQUIVALENCE_CONFIDENCE, and the p-value of
+    the two one-sided tests that it lies within +-margin (NaN where a side has under two seeds)."""
+
+    estimate: float
+    interval: Interval
+    p_value: float
+    margin: float
+
+
+def welch_equivalence(x: np.ndarray | list[float], y: np.ndarray | list[float], margin: float) -> Equivalence:
+    """Schuirmann's two one-sided tests (TOST) of -margin < mean(y) - mean(x) < margin, each a
+    Welch t test (scipy.stats.ttest_ind, equal_var=False: no equal spreads assumed). The
+    p-value is the larger of the two; it is at most 5% exactly when the 90% Welch interval
+    lies within +-margin. Where both sides are constant the difference is known: p is 0 when
+    it lies strictly within the margin, else 1. A side with under two seeds has no spread to
+    test with: p is NaN."""
+    x, y = _as_array(x), _as_array(y)
+    if len(x) == 0 or len(y) == 0:
+        return Equivalence(_NAN, _nan_interval(), _NAN, margin)
+    estimate = float(y.mean() - x.mean())
+    if len(x) < 2 or len(y) < 2:
+        return Equivalence(estimate, _nan_interval(estimate), _NAN, margin)
+    if np.all(x == x[0]) and np.all(y == y[0]):
+        return Equivalence(estimate, Interval(estimate, estimate, estimate), 0.0 if abs(estimate) < margin else 1.0, margin)
+    ci = stats.ttest_ind(y, x, equal_var=False).confidence_interval(EQUIVALENCE_CONFIDENCE)
+    above_lower = stats.ttest_ind(y + margin, x, equal_var=False, alternative="greater").pvalue
+    below_upper = stats.ttest_ind(y - margin, x, equal_var=False, alternative="less").pvalue
+    return Equivalence(estimate, Interval(estimate, float(ci.low), float(ci.high)), float(max(above_lower, below_upper)), margin)
+
+
 # --------------------------------------------------------------------------- proportions
 
 

@@ -73,6 +73,19 @@ def read_run(path: str | Path) -> RunLog:
     )
 
 
+def read_run_metadata(path: str | Path) -> dict[str, str]:
+    """The run's metadata alone (run_id, config, ...), without reading its messages."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as stream:
+            for record in make_reader(stream).iter_metadata():
+                if record.name == RUN_METADATA:
+                    return dict(record.metadata)
+    except (OSError, ValueError, struct.error, McapError, ZstdError) as error:
+        raise ReachbenchError(f"{path}: not a readable run log ({error})") from None
+    raise ReachbenchError(f"{path}: has no '{RUN_METADATA}' metadata; not a reachbench run log")
+
+
 def read_evaluation_episodes(path: str | Path) -> pd.DataFrame:
     """The episode of every goal of the run's last evaluation, one row each: step,
     goal_index, return, success, reached, final_distance, grip ((horizon + 1) x 3 list)
