@@ -50,9 +50,9 @@ replicate: setup
 	exit $$status
 
 # The committed reference replication: reports/paper and README's claims table, from the
-# paper profile's logs in RESULTS (outside the work tree; tools/reference-logs.sh keeps them in
-# main's history, never in its tree). No pictures: their GIFs would double the report (a
-# quick report with them is 16 MB).
+# paper profile's logs in RESULTS (outside the work tree; `reachbench reference` keeps them in
+# main's history, never in its tree: docs/reference.md). No pictures: their GIFs would double
+# the report (a quick report with them is 16 MB).
 reference-report: setup
 	$(if $(filter command line,$(origin RESULTS)),,$(error reference-report renders the paper profile's logs: give their directory, make reference-report RESULTS=dir))
 	$(BIN)/reachbench report $(REFERENCE_SUITES) --profile paper --results '$(RESULTS)' --out reports/paper $(REFERENCE_FORM) --readme README.md
