@@ -169,3 +169,27 @@ def test_new_algorithm_refuses_a_registered_name(tmp_path):
     made = reachbench(["new-algorithm", "td3", "--dir", tmp_path], tmp_path)
     assert made.returncode == 2 and "an algorithm named 'td3' is already registered" in made.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_the_examples_extending_suite_runs_only_the_sac_her_rows_beside_fig8s_logs(tmp_path):
+    from harness.reports.synthetic import evaluation, write_suite_logs
+    from harness.suite import load_suite
+
+    site = tmp_path / "site"
+    pip_install(REPO / "examples/plugin-sac-her", site)
+    results = tmp_path / "reference"
+    fig8 = load_suite(REPO / "suites/paper/fig8.yaml", "paper")
+    assert write_suite_logs(fig8, results, lambda run: ([], [evaluation(0, 0, 0.0), evaluation(3000, 60, 1.0)])) == 30
+    suite = REPO / "examples/plugin-sac-her/fig8-sac-her.yaml"
+    status = reachbench(["status", suite, "--profile", "paper", "--results", results], site)
+    assert status.returncode == 0, status.stderr
+    lines = status.stdout.splitlines()
+    assert lines[0] == f"fig8-sac-her ({suite}, profile paper): 35 runs"
+    missing = [line.split() for line in lines if line.startswith("  missing")]
+    assert [(m[2], m[4]) for m in missing] == [("sac-her", f"seed={seed}") for seed in range(5)]
+    assert "  30 done, 5 missing, 0 failed" in lines
+    # The sac-her runs are fig8's protocol: its budget, evaluation and seeds.
+    dry = reachbench(["run", suite, "--profile", "paper", "--results", results, "--dry-run"], site)
+    planned = [line for line in dry.stdout.splitlines() if line.startswith("  missing")]
+    assert dry.returncode == 0 and len(planned) == 5
+    assert all(" sac-her " in line and line.rstrip().endswith("3000 steps") for line in planned)

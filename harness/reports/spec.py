@@ -9,7 +9,9 @@ from __future__ import annotations
 import re
 from typing import Any, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator, model_validator
+from pydantic import (
+    BaseModel, ConfigDict, Field, StrictInt, StrictStr, ValidationError, ValidationInfo, field_validator, model_validator,
+)
 
 from harness.errors import ReachbenchError
 from harness.reports.metrics import MetricSpec, higher_is_better
@@ -201,13 +203,14 @@ PAPER_CLAIM_ID = re.compile(r"^C(\d+)(.*)$")
 #: (C11b, C13s) is one of the project's readings of it.
 PAPER_RESULT_ID = re.compile(r"^C\d+$")
 
-Family = Literal["paper", "proposals", "project"]
+Family = Literal["paper", "proposals", "project", "extension"]
 #: The families in the order reports print them, with their headings. Holm's correction
 #: runs within each family, never across.
 FAMILIES: dict[str, str] = {
     "paper": "The paper's results",
     "proposals": "The paper's proposals (Alg. 3, never run in the paper)",
     "project": "The project's own claims (beyond the paper)",
+    "extension": "The extending suite's claims (its own rows against the extended suite's)",
 }
 
 
@@ -234,7 +237,8 @@ class ClaimSpec(BaseModel):
         description=(
             "the multiplicity family (Holm's correction runs within it): paper (the paper's results), "
             "proposals (what the paper proposed and never ran), project (the project's own claims and "
-            "readings). Default: paper for an id C<number>, project for any other"
+            "readings), extension (the claims of a suite that extends another, and only those: "
+            "harness.suite_extends). Default: paper for an id C<number>, project for any other"
         ),
     )
     rationale: str = Field(
@@ -252,7 +256,7 @@ class ClaimSpec(BaseModel):
     def is_paper(self) -> bool:
         """Whether the claim is one of the paper's (its results or its proposals) and not one of
         the project's own (baselines, the PyBullet port, variants beyond the paper, readings)."""
-        return self.family_name != "project"
+        return self.family_name in ("paper", "proposals")
 
     def primary_checks(self) -> list[int]:
         """Indices of the checks that decide the verdict."""
@@ -268,12 +272,13 @@ class Declarations(BaseModel):
 
 
 def _require_match(suite: Suite, selection: Selection, where: str) -> None:
+    """`where`: the file and key of the selection."""
     # A profile's `exclude` may drop a selection's runs; the selection is still no typo.
     selectors = [run.selectors() for run in suite.runs + suite.excluded]
     if not any(matches(s, selection) for s in selectors):
         unknown = [key for key in selection if not any(key in s for s in selectors)]
         hint = f"; unknown key(s) {', '.join(unknown)} (selectable: {SELECTABLE})" if unknown else ""
-        raise ReachbenchError(f"{suite.path}: {where}: selection {dict(selection)} matches no run of the suite{hint}")
+        raise ReachbenchError(f"{where}: selection {dict(selection)} matches no run of the suite{hint}")
 
 
 def _selected(suite: Suite, selection: Selection) -> list[SuiteRun]:
@@ -287,13 +292,13 @@ def _require_axis(suite: Suite, selection: Selection, param: str, where: str) ->
     values = {repr(v) for v in raw}
     if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in raw):
         raise ReachbenchError(
-            f"{suite.path}: {where}: 'params.{param}' takes non-numeric values ({', '.join(sorted(values))}) "
+            f"{where}: 'params.{param}' takes non-numeric values ({', '.join(sorted(values))}) "
             f"in the runs selected by {dict(selection)}; a sweep's param must be a number"
         )
     if len(values) < 2 or any(param not in run.config.params for run in runs):
         found = f"values found: {', '.join(sorted(values))}" if values else "no run has that param"
         raise ReachbenchError(
-            f"{suite.path}: {where}: 'params.{param}' is not an axis of the runs selected by {dict(selection)} "
+            f"{where}: 'params.{param}' is not an axis of the runs selected by {dict(selection)} "
             f"({found}); a sweep needs its selection to match runs at two or more values of it"
         )
 
@@ -307,29 +312,141 @@ def _check_sweeps(suite: Suite, check: CheckSpec, where: str) -> None:
         horizons = {run.config.env.horizon for s in check.selections().values() for run in _selected(suite, s)}
         if len(horizons) > 1:
             raise ReachbenchError(
-                f"{suite.path}: {where}.margin_scale: horizon needs one episode length on both sides "
+                f"{where}.margin_scale: horizon needs one episode length on both sides "
                 f"(found {', '.join(map(str, sorted(horizons)))})"
             )
 
 
-def load_declarations(suite: Suite) -> Declarations:
-    """Validate the suite's `figures:` and `claims:` and check every selection matches runs."""
-    figures = [validate(FigureSpec, raw, f"{suite.path}: figures[{i}]") for i, raw in enumerate(suite.file.figures)]
-    claims = [validate(ClaimSpec, raw, f"{suite.path}: claims[{i}]") for i, raw in enumerate(suite.file.claims)]
-    figure_ids = [f.id for f in figures]
-    for i, figure in enumerate(figures):
-        for p, panel in enumerate(figure.panels):
-            for c, curve in enumerate(panel.curves):
-                _require_match(suite, curve.select, f"figures[{i}].panels[{p}].curves[{c}].select")
-                if figure.sweep_param is not None:
-                    _require_axis(suite, curve.select, figure.sweep_param, f"figures[{i}].x (panels[{p}].curves[{c}])")
-    for i, claim in enumerate(claims):
-        if claim.figure is not None and claim.figure not in figure_ids:
+class FigureExtension(BaseModel):
+    """An extending suite's curves in a panel of an extended suite's figure."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    extend: str = Field(description="the id of the extended suite's figure")
+    panel: StrictInt | StrictStr | None = Field(
+        default=None, description="the panel's title or its index from 0 (may be left out when the figure has one panel)"
+    )
+    curves: list[CurveSpec] = Field(min_length=1)
+
+
+def _panel_index(figure: FigureSpec, panel: int | str | None, where: str) -> int:
+    titles = [p.title for p in figure.panels]
+    listed = ", ".join(f"{i}: {t!r}" for i, t in enumerate(titles))
+    if panel is None:
+        if len(titles) == 1:
+            return 0
+        raise ReachbenchError(f"{where}.panel: figure '{figure.id}' has {len(titles)} panels; name one by title or index ({listed})")
+    if isinstance(panel, int):
+        if 0 <= panel < len(titles):
+            return panel
+        raise ReachbenchError(f"{where}.panel: figure '{figure.id}' has no panel {panel} (its panels: {listed})")
+    found = [i for i, title in enumerate(titles) if title == panel]
+    if len(found) != 1:
+        problem = "no panel titled" if not found else "several panels titled"
+        raise ReachbenchError(f"{where}.panel: figure '{figure.id}' has {problem} {panel!r} (its panels: {listed}); name it by index")
+    return found[0]
+
+
+def _extended_figure(figure: FigureSpec, extension: FigureExtension, where: str) -> FigureSpec:
+    """`figure` with the extension's curves after the chosen panel's own."""
+    index = _panel_index(figure, extension.panel, where)
+    panel = figure.panels[index]
+    taken = {curve.label for curve in panel.curves}
+    for c, curve in enumerate(extension.curves):
+        if curve.label in taken:
+            raise ReachbenchError(f"{where}.curves[{c}].label: the panel already has a curve {curve.label!r}")
+        taken.add(curve.label)
+    panels = list(figure.panels)
+    panels[index] = panel.model_copy(update={"curves": [*panel.curves, *extension.curves]})
+    return figure.model_copy(update={"panels": panels})
+
+
+def _check_curves(suite: Suite, figure: FigureSpec, curves: list[tuple[CurveSpec, str, str]]) -> None:
+    """`curves`: each curve, where it is written, and where to say a sweep's x does not fit it."""
+    for curve, where, axis_where in curves:
+        _require_match(suite, curve.select, f"{where}.select")
+        if figure.sweep_param is not None:
+            _require_axis(suite, curve.select, figure.sweep_param, axis_where)
+
+
+def _check_claim(suite: Suite, claim: ClaimSpec, figure_ids: list[str], where: str) -> None:
+    if claim.figure is not None and claim.figure not in figure_ids:
+        raise ReachbenchError(f"{where}.figure: no figure '{claim.figure}' (declared: {', '.join(figure_ids) or 'none'})")
+    for k, check in enumerate(claim.checks):
+        for key, selection in check.selections().items():
+            _require_match(suite, selection, f"{where}.checks[{k}].{key}")
+        _check_sweeps(suite, check, f"{where}.checks[{k}]")
+
+
+def _check_new_rows_stay_out(suite: Suite, base: Suite, inherited: Declarations) -> None:
+    """An extended suite's curves and claims read its runs alone, in the extending suite too."""
+    own = {run.run_id for run in base.runs + base.excluded}
+    selections = [
+        (curve.select, f"figure '{figure.id}', curve {curve.label!r}")
+        for figure in inherited.figures for panel in figure.panels for curve in panel.curves
+    ] + [
+        (selection, f"claim {claim.id}, checks[{k}].{side}")
+        for claim in inherited.claims for k, check in enumerate(claim.checks) for side, selection in check.selections().items()
+    ]
+    for selection, what in selections:
+        joining = sorted({run.label for run in _selected(suite, selection) if run.run_id not in own})
+        if joining:
             raise ReachbenchError(
-                f"{suite.path}: claims[{i}].figure: no figure '{claim.figure}' (declared: {', '.join(figure_ids) or 'none'})"
+                f"{suite.path}: the new row(s) {', '.join(joining)} would join the selection {dict(selection)} of "
+                f"{base.path}'s {what}; an extending suite's rows must leave the extended suite's figures and claims "
+                f"as they are (make the rows differ from that selection: another algorithm, params or env)"
             )
-        for k, check in enumerate(claim.checks):
-            for key, selection in check.selections().items():
-                _require_match(suite, selection, f"claims[{i}].checks[{k}].{key}")
-            _check_sweeps(suite, check, f"claims[{i}].checks[{k}]")
+
+
+def _add_unique(kind: str, name: str, where: str, seen: dict[tuple[str, str], str]) -> None:
+    first = seen.setdefault((kind, name), where)
+    if first != where:
+        raise ReachbenchError(f"{where}: {kind} id {name!r} is also declared at {first}; ids must differ")
+
+
+def load_declarations(suite: Suite) -> Declarations:
+    """Validate the suite's `figures:` and `claims:` and check every selection matches runs;
+    an extending suite's come after the extended suites' (its curves inside their figures)."""
+    figures: list[FigureSpec] = []
+    claims: list[ClaimSpec] = []
+    seen: dict[tuple[str, str], str] = {}
+    for base in suite.extends:
+        inherited = load_declarations(base)
+        _check_new_rows_stay_out(suite, base, inherited)
+        for figure in inherited.figures:
+            _add_unique("figure", figure.id, f"{base.path}: figure {figure.id!r}", seen)
+        for claim in inherited.claims:
+            _add_unique("claim", claim.id, f"{base.path}: claim {claim.id!r}", seen)
+        figures += inherited.figures
+        claims += inherited.claims
+    for i, raw in enumerate(suite.file.figures):
+        where = f"{suite.path}: figures[{i}]"
+        if "extend" in raw:
+            extension = validate(FigureExtension, raw, where)
+            index = next((n for n, f in enumerate(figures) if f.id == extension.extend), None)
+            if index is None or not suite.extends:
+                declared = ", ".join(f.id for f in figures) if suite.extends else "none: this suite extends no suite"
+                raise ReachbenchError(f"{where}.extend: no extended figure '{extension.extend}' (declared: {declared})")
+            figures[index] = _extended_figure(figures[index], extension, where)
+            _check_curves(suite, figures[index], [
+                (c, f"{where}.curves[{k}]", f"{where}.curves[{k}] (figure '{extension.extend}' is a sweep over its x)")
+                for k, c in enumerate(extension.curves)
+            ])
+            continue
+        figure = validate(FigureSpec, raw, where)
+        _add_unique("figure", figure.id, where, seen)
+        _check_curves(suite, figure, [
+            (curve, f"{where}.panels[{p}].curves[{c}]", f"{where}.x (panels[{p}].curves[{c}])")
+            for p, panel in enumerate(figure.panels) for c, curve in enumerate(panel.curves)
+        ])
+        figures.append(figure)
+    figure_ids = [f.id for f in figures]
+    for i, raw in enumerate(suite.file.claims):
+        where = f"{suite.path}: claims[{i}]"
+        claim = validate(ClaimSpec, raw, where)
+        if claim.family == "extension" and not suite.extends:
+            raise ReachbenchError(f"{where}.family: 'extension' is the family of an extending suite's claims, and this suite extends none")
+        _add_unique("claim", claim.id, where, seen)
+        _check_claim(suite, claim, figure_ids, where)
+        claims.append(claim)
     return Declarations(figures=figures, claims=claims)
