@@ -199,6 +199,7 @@ def _cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = F
     a run in flight counts only the part it has left; a `run` started beside it would
     compute it whole (from its snapshot, if any), so `--dry-run` counts it so."""
     from harness.estimate import CostModel, estimate
+    from harness.reference_rates import default_reference
 
     from harness.store import fraction_done
 
@@ -212,7 +213,7 @@ def _cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = F
             fractions += [f for f in (flight.fraction_done() for flight in store.in_flight(config.run_id)) if f is not None]
         if fractions:
             done[config.run_id] = max(fractions)
-    return "  " + estimate(configs, CostModel.from_results(store.root), workers, done).describe()
+    return "  " + estimate(configs, CostModel.from_results(store.root, default_reference()), workers, done).describe()
 
 
 def _probe_families(plans: list, store: Any, workers: int, retry_failed: bool) -> None:

@@ -55,16 +55,22 @@ def _suite_file(tmp_path, algorithms: str, seeds: str, steps: int, every: int):
 
 def test_dry_run_and_status_print_the_estimate(tmp_path, capsys):
     suite, results = _suite_file(tmp_path, "[{name: oracle}]", "[0, 1]", 50, 0)
+    # No finished log here: the reference's rates price them (at machine speed 1: tests/conftest.py).
     assert main(["run", str(suite), "--dry-run", "--results", str(results), "--jobs", "2"]) == 0
-    assert "no estimate yet for 2 missing run(s): no finished run of oracle" in capsys.readouterr().out
+    first = capsys.readouterr().out
+    assert "estimated wall time of 2 missing run(s) on 2 worker(s): 0 h 00 min" in first
+    assert "(2 run(s) calibrated from the reference's rates x machine speed 1.00" in first
+    assert "from 0 finished log(s)" not in first
     assert main(["run", str(suite), "--results", str(results), "--jobs", "1"]) == 0
-    assert "no estimate yet for 2 missing run(s)" in capsys.readouterr().out
+    assert "2 run(s) calibrated from the reference's rates" in capsys.readouterr().out
     assert main(["status", str(suite), "--results", str(results)]) == 0
     assert "nothing to run" in capsys.readouterr().out
     # Seeds 2-4 of the same runs: priced by the two finished logs.
     suite.write_text(suite.read_text().replace("seeds: [0, 1]", "seeds: [0, 1, 2, 3, 4]"))
     assert main(["run", str(suite), "--dry-run", "--results", str(results), "--jobs", "1"]) == 0
-    assert "estimated wall time of 3 missing run(s) on 1 worker(s)" in capsys.readouterr().out
+    priced = capsys.readouterr().out
+    assert "estimated wall time of 3 missing run(s) on 1 worker(s)" in priced
+    assert "(from 2 finished log(s) on this machine)" in priced and "calibrated" not in priced
 
 
 def test_a_runs_own_family_calibrates_it_before_its_algorithm(results_dir):
