@@ -182,3 +182,28 @@ def test_a_panel_without_runs_says_so_instead_of_drawing_an_empty_axis(tmp_path,
         (dense_texts, dense_ticks), (sparse_texts, sparse_ticks) = saved[name]["dense"], saved[name]["sparse"]
         assert dense_texts == [] and dense_ticks > 0, name
         assert sparse_texts == ["no runs yet"] and sparse_ticks == 0, name
+
+
+def test_a_long_legend_sits_below_the_x_label_and_inside_the_saved_image(tmp_path):
+    """Seven long labels: the legend must neither cover the x label nor squash the axes, and
+    the saved image must hold the legend and the title whole."""
+    from PIL import Image
+
+    fig, axis = render.plt.subplots(figsize=(5.2, 4.0))
+    fig.suptitle("a title that the crop must keep")
+    for k in range(7):
+        axis.plot([0, 1], [k, k + 1], label=f"a long curve label, variant {k} (missing 1/5 runs)")
+    axis.set_xlabel("real env steps")
+    render._legend(axis)
+    fig.tight_layout()
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    legend = axis.get_legend().get_window_extent(renderer)
+    label = axis.xaxis.label.get_window_extent(renderer)
+    assert legend.y1 < label.y0  # display coordinates grow upwards
+    assert axis.get_window_extent(renderer).height > 0.6 * fig.bbox.height  # the axes keep their height
+    legend_height_inches = legend.height / fig.dpi
+    (png, _pdf) = render._save(fig, tmp_path, "legend")
+    width, height = Image.open(png).size
+    # The image grew by the legend's height below the 4-inch figure (at 120 dpi), title kept.
+    assert height >= (4.0 + 0.8 * legend_height_inches) * 120

@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.transforms import offset_copy  # noqa: E402
 
 from harness.reports.claims import ClaimResult, metric_values  # noqa: E402
 from harness.reports.curves import aggregate, run_curve, sweep_curve  # noqa: E402
@@ -84,20 +85,30 @@ def _mark_empty(axis: Axes) -> None:
     axis.set_xticks([])
 
 
+#: Points between the axes' bottom edge and a legend below it: room for the tick labels and the x label.
+LEGEND_GAP_POINTS = 36
+
+
 def _legend(axis: Axes) -> None:
     """Below the axes: a legend inside them covers curves (labels here are long: variant
-    names, missing-run counts); the saved image grows to hold it."""
-    axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
+    names, missing-run counts). It sits a fixed distance under the x label and stays out of
+    the layout, so a long legend neither squashes the axes nor covers the label; the saved
+    image grows to hold it."""
+    below = offset_copy(axis.transAxes, fig=axis.figure, y=-LEGEND_GAP_POINTS, units="points")
+    legend = axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=below, frameon=False)
+    legend.set_in_layout(False)
 
 
 def _save(fig: Figure, out_dir: Path, name: str, formats: tuple[str, ...] = ("png", "pdf")) -> list[Path]:
     fig.tight_layout()
+    # The legends below the axes stay out of the layout (`_legend`), so the tight crop is told of them.
+    cropped = fig.get_default_bbox_extra_artists() + [legend for axis in fig.axes if (legend := axis.get_legend()) is not None]
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / f"{name}.{suffix}" for suffix in formats]
     for path in paths:
         # No creation date in a PDF: the same logs give the same bytes (a committed report diffs clean).
         metadata = {"CreationDate": None} if path.suffix == ".pdf" else None
-        fig.savefig(path, dpi=120, bbox_inches="tight", metadata=metadata)
+        fig.savefig(path, dpi=120, bbox_inches="tight", bbox_extra_artists=cropped, metadata=metadata)
     plt.close(fig)
     return paths
 
