@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup test bench replicate reference-report clean lock
+.PHONY: setup test docs bench replicate reference-report clean lock
 
 # `make replicate PROFILE=quick` for a first look in minutes; `paper` is the full replication.
 # RESULTS: where the run logs go (keep a long replication's outside the work tree);
@@ -36,6 +36,10 @@ $(STAMP): requirements.lock pyproject.toml
 
 test: setup
 	$(BIN)/python -m pytest -q tests
+
+# The manual (mkdocs.yml, docs/) into site/; --strict: a broken link or anchor fails.
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
 
 # reports/paper is committed (the reference replication): PROFILE=paper (and confirm) renders
 # in the form it is committed in, so `git diff reports/paper` compares a rerun with the reference.

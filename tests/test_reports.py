@@ -167,12 +167,21 @@ def test_paper_suites_and_their_declarations_load():
             assert declarations.figures or path.name == "smoke.yaml"
 
 
-def test_the_readme_suite_example_is_valid(tmp_path):
-    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
-    example = readme.split("```yaml\n", 1)[1].split("```", 1)[0]
+def _first_yaml_block(document: str, tmp_path: Path) -> Path:
+    text = (Path(__file__).resolve().parent.parent / document).read_text()
     path = tmp_path / "example.yaml"
-    path.write_text(example)
-    suite = load_suite(path, "quick")
+    path.write_text(text.split("```yaml\n", 1)[1].split("```", 1)[0])
+    return path
+
+
+def test_the_readme_suite_example_is_valid(tmp_path):
+    suite = load_suite(_first_yaml_block("README.md", tmp_path), "quick")
+    assert len(suite.runs) == 2  # td3 and td3-her, one env, the quick profile's one seed
+    assert load_declarations(suite).claims[0].id == "H1"
+
+
+def test_the_manuals_suite_example_is_valid(tmp_path):
+    suite = load_suite(_first_yaml_block("docs/suites.md", tmp_path), "quick")
     assert len(suite.runs) == 2 * 2 + 2 * 2 * 2 - 2 * 2 + 1  # td3, td3-her minus dense, oracle
     assert load_declarations(suite).claims[0].id == "C3"
 
