@@ -469,3 +469,47 @@ def test_a_threshold_on_a_censored_metric_counts_censored_seeds_at_the_horizon(t
     np.testing.assert_allclose(result.differences, bound - np.minimum(at, 6000))  # oriented: bound - value
     if verdict == "inconclusive":
         assert result.p_holds == pytest.approx(4 / 32) and "select: 2 of 5 censored at 6000" in result.reason
+
+
+def test_a_metric_is_one_registered_function(monkeypatch):
+    """Registering a function by name is all it takes for a suite file to use it: the spec
+    validates it, `compute_metric` computes it, its direction decides which way a check reads,
+    and the suite files' JSON Schema lists it."""
+    from harness.reports import metrics
+
+    monkeypatch.setattr(metrics, "METRICS", dict(metrics.METRICS))
+
+    @metrics.metric("best_eval_success", label=lambda spec: "(max over evaluations)")
+    def best_eval_success(run: RunData, spec: MetricSpec) -> float:
+        return float(run.evaluations["success_rate"].max())
+
+    evaluations = pd.DataFrame([evaluation(step, step // 50, success) for step, success in [(0, 0.0), (500, 0.8), (1000, 0.6)]])
+    spec = MetricSpec(name="best_eval_success")
+    assert compute_metric(RunData(pd.DataFrame(), evaluations, 1000), spec) == pytest.approx(0.8)
+    assert metrics.higher_is_better(spec) and spec.describe() == "best_eval_success(max over evaluations)"
+    assert "best_eval_success" in MetricSpec.model_json_schema()["$defs"]["MetricSpec"]["properties"]["name"]["enum"]
+    with pytest.raises(ValueError, match="registered twice"):
+        metrics.metric("best_eval_success")(best_eval_success)
+    with pytest.raises(ValueError, match=r"unknown metric 'worst_eval_success' \(allowed: final_eval_success, "):
+        MetricSpec(name="worst_eval_success")
+
+
+def test_the_registry_keeps_every_metric_suite_files_name():
+    """The names, kinds and directions of before the registry, so old suite files read the same."""
+    from harness.reports.metrics import METRICS
+
+    assert list(METRICS) == [
+        "final_eval_success", "eval_success_auc", "eval_return_auc", "reached_success", "steps_to_success",
+        "eval_success_at_episode", "final_eval_return", "final_eval_reached", "eval_reached_auc", "eval_reached_at_episode",
+        "final_return", "return_variability", "success_variability", "normalised_return_variability", "episode_spread",
+        "episode_success_rate", "episode_reached_rate", "episode_return", "return_per_goal", "param_to_reach", "param_mean",
+    ]
+    lower_is_better = {n for n, m in METRICS.items() if not m.higher_is_better}
+    assert lower_is_better == {"steps_to_success", "return_variability", "success_variability",
+                               "normalised_return_variability", "episode_spread", "param_to_reach"}
+    assert {n: m.area_of for n, m in METRICS.items() if m.area_of} == {
+        "eval_success_auc": "success_rate", "eval_return_auc": "mean_return", "eval_reached_auc": "reached_rate"}
+    assert {n for n, m in METRICS.items() if m.episodes_only} == {
+        "final_return", "return_variability", "success_variability", "normalised_return_variability", "episode_spread",
+        "episode_success_rate", "episode_reached_rate", "episode_return", "return_per_goal"}
+    assert {n for n, m in METRICS.items() if m.sweep} == {"param_to_reach", "param_mean"}

@@ -129,7 +129,7 @@ def test_the_report_draws_sweeps_profiles_and_difference_plots(tmp_path):
      ({**SWEEP, "y": {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9}},
       r"figures\[0\]: .*y: param_to_reach is not a metric of one run"),
      ({**SWEEP, "x": "episodes"}, r"figures\[0\]: key 'y': .*'final_eval_success' is not a curve quantity"),
-     ({**SWEEP, "x": "params.gain", "y": "eval_success"}, r"figures\[0\]: key 'y': .*a sweep figure's y is a per-run metric \(name: Input should be 'final_eval_success'")],
+     ({**SWEEP, "x": "params.gain", "y": "eval_success"}, r"figures\[0\]: key 'y': .*a sweep figure's y is a per-run metric \(name: .*unknown metric 'eval_success' \(allowed: final_eval_success, ")],
 )
 def test_sweep_figures_are_validated(tmp_path, figure, message):
     suite = sweep_suite(tmp_path, [figure])

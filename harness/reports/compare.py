@@ -33,7 +33,7 @@ from harness.reports.data import LoadedRun, SuiteData, load_run
 from harness.reports.export import table_metrics
 from harness.reports.families import adjust_families
 from harness.reports.inference import EQUIVALENCE_CONFIDENCE, Equivalence, welch_equivalence
-from harness.reports.metrics import MetricName, MetricSpec, compute_metric
+from harness.reports.metrics import MetricSpec, compute_metric, metric_names
 from harness.reports.spec import ClaimSpec, Declarations, Selection, load_declarations
 from harness.runlog.reader import read_run_metadata
 from harness.store import ResultStore
@@ -84,7 +84,7 @@ def margin_for(metric: MetricSpec, overrides: dict[str, float]) -> Margin:
 def parse_margins(assignments: list[str]) -> dict[str, float]:
     """`--margin METRIC=VALUE` flags -> {metric name: value}; VALUE is in the metric's units
     for a success-type metric and a fraction of |mean of A| for any other."""
-    allowed = get_args(MetricName)
+    allowed = metric_names()
     margins: dict[str, float] = {}
     for text in assignments:
         name, sep, raw = (part.strip() for part in text.partition("="))

@@ -15,51 +15,62 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 EpisodeQuantity = Literal["return", "success", "reached", "normalised_return", "return_per_goal"]
 
-# Metrics over a window of an actor's own training episodes, and the quantities each may take.
-WINDOW_METRICS: dict[str, tuple[EpisodeQuantity, ...]] = {
-    "return_variability": ("return",),
-    "success_variability": ("success", "reached"),
-    "normalised_return_variability": ("normalised_return",),
-    "episode_spread": ("return", "success", "reached", "normalised_return", "return_per_goal"),
-    "episode_success_rate": ("success",),
-    "episode_reached_rate": ("reached",),
-    "episode_return": ("return",),
-    "return_per_goal": ("return_per_goal",),
-}
 
-#: Areas under an evaluation curve, and the evaluation column each reads.
-EVAL_AREA_METRICS: dict[str, str] = {
-    "eval_success_auc": "success_rate",
-    "eval_reached_auc": "reached_rate",
-    "eval_return_auc": "mean_return",
-}
 
-MetricName = Literal[
-    "final_eval_success",
-    "eval_success_auc",
-    "eval_return_auc",
-    "reached_success",
-    "steps_to_success",
-    "eval_success_at_episode",
-    "final_eval_return",
-    "final_eval_reached",
-    "eval_reached_auc",
-    "eval_reached_at_episode",
-    "final_return",
-    "return_variability",
-    "success_variability",
-    "normalised_return_variability",
-    "episode_spread",
-    "episode_success_rate",
-    "episode_reached_rate",
-    "episode_return",
-    "return_per_goal",
-    "param_to_reach",
-    "param_mean",
-]
+@dataclass(frozen=True)
+class Metric:
+    """A registered metric: how one run's log gives its value, and what its spec may say."""
 
-#: Metrics of a sweep of runs (one value per seed from its runs at several param values).
-SWEEP_METRICS = ("param_to_reach", "param_mean")
+    name: str
+    compute: Callable[["RunData", "MetricSpec"], float]
+    higher_is_better: bool = True
+    #: An episode-window metric: the per-episode quantities it takes (the first is its default).
+    quantities: tuple[EpisodeQuantity, ...] = ()
+    #: An area under the evaluation curve: the evaluation column it reads.
+    area_of: str | None = None
+    #: A metric of a sweep of runs (one value per seed from its runs at several param values).
+    sweep: bool = False
+    #: Whether it reads training episodes only (it has a value for a run with no evaluation).
+    episodes_only: bool = False
+    #: What `describe` shows after the name, from the spec's parameters.
+    label: Callable[["MetricSpec"], str] | None = None
+
+
+#: Every metric by name, in the order registered: the names suite files may use.
+METRICS: dict[str, Metric] = {}
+
+
+def metric(name: str, *, higher_is_better: bool = True, quantities: tuple[EpisodeQuantity, ...] = (),
+           area_of: str | None = None, sweep: bool = False, episodes_only: bool = False,
+           label: Callable[["MetricSpec"], str] | None = None) -> Callable[[Callable], Callable]:
+    """Register the decorated function `(RunData, MetricSpec) -> float` as the metric `name`:
+    one function, and suite files can name it."""
+
+    def register(compute: Callable[["RunData", "MetricSpec"], float]) -> Callable[["RunData", "MetricSpec"], float]:
+        if name in METRICS:
+            raise ValueError(f"metric {name!r} is registered twice")
+        METRICS[name] = Metric(name, compute, higher_is_better, quantities, area_of, sweep,
+                               episodes_only or bool(quantities), label)
+        return compute
+
+    return register
+
+
+def metric_names() -> tuple[str, ...]:
+    return tuple(METRICS)
+
+
+def _window_metrics() -> list[str]:
+    return [m.name for m in METRICS.values() if m.quantities]
+
+
+def _area_metrics() -> list[str]:
+    return [m.name for m in METRICS.values() if m.area_of is not None]
+
+
+def _name_enum(schema: dict[str, Any]) -> None:
+    """The JSON Schema of a metric spec lists the registered names (editors complete them)."""
+    schema["properties"]["name"]["enum"] = list(metric_names())
 
 
 class MetricSpec(BaseModel):
@@ -76,9 +87,9 @@ class MetricSpec(BaseModel):
     are metrics of a sweep of runs, not of one run.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, json_schema_extra=_name_enum)
 
-    name: MetricName
+    name: str = Field(description="a registered metric (`harness.reports.metrics.METRICS`)")
     threshold: float = Field(default=0.9, ge=0, le=1, description="steps_to_success: success rate to reach")
     episode: int = Field(default=200, gt=0, description="eval_*_at_episode: training episodes")
     last: int = Field(default=10, gt=0, description="final_return: mean over the last N episodes")
@@ -121,6 +132,13 @@ class MetricSpec(BaseModel):
     )
     level: float | None = Field(default=None, description="param_to_reach: the value `of` must reach (>=)")
 
+    @field_validator("name")
+    @classmethod
+    def _registered(cls, value: str) -> str:
+        if value not in METRICS:
+            raise ValueError(f"unknown metric '{value}' (allowed: {', '.join(metric_names())})")
+        return value
+
     @field_validator("of", mode="before")
     @classmethod
     def _of_by_name(cls, value: Any) -> Any:
@@ -128,25 +146,26 @@ class MetricSpec(BaseModel):
 
     @model_validator(mode="after")
     def _fields_fit_the_metric(self) -> "MetricSpec":
+        registered = METRICS[self.name]
         if self.window is not None:
-            if self.name not in WINDOW_METRICS and self.name not in EVAL_AREA_METRICS:
+            if not registered.quantities and registered.area_of is None:
                 raise ValueError(
-                    f"window belongs to an episode-window metric ({', '.join(WINDOW_METRICS)}) "
-                    f"or an evaluation area ({', '.join(EVAL_AREA_METRICS)})"
+                    f"window belongs to an episode-window metric ({', '.join(_window_metrics())}) "
+                    f"or an evaluation area ({', '.join(_area_metrics())})"
                 )
-            if self.name in EVAL_AREA_METRICS and self.window_unit != "steps":
+            if registered.area_of is not None and self.window_unit != "steps":
                 raise ValueError(f"{self.name}: an evaluation area's window counts real steps (window_unit: steps)")
             first, last = self.window
             # Evaluation areas start at step 0 (the evaluation before any training).
-            lowest = 0 if self.name in EVAL_AREA_METRICS else 1
+            lowest = 0 if registered.area_of is not None else 1
             if first < lowest or last < first:
                 raise ValueError(f"window {list(self.window)}: needs {lowest} <= first <= last")
         if self.window_unit == "steps" and self.window is None:
             raise ValueError("window_unit steps needs a window")
-        if self.quantity is not None:
-            allowed = WINDOW_METRICS.get(self.name)
-            if allowed is None or self.quantity not in allowed:
-                raise ValueError(f"quantity '{self.quantity}' is not allowed for {self.name} (allowed: {', '.join(allowed or ()) or 'none'})")
+        if self.quantity is not None and self.quantity not in registered.quantities:
+            raise ValueError(
+                f"quantity '{self.quantity}' is not allowed for {self.name} (allowed: {', '.join(registered.quantities) or 'none'})"
+            )
         sweep = (self.param, self.of, self.level)
         if self.name == "param_to_reach":
             if None in sweep:
@@ -156,37 +175,27 @@ class MetricSpec(BaseModel):
                 raise ValueError("param_mean needs param and of (and no level)")
         elif any(v is not None for v in sweep):
             raise ValueError("param, of and level belong to param_to_reach (param and of to param_mean)")
-        if self.of is not None and self.of.name in SWEEP_METRICS:
+        if self.of is not None and METRICS[self.of.name].sweep:
             raise ValueError(f"{self.name}: `of` must be a metric of one run")
         return self
 
     @property
     def per_run(self) -> bool:
         """Whether one run's log gives the value (a sweep metric needs a sweep of runs)."""
-        return self.name not in SWEEP_METRICS
+        return not METRICS[self.name].sweep
 
     def episode_quantity(self) -> EpisodeQuantity:
-        defaults = {"success_variability": "success", "episode_spread": "return"}
-        return self.quantity or defaults.get(self.name) or WINDOW_METRICS[self.name][0]
+        return self.quantity or METRICS[self.name].quantities[0]
 
     def describe(self) -> str:
-        extra = {
-            "steps_to_success": f"(>= {self.threshold:g})",
-            "eval_success_at_episode": f"(episode {self.episode})",
-            "eval_reached_at_episode": f"(episode {self.episode})",
-            "final_return": f"(last {self.last})",
-            "reached_success": f"(>= {self.threshold:g} within the budget)",
-        }.get(self.name, "")
-        if self.name in EVAL_AREA_METRICS and self.window is not None:
+        registered = METRICS[self.name]
+        extra = registered.label(self) if registered.label is not None else ""
+        if registered.area_of is not None and self.window is not None:
             extra = f"(steps {self.window[0]}-{self.window[1]})"
-        if self.name in WINDOW_METRICS:
+        if registered.quantities:
             window = f"{self.window_unit} {self.window[0]}-{self.window[1]}" if self.window else "second half"
-            quantity = f"{self.episode_quantity()}, " if len(WINDOW_METRICS[self.name]) > 1 else ""
+            quantity = f"{self.episode_quantity()}, " if len(registered.quantities) > 1 else ""
             extra = f"({quantity}{window})"
-        if self.name == "param_to_reach" and self.of is not None:
-            extra = f"({self.param} for {self.of.describe()} >= {self.level:g})"
-        if self.name == "param_mean" and self.of is not None:
-            extra = f"({self.of.describe()} over {self.param})"
         actor = f" [{self.actor}]" if self.actor else ""
         return f"{self.name}{extra}{actor}"
 
@@ -279,20 +288,18 @@ def _window_mean(run: RunData, spec: MetricSpec) -> float:
     return float(np.mean(values)) if len(values) else float("nan")
 
 
-def _final(name: str) -> Callable[[RunData, MetricSpec], float]:
-    return lambda run, spec: float(column(run.evaluations, name)[-1])
+def _final(run: RunData, column_name: str) -> float:
+    return float(column(run.evaluations, column_name)[-1])
 
 
-def _area(name: str) -> Callable[[RunData, MetricSpec], float]:
+def _area(run: RunData, spec: MetricSpec) -> float:
     """Without a window: the mean over evaluations at equally spaced marks (the normalised
     area under the curve). With one: see `window_area`."""
-
-    def value(run: RunData, spec: MetricSpec) -> float:
-        if spec.window is None:
-            return float(np.mean(column(run.evaluations, name)))
-        return window_area(run.evaluations["step"].to_numpy(dtype=float), column(run.evaluations, name), spec.window)
-
-    return value
+    name = METRICS[spec.name].area_of
+    assert name is not None
+    if spec.window is None:
+        return float(np.mean(column(run.evaluations, name)))
+    return window_area(run.evaluations["step"].to_numpy(dtype=float), column(run.evaluations, name), spec.window)
 
 
 def window_area(steps: np.ndarray, values: np.ndarray, window: tuple[int, int]) -> float:
@@ -313,26 +320,41 @@ def window_area(steps: np.ndarray, values: np.ndarray, window: tuple[int, int]) 
     return float(np.sum((xs[1:] - xs[:-1]) * (ys[1:] + ys[:-1]) / 2.0) / (last - first))
 
 
-def _at_episode(name: str) -> Callable[[RunData, MetricSpec], float]:
-    def value(run: RunData, spec: MetricSpec) -> float:
-        frame = run.evaluations
-        before = column(frame, name)[frame["episodes"].to_numpy() <= spec.episode]
-        return float(before[-1]) if len(before) else float("nan")
-
-    return value
+def _at_episode(run: RunData, spec: MetricSpec, column_name: str) -> float:
+    frame = run.evaluations
+    before = column(frame, column_name)[frame["episodes"].to_numpy() <= spec.episode]
+    return float(before[-1]) if len(before) else float("nan")
 
 
 def reached_threshold(run: RunData, spec: MetricSpec) -> bool:
     return bool((column(run.evaluations, "success_rate") >= spec.threshold).any())
 
 
-def _reached_success(run: RunData, spec: MetricSpec) -> float:
+def _at_episode_label(spec: MetricSpec) -> str:
+    return f"(episode {spec.episode})"
+
+
+# The metrics, each registered by name with its direction and kind.
+
+
+@metric("final_eval_success")
+def final_eval_success(run: RunData, spec: MetricSpec) -> float:
+    return _final(run, "success_rate")
+
+
+metric("eval_success_auc", area_of="success_rate")(_area)
+metric("eval_return_auc", area_of="mean_return")(_area)
+
+
+@metric("reached_success", label=lambda spec: f"(>= {spec.threshold:g} within the budget)")
+def reached_success(run: RunData, spec: MetricSpec) -> float:
     """1 when an evaluation within the budget reached `threshold`, else 0: a seed scored as
     reached or not, which needs no assumption about when a censored seed would have."""
     return 1.0 if reached_threshold(run, spec) else 0.0
 
 
-def _steps_to_success(run: RunData, spec: MetricSpec) -> float:
+@metric("steps_to_success", higher_is_better=False, label=lambda spec: f"(>= {spec.threshold:g})")
+def steps_to_success(run: RunData, spec: MetricSpec) -> float:
     """First evaluated real step with success >= threshold; a run that never gets there
     counts as its budget plus one evaluation period (censored), not as missing."""
     frame = run.evaluations
@@ -344,49 +366,62 @@ def _steps_to_success(run: RunData, spec: MetricSpec) -> float:
     return horizon
 
 
-def _final_return(run: RunData, spec: MetricSpec) -> float:
+@metric("eval_success_at_episode", label=_at_episode_label)
+def eval_success_at_episode(run: RunData, spec: MetricSpec) -> float:
+    return _at_episode(run, spec, "success_rate")
+
+
+@metric("final_eval_return")
+def final_eval_return(run: RunData, spec: MetricSpec) -> float:
+    return _final(run, "mean_return")
+
+
+@metric("final_eval_reached")
+def final_eval_reached(run: RunData, spec: MetricSpec) -> float:
+    return _final(run, "reached_rate")
+
+
+metric("eval_reached_auc", area_of="reached_rate")(_area)
+
+
+@metric("eval_reached_at_episode", label=_at_episode_label)
+def eval_reached_at_episode(run: RunData, spec: MetricSpec) -> float:
+    return _at_episode(run, spec, "reached_rate")
+
+
+@metric("final_return", episodes_only=True, label=lambda spec: f"(last {spec.last})")
+def final_return(run: RunData, spec: MetricSpec) -> float:
     frame = _episodes(run, spec)
     return float(frame["return"].iloc[-spec.last :].mean()) if len(frame) else float("nan")
+
+
+metric("return_variability", higher_is_better=False, quantities=("return",))(_std_of_changes)
+metric("success_variability", higher_is_better=False, quantities=("success", "reached"))(_std_of_changes)
+metric("normalised_return_variability", higher_is_better=False, quantities=("normalised_return",))(_std_of_changes)
+metric("episode_spread", higher_is_better=False,
+       quantities=("return", "success", "reached", "normalised_return", "return_per_goal"))(_spread)
+metric("episode_success_rate", quantities=("success",))(_window_mean)
+metric("episode_reached_rate", quantities=("reached",))(_window_mean)
+metric("episode_return", quantities=("return",))(_window_mean)
+metric("return_per_goal", quantities=("return_per_goal",))(_window_mean)
 
 
 def _not_per_run(run: RunData, spec: MetricSpec) -> float:
     raise ValueError(f"{spec.name} is a metric of a sweep of runs, not of one run")
 
 
-METRICS: dict[str, tuple[Callable[[RunData, MetricSpec], float], bool]] = {
-    # name: (function, higher is better)
-    "final_eval_success": (_final("success_rate"), True),
-    "eval_success_auc": (_area("success_rate"), True),
-    "eval_return_auc": (_area("mean_return"), True),
-    "reached_success": (_reached_success, True),
-    "steps_to_success": (_steps_to_success, False),
-    "eval_success_at_episode": (_at_episode("success_rate"), True),
-    "final_eval_return": (_final("mean_return"), True),
-    "final_eval_reached": (_final("reached_rate"), True),
-    "eval_reached_auc": (_area("reached_rate"), True),
-    "eval_reached_at_episode": (_at_episode("reached_rate"), True),
-    "final_return": (_final_return, True),
-    "return_variability": (_std_of_changes, False),
-    "success_variability": (_std_of_changes, False),
-    "normalised_return_variability": (_std_of_changes, False),
-    "episode_spread": (_spread, False),
-    "episode_success_rate": (_window_mean, True),
-    "episode_reached_rate": (_window_mean, True),
-    "episode_return": (_window_mean, True),
-    "return_per_goal": (_window_mean, True),
-    "param_to_reach": (_not_per_run, False),
-    # Its direction is its `of` metric's (see higher_is_better).
-    "param_mean": (_not_per_run, True),
-}
-
-EPISODE_METRICS = {"final_return", *WINDOW_METRICS}
+metric("param_to_reach", higher_is_better=False, sweep=True,
+       label=lambda spec: f"({spec.param} for {spec.of.describe()} >= {spec.level:g})" if spec.of is not None else "")(_not_per_run)
+# Its direction is its `of` metric's (see higher_is_better).
+metric("param_mean", sweep=True,
+       label=lambda spec: f"({spec.of.describe()} over {spec.param})" if spec.of is not None else "")(_not_per_run)
 
 
 def compute_metric(run: RunData, spec: MetricSpec) -> float:
-    function, _ = METRICS[spec.name]
-    if run.evaluations.empty and spec.name not in EPISODE_METRICS:
+    registered = METRICS[spec.name]
+    if run.evaluations.empty and not registered.episodes_only:
         return float("nan")
-    return function(run, spec)
+    return registered.compute(run, spec)
 
 
 def is_censored(run: RunData, spec: MetricSpec) -> bool:
@@ -398,7 +433,7 @@ def is_censored(run: RunData, spec: MetricSpec) -> bool:
 def higher_is_better(spec: MetricSpec) -> bool:
     if spec.name == "param_mean" and spec.of is not None:
         return higher_is_better(spec.of)
-    return METRICS[spec.name][1]
+    return METRICS[spec.name].higher_is_better
 
 
 def censoring_horizon(run: RunData, spec: MetricSpec) -> float | None:
