@@ -32,7 +32,9 @@ nav:
   - Command line:
       - How the commands fit: cli.md
       - Reference: cli-reference.md
-  - Suite files: suites.md
+  - Suite files:
+      - How they work: suites.md
+      - Every key: file-reference.md
   - Reports and statistics: reports.md
   - Tuning: tuning.md
   - Ray: ray.md

@@ -423,6 +423,13 @@ def cmd_reference_pack(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_schema(args: argparse.Namespace) -> int:
+    from harness.file_schemas import schema_text  # the report's models: imported only when asked for
+
+    print(schema_text(args.kind), end="")
+    return 0
+
+
 def version_text() -> str:
     """The installed package version and the git commit of the code (when it is a checkout)."""
     from importlib.metadata import PackageNotFoundError, version
@@ -686,6 +693,16 @@ def build_parser() -> argparse.ArgumentParser:
         "each config field's type and default; a plugin that fails to load is listed as BROKEN with the reason.",
     )
     algos.set_defaults(handler=cmd_algorithms)
+
+    schema = sub.add_parser(
+        "schema", help="print the JSON Schema of suite files or study files (for editors)",
+        description="Print the JSON Schema of suite files (plain or extending) or of study files, generated from "
+        "the models that validate them. The repository keeps them as schemas/suite.schema.json and "
+        "schemas/study.schema.json; a YAML language server reads a file's schema from a first line such as "
+        "`# yaml-language-server: $schema=../../schemas/suite.schema.json`.",
+    )
+    schema.add_argument("kind", choices=["suite", "study"], help="which file's schema")
+    schema.set_defaults(handler=cmd_schema)
     return parser
 
 
