@@ -666,7 +666,7 @@ def build_parser() -> argparse.ArgumentParser:
         "merge that keeps main's tree (git merge -s ours). Run it from a checkout of main.",
     )
     save_parser.add_argument("logs", metavar="DIR")
-    save_parser.add_argument("message", metavar="MESSAGE", help="what the sitting did, e.g. 'sitting 3: 12 runs done'")
+    save_parser.add_argument("message", metavar="MESSAGE", help="what ran, e.g. 'fig2: 12 runs done'")
     save_parser.set_defaults(handler=cmd_reference_save)
     pack_parser = reference_sub.add_parser(
         "pack", help="write a .tar.gz of DIR's finished logs and the manifest, to publish",

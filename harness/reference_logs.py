@@ -2,7 +2,7 @@
 
 The logs live on the orphan branch `reference-logs`, and main's history records that branch
 as the second parent of `git merge -s ours` commits whose subject starts `reference-logs: `:
-the logs land with main, but no checkout of main holds them (a sitting's machine may be
+the logs land with main, but no checkout of main holds them (a machine may be
 replaced by a new one on which only what landed on main is left). Outside git they travel as
 an archive of the finished logs and the manifest (`pack`), for instance as a release asset.
 
@@ -153,7 +153,7 @@ def save(repo: Path, logs: Path, message: str) -> str:
     """Commit the finished logs of the worktree `logs` on the branch and record the branch on
     main as the second parent of a merge that keeps main's tree (`git merge -s ours`)."""
     if not message.strip():
-        raise ReachbenchError("reference save: MESSAGE is empty; say what the sitting did, e.g. 'sitting 3: 12 runs done'")
+        raise ReachbenchError("reference save: MESSAGE is empty; say what ran, e.g. 'fig2: 12 runs done'")
     on_branch = (logs / ".git").exists() and _git_ok(logs, "rev-parse", "--git-dir")
     if not on_branch or git(logs, "rev-parse", "--abbrev-ref", "HEAD") != BRANCH:
         raise ReachbenchError(f"{logs} is not a worktree of the branch {BRANCH} (pull it first: reachbench reference pull DIR)")

@@ -88,11 +88,11 @@ def test_saved_logs_come_back_on_a_clone_of_main_alone_and_main_keeps_its_tree(r
     (logs / ".gitignore").write_text("*.partial\n*.probe-partial\n*.tmp\n")
     tree_before = git(repo, "rev-parse", "HEAD^{tree}")
 
-    code, out, err = reference(monkeypatch, capsys, repo, "save", str(logs), "sitting 1: 1 run")
+    code, out, err = reference(monkeypatch, capsys, repo, "save", str(logs), "fig2: 1 run")
     assert code == 0, err
     assert out.startswith("main records reference-logs at ") and out.endswith(": 1 logs\n")
     assert git(repo, "rev-parse", "HEAD^{tree}") == tree_before
-    assert git(repo, "log", "-1", "--format=%s") == "reference-logs: sitting 1: 1 run"
+    assert git(repo, "log", "-1", "--format=%s") == "reference-logs: fig2: 1 run"
 
     # A new machine: a clone of main only, no logs branch, no worktree.
     clone = tmp_path / "clone"
@@ -114,11 +114,11 @@ def test_a_second_save_records_only_new_logs_and_an_unchanged_one_adds_no_merge(
     logs = tmp_path / "logs"
     reference(monkeypatch, capsys, repo, "new", str(logs))
     (logs / "aaaa.mcap").write_bytes(b"a")
-    reference(monkeypatch, capsys, repo, "save", str(logs), "sitting 1")
+    reference(monkeypatch, capsys, repo, "save", str(logs), "batch 1")
     (logs / "cccc.mcap").write_bytes(b"c")
-    reference(monkeypatch, capsys, repo, "save", str(logs), "sitting 2")
+    reference(monkeypatch, capsys, repo, "save", str(logs), "batch 2")
     head = git(repo, "rev-parse", "HEAD")
-    code, out, _ = reference(monkeypatch, capsys, repo, "save", str(logs), "sitting 2 again")
+    code, out, _ = reference(monkeypatch, capsys, repo, "save", str(logs), "batch 2 again")
     assert code == 0 and "already records" in out
     assert git(repo, "rev-parse", "HEAD") == head
     assert sorted(git(repo, "ls-tree", "--name-only", "HEAD^2").split()) == [".gitignore", "aaaa.mcap", "cccc.mcap"]
@@ -133,7 +133,7 @@ def test_pull_with_nothing_recorded_new_over_existing_logs_and_save_of_a_plain_d
     assert code == 2 and "the logs already exist" in err
     plain = tmp_path / "plain"
     plain.mkdir()
-    code, _, err = reference(monkeypatch, capsys, repo, "save", str(plain), "sitting 1")
+    code, _, err = reference(monkeypatch, capsys, repo, "save", str(plain), "batch 1")
     assert code == 2 and f"{plain} is not a worktree of the branch reference-logs" in err
 
 
@@ -142,7 +142,7 @@ def test_a_shallow_clone_says_in_one_line_how_to_get_the_history(repo, tmp_path,
     logs = tmp_path / "logs"
     reference(monkeypatch, capsys, repo, "new", str(logs))
     (logs / "aaaa.mcap").write_bytes(b"a")
-    reference(monkeypatch, capsys, repo, "save", str(logs), "sitting 1")
+    reference(monkeypatch, capsys, repo, "save", str(logs), "batch 1")
     shallow = tmp_path / "shallow"
     subprocess.run(["git", "clone", "--quiet", "--depth", "1", "--branch", "main", f"file://{repo}", str(shallow)], check=True)
     code, out, err = reference(monkeypatch, capsys, shallow, "pull", str(tmp_path / "restored"))
@@ -157,7 +157,7 @@ def test_the_shell_script_is_a_thin_wrapper_of_the_subcommand(repo, tmp_path):
     run = lambda *args: subprocess.run(["bash", str(TOOL), *args], cwd=repo, capture_output=True, text=True, env=env)  # noqa: E731
     assert run("new", str(tmp_path / "logs")).returncode == 0
     (tmp_path / "logs" / "aaaa.mcap").write_bytes(b"a")
-    saved = run("save", str(tmp_path / "logs"), "sitting 1")
+    saved = run("save", str(tmp_path / "logs"), "batch 1")
     assert saved.returncode == 0 and "1 logs" in saved.stdout, saved.stderr
     git(repo, "worktree", "remove", "--force", str(tmp_path / "logs"))
     git(repo, "branch", "-D", "reference-logs")
