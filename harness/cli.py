@@ -698,8 +698,7 @@ def build_parser() -> argparse.ArgumentParser:
         "schema", help="print the JSON Schema of suite files or study files (for editors)",
         description="Print the JSON Schema of suite files (plain or extending) or of study files, generated from "
         "the models that validate them. The repository keeps them as schemas/suite.schema.json and "
-        "schemas/study.schema.json; a YAML language server reads a file's schema from a first line such as "
-        "`# yaml-language-server: $schema=../../schemas/suite.schema.json`.",
+        "schemas/study.schema.json, for editors with a YAML language server (docs/suites.md says how).",
     )
     schema.add_argument("kind", choices=["suite", "study"], help="which file's schema")
     schema.set_defaults(handler=cmd_schema)
