@@ -63,7 +63,7 @@ reference-report: setup
 	$(BIN)/reachbench report $(REFERENCE_SUITES) --profile paper --results '$(RESULTS)' --out reports/paper $(REFERENCE_FORM) --readme README.md
 
 bench: setup
-	$(BIN)/python -m benchmarks
+	$(BIN)/python -m reachbench.benchmarks
 
 # Regenerate the lock from the current venv (after changing pyproject.toml's ranges).
 lock: setup

@@ -1,1 +1,6 @@
-"""Built-in algorithms. Each registers through the `reachbench.algorithms` entry points."""
+"""The old name of `reachbench.algorithms` and the reusable components, kept for one release
+(see `reachbench.legacy_names`)."""
+
+from reachbench.legacy_names import alias_old_package
+
+alias_old_package(__name__)

@@ -1,10 +1,5 @@
-"""reachbench's engine: env specs, run protocol, run logs, registry and CLI.
+"""The old name of `reachbench`'s engine, kept for one release (see `reachbench.legacy_names`)."""
 
-Importing it registers every env variant under gymnasium's `reachbench/` namespace (see
-`harness.envs.gym_ids`), so `gym.make("reachbench/FetchReach-v0")` works after
-`import harness`, as tools that take a `--gym-packages` list expect.
-"""
+from reachbench.legacy_names import alias_old_package
 
-from harness.envs.gym_ids import register_all as _register_gym_ids
-
-_register_gym_ids()
+alias_old_package(__name__)

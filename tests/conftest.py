@@ -13,8 +13,8 @@ def results_dir(tmp_path):
 @pytest.fixture(scope="session")
 def _reference_speed_cache(tmp_path_factory):
     """A machine-speed cache that holds the reference machine's own calibration for this machine."""
-    from harness.machine_speed import remember
-    from harness.reference_rates import shipped
+    from reachbench.execution.machine_speed import remember
+    from reachbench.execution.reference_rates import shipped
 
     root = tmp_path_factory.mktemp("cache")
     rates = shipped()

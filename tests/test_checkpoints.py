@@ -9,10 +9,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from harness.config import resolve_run_config
-from harness.run import execute_run
-from harness.runlog.reader import read_run
-from harness.snapshot import MAGIC, read_header, snapshot_path
+from reachbench.core.config import resolve_run_config
+from reachbench.execution.single_run import execute_run
+from reachbench.runlog.reader import read_run
+from reachbench.store.snapshot import MAGIC, read_header, snapshot_path
 
 # Every evaluation mark is followed by a snapshot at the next episode start.
 EVERY_MARK = 1e-9
@@ -177,8 +177,8 @@ def test_a_write_killed_before_its_rename_leaves_the_previous_snapshot_whole(tmp
 def test_status_shows_the_snapshot_and_run_resumes_from_it_in_a_fresh_process(tmp_path, capsys):
     import yaml
 
-    from harness.cli import main
-    from harness.suite import load_suite
+    from reachbench.cli.main import main
+    from reachbench.core.suite import load_suite
 
     _, params, env, steps, every, _ = CASES["mf-td3"]
     suite_file = tmp_path / "tiny.yaml"
@@ -210,8 +210,8 @@ def test_status_shows_the_snapshot_and_run_resumes_from_it_in_a_fresh_process(tm
 
 
 def test_checkpoint_every_takes_seconds_or_durations_and_zero_turns_it_off():
-    from harness.checkpoint import parse_checkpoint_every
-    from harness.cli import build_parser
+    from reachbench.execution.checkpoint import parse_checkpoint_every
+    from reachbench.cli.main import build_parser
 
     assert parse_checkpoint_every("300") == 300.0 and parse_checkpoint_every("5m") == 300.0
     assert parse_checkpoint_every("0.5") == 0.5 and parse_checkpoint_every("0") is None
@@ -245,7 +245,7 @@ def test_a_snapshot_is_due_at_the_first_evaluation_mark_after_the_period(tmp_pat
 def test_a_snapshot_whose_state_does_not_fit_the_algorithm_is_refused(tmp_path, capsys):
     import torch
 
-    from harness.snapshot import load_snapshot, write_snapshot
+    from reachbench.store.snapshot import load_snapshot, write_snapshot
 
     config, results, path = _interrupted_once(tmp_path)
     snapshot = load_snapshot(path, {})

@@ -8,14 +8,14 @@ import pandas as pd
 import pytest
 import yaml
 
-from harness.errors import ReachbenchError
-from harness.reports.claims import evaluate_claim
-from harness.reports.data import SuiteData
-from harness.reports.metrics import MetricSpec, RunData, compute_metric, goals_reached
-from harness.reports.spec import load_declarations
-from harness.reports.synthetic import episode, evaluation, write_suite_logs
-from harness.store import ResultStore
-from harness.suite import load_suite
+from reachbench.core.errors import ReachbenchError
+from reachbench.reports.claims import evaluate_claim
+from reachbench.reports.data import SuiteData
+from reachbench.reports.metrics import MetricSpec, RunData, compute_metric, goals_reached
+from reachbench.reports.report_spec import load_declarations
+from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
 
 SEEDS = [0, 1, 2, 3, 4]
 _dirs = itertools.count()
@@ -475,7 +475,7 @@ def test_a_metric_is_one_registered_function(monkeypatch):
     """Registering a function by name is all it takes for a suite file to use it: the spec
     validates it, `compute_metric` computes it, its direction decides which way a check reads,
     and the suite files' JSON Schema lists it."""
-    from harness.reports import metrics
+    from reachbench.reports import metrics
 
     monkeypatch.setattr(metrics, "METRICS", dict(metrics.METRICS))
 
@@ -496,7 +496,7 @@ def test_a_metric_is_one_registered_function(monkeypatch):
 
 def test_the_registry_keeps_every_metric_suite_files_name():
     """The names, kinds and directions of before the registry, so old suite files read the same."""
-    from harness.reports.metrics import METRICS
+    from reachbench.reports.metrics import METRICS
 
     assert list(METRICS) == [
         "final_eval_success", "eval_success_auc", "eval_return_auc", "reached_success", "steps_to_success",

@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 import yaml
 
-from harness.reports.claims import ClaimResult, evaluate_claim
-from harness.reports.data import SuiteData
-from harness.reports.spec import load_declarations
-from harness.reports.synthetic import episode, evaluation, write_suite_logs
-from harness.store import ResultStore
-from harness.suite import SuiteRun, load_suite
+from reachbench.reports.claims import ClaimResult, evaluate_claim
+from reachbench.reports.data import SuiteData
+from reachbench.reports.report_spec import load_declarations
+from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import SuiteRun, load_suite
 
 SUITES = Path(__file__).resolve().parent.parent / "suites"
 PAPER = SUITES / "paper"

@@ -7,7 +7,7 @@ from importlib.metadata import version
 
 import pytest
 
-from harness.cli import main, parse_assignments
+from reachbench.cli.main import main, parse_assignments
 
 
 def test_parse_assignments_keeps_lists_together():
@@ -42,7 +42,7 @@ def test_bad_inputs_give_one_line_errors(capsys, argv, message, tmp_path):
 
 def test_cli_error_has_no_traceback_and_exits_nonzero():
     proc = subprocess.run(
-        [sys.executable, "-m", "harness.cli", "run", "--algo", "nope", "--steps", "5"],
+        [sys.executable, "-m", "reachbench.cli.main", "run", "--algo", "nope", "--steps", "5"],
         capture_output=True, text=True,
     )
     assert proc.returncode == 2
@@ -77,7 +77,7 @@ def test_algorithms_lists_fields_and_defaults(capsys):
 
 
 def _subcommands():
-    from harness.cli import build_parser
+    from reachbench.cli.main import build_parser
 
     parser = build_parser()
     (choices,) = [a.choices for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
@@ -85,7 +85,7 @@ def _subcommands():
 
 
 def test_version_names_the_package_version_and_the_commit():
-    proc = subprocess.run([sys.executable, "-m", "harness.cli", "--version"], capture_output=True, text=True, timeout=60)
+    proc = subprocess.run([sys.executable, "-m", "reachbench.cli.main", "--version"], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     expected = rf"^reachbench {re.escape(version('reachbench'))} \(commit [0-9a-f]{{40}}(\+dirty)?\)$"
     assert re.match(expected, proc.stdout.strip()), proc.stdout
@@ -131,7 +131,7 @@ def test_status_shows_a_run_in_flight_with_how_far_it_is(tmp_path, capsys):
     import os
     import socket
 
-    from harness.suite import load_suite
+    from reachbench.core.suite import load_suite
 
     suite_path = tmp_path / "s.yaml"
     suite_path.write_text(
@@ -158,7 +158,7 @@ def test_a_reader_that_goes_away_ends_the_command_quietly(tmp_path):
     # `reachbench status | head -1`: the pipe closes while status is still printing.
     read_end, write_end = os.pipe()
     os.close(read_end)
-    proc = subprocess.run([sys.executable, "-m", "harness.cli", "status", "suites/smoke.yaml", "--results", str(tmp_path)],
+    proc = subprocess.run([sys.executable, "-m", "reachbench.cli.main", "status", "suites/smoke.yaml", "--results", str(tmp_path)],
                           stdout=write_end, stderr=subprocess.PIPE, text=True, timeout=120)
     os.close(write_end)
     assert proc.returncode == 141

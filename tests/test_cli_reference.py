@@ -2,14 +2,14 @@
 
 from pathlib import Path
 
-from harness.cli_reference import cli_reference
+from reachbench.cli.reference_page import cli_reference
 
 PAGE = Path(__file__).resolve().parent.parent / "docs" / "cli-reference.md"
 
 
 def test_the_committed_reference_is_the_parsers_help():
     assert PAGE.read_text(encoding="utf-8") == cli_reference(), (
-        "docs/cli-reference.md is out of date: python -m harness.cli_reference > docs/cli-reference.md"
+        "docs/cli-reference.md is out of date: python -m reachbench.cli.reference_page > docs/cli-reference.md"
     )
 
 

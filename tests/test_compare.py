@@ -12,12 +12,12 @@ import pytest
 import yaml
 from scipy import stats
 
-from harness.cli import main
-from harness.reports.compare import compare, parse_margins
-from harness.reports.inference import welch_equivalence
-from harness.reports.synthetic import episode, evaluation, write_log
-from harness.errors import ReachbenchError
-from harness.suite import SuiteRun, load_suite
+from reachbench.cli.main import main
+from reachbench.reports.compare import compare, parse_margins
+from reachbench.reports.inference import welch_equivalence
+from reachbench.testing.synthetic_logs import episode, evaluation, write_log
+from reachbench.core.errors import ReachbenchError
+from reachbench.core.suite import SuiteRun, load_suite
 
 SUITE = {
     "name": "cmp",

@@ -8,19 +8,19 @@ import numpy as np
 import pytest
 import torch
 
-from algorithms.mbmf_mppi import MBMFMPPI
-from algorithms.sb3_offpolicy import TD3 as SB3TD3
-from algorithms.td3_learner import TD3Learner, TD3LearnerConfig
-from harness.config import resolve_run_config
-from harness.devices import DeviceConfig, resolve
-from harness.envs import EnvSpec, ReachTask, make_env
-from harness.errors import BudgetExhausted, ReachbenchError
-from harness.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, Normalizer, TransitionData
-from harness.planning import RandomShooting, make_goal_cost
-from harness.planning.mppi import MPPI
-from harness.protocol import RealStepRecorder
-from harness.registry import available_names, load_algorithm
-from harness.suite import load_suite
+from reachbench.algorithms.mbmf_mppi import MBMFMPPI
+from reachbench.algorithms.sb3_offpolicy import TD3 as SB3TD3
+from reachbench.components.td3_learner import TD3Learner, TD3LearnerConfig
+from reachbench.core.config import resolve_run_config
+from reachbench.core.devices import DeviceConfig, resolve
+from reachbench.envs import EnvSpec, ReachTask, make_env
+from reachbench.core.errors import BudgetExhausted, ReachbenchError
+from reachbench.components.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, Normalizer, TransitionData
+from reachbench.components.planning import RandomShooting, make_goal_cost
+from reachbench.components.planning.mppi import MPPI
+from reachbench.core.protocol import RealStepRecorder
+from reachbench.core.algorithm_registry import available_names, load_algorithm
+from reachbench.core.suite import load_suite
 
 REPO = Path(__file__).resolve().parents[1]
 #: Every built-in algorithm's default `model_dump(mode="json")`, written before `device` existed
@@ -217,8 +217,8 @@ def test_on_cuda_every_piece_runs_there():
 
 
 def test_the_log_records_where_the_run_resolved_its_device(tmp_path, no_cuda):
-    from harness.run import execute_run
-    from harness.runlog.reader import read_run
+    from reachbench.execution.single_run import execute_run
+    from reachbench.runlog.reader import read_run
 
     params = {"device": "auto", "net_arch": [8], "batch_size": 8, "learning_starts": 8}
     config = resolve_run_config("mf-td3", params, {"horizon": 10}, 0, {"steps": 20}, {"every": 0, "episodes": 1})

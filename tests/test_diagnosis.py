@@ -1,4 +1,4 @@
-"""Why a claim does not hold (harness.reports.diagnosis), the "Does it replicate?" table and
+"""Why a claim does not hold (reachbench.reports.diagnosis), the "Does it replicate?" table and
 the log manifest: on hand-built results for each category, and on synthetic logs of the
 paper's own suite files."""
 
@@ -9,19 +9,19 @@ from pathlib import Path
 
 import pytest
 
-from harness.errors import ReachbenchError
-from harness.reports.claims import CheckResult, ClaimResult, evaluate_claim
-from harness.reports.data import SuiteData
-from harness.reports.diagnosis import diagnose, lean_text
-from harness.reports.families import adjust_families
-from harness.reports.inference import seeds_for_power
-from harness.reports.replication import README_END, README_START, update_readme
-from harness.reports.report import build_report
-from harness.reports.sections import claim_notes
-from harness.reports.spec import ClaimSpec, load_declarations
-from harness.reports.synthetic import evaluation, write_log, write_suite_logs
-from harness.store import ResultStore
-from harness.suite import load_suite
+from reachbench.core.errors import ReachbenchError
+from reachbench.reports.claims import CheckResult, ClaimResult, evaluate_claim
+from reachbench.reports.data import SuiteData
+from reachbench.reports.diagnosis import diagnose, lean_text
+from reachbench.reports.families import adjust_families
+from reachbench.reports.inference import seeds_for_power
+from reachbench.reports.replication import README_END, README_START, update_readme
+from reachbench.reports.report import build_report
+from reachbench.reports.sections import claim_notes
+from reachbench.reports.report_spec import ClaimSpec, load_declarations
+from reachbench.testing.synthetic_logs import evaluation, write_log, write_suite_logs
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
 from tests.test_claims_paper import PAPER, c4_make, claim_on, shifted
 from tests.test_reference_report import unresolved
 

@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 import torch
 
-from harness.envs import EnvSpec, make_env
-from harness.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, Normalizer, TransitionData
+from reachbench.envs import EnvSpec, make_env
+from reachbench.components.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, Normalizer, TransitionData
 
 
 def _random_fetch_data(steps: int, seed: int = 0) -> TransitionData:

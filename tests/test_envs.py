@@ -3,10 +3,10 @@ import gymnasium_robotics
 import numpy as np
 import pytest
 
-from harness.envs import EnvSpec, ReachTask, make_env
-from harness.envs.task import FIXED_GOAL_HEIGHT, TABLE_TOP_Z
-from harness.errors import ReachbenchError
-from harness.validation import validate
+from reachbench.envs import EnvSpec, ReachTask, make_env
+from reachbench.envs.task import FIXED_GOAL_HEIGHT, TABLE_TOP_Z
+from reachbench.core.errors import ReachbenchError
+from reachbench.core.validation import validate
 
 gym.register_envs(gymnasium_robotics)
 

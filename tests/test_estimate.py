@@ -1,10 +1,10 @@
 import pytest
 
-from harness.cli import main
-from harness.config import resolve_run_config
-from harness.estimate import CostModel, estimate, pack_onto_workers
-from harness.run import execute_run, peak_rss_mb
-from harness.runlog.reader import read_run
+from reachbench.cli.main import main
+from reachbench.core.config import resolve_run_config
+from reachbench.execution.estimate import CostModel, estimate, pack_onto_workers
+from reachbench.execution.single_run import execute_run, peak_rss_mb
+from reachbench.runlog.reader import read_run
 
 
 def test_runs_are_packed_longest_first_onto_the_worker_that_frees_up_first():
@@ -137,8 +137,8 @@ def test_status_counts_a_run_in_flight_at_the_part_it_has_left(tmp_path, capsys)
     import os
     import socket
 
-    from harness.store import InFlight
-    from harness.suite import load_suite
+    from reachbench.store.results_dir import InFlight
+    from reachbench.core.suite import load_suite
 
     suite, results = _suite_file(tmp_path, "[{name: oracle}]", "[0, 1]", 400, 0)
     assert main(["run", str(suite), "--results", str(results), "--jobs", "1", "--quiet"]) == 0

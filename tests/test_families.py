@@ -1,20 +1,20 @@
-"""Claims in families (harness.reports.families): Holm's correction within each family and
+"""Claims in families (reachbench.reports.families): Holm's correction within each family and
 never across, missing runs, the seeds a power analysis asks for, the family-wise error rate
 on a null simulation, and verdicts that draw nothing at random."""
 
 import numpy as np
 import pytest
 
-from harness.reports import inference
-from harness.reports.claims import ALPHA, CheckResult, ClaimResult, evaluate_claim, primary_p_values
-from harness.reports.data import SuiteData
-from harness.reports.diagnosis import diagnose
-from harness.reports.families import adjust_families, check_seeds_needed
-from harness.reports.inference import paired_sign_flip, seeds_for_power
-from harness.reports.spec import ClaimSpec, load_declarations
-from harness.reports.synthetic import write_suite_logs
-from harness.store import ResultStore
-from harness.suite import load_suite
+from reachbench.reports import inference
+from reachbench.reports.claims import ALPHA, CheckResult, ClaimResult, evaluate_claim, primary_p_values
+from reachbench.reports.data import SuiteData
+from reachbench.reports.diagnosis import diagnose
+from reachbench.reports.families import adjust_families, check_seeds_needed
+from reachbench.reports.inference import paired_sign_flip, seeds_for_power
+from reachbench.reports.report_spec import ClaimSpec, load_declarations
+from reachbench.testing.synthetic_logs import write_suite_logs
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
 from tests.test_claims_paper import PAPER, c4_make, claim_on, shifted
 
 THRESHOLD = [{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}]

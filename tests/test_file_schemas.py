@@ -9,8 +9,8 @@ import jsonschema
 import pytest
 import yaml
 
-from harness.cli import main
-from harness.file_schemas import reference_markdown, schema_text, study_schema, suite_schema
+from reachbench.cli.main import main
+from reachbench.cli.file_schemas import reference_markdown, schema_text, study_schema, suite_schema
 
 ROOT = Path(__file__).resolve().parent.parent
 SUITE_FILES = sorted([*ROOT.glob("suites/**/*.yaml"), *ROOT.glob("examples/**/*.yaml")])
@@ -79,5 +79,5 @@ def test_the_committed_schemas_are_the_generated_ones(kind, capsys):
 
 def test_the_manuals_file_reference_is_the_generated_one():
     assert (ROOT / "docs" / "file-reference.md").read_text() == reference_markdown(), (
-        "docs/file-reference.md is out of date: python -m harness.file_schemas > docs/file-reference.md"
+        "docs/file-reference.md is out of date: python -m reachbench.cli.file_schemas > docs/file-reference.md"
     )

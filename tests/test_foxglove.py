@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-import harness.runlog
+import reachbench.runlog
 
-from harness.config import resolve_run_config
-from harness.run import execute_run
+from reachbench.core.config import resolve_run_config
+from reachbench.execution.single_run import execute_run
 
-# Verbatim from the npm package @foxglove/schemas 2.1.0 (see harness/runlog/data/SOURCE.md).
-PUBLISHED = json.loads((Path(harness.runlog.__file__).parent / "data" / "foxglove.SceneUpdate.json").read_text())
+# Verbatim from the npm package @foxglove/schemas 2.1.0 (see reachbench/runlog/data/SOURCE.md).
+PUBLISHED = json.loads((Path(reachbench.runlog.__file__).parent / "data" / "foxglove.SceneUpdate.json").read_text())
 EVAL_GOALS = 3
 
 

@@ -1,4 +1,4 @@
-"""Every env variant is a gymnasium id after `import harness`, and passes both env checkers."""
+"""Every env variant is a gymnasium id after `import reachbench`, and passes both env checkers."""
 
 import subprocess
 import sys
@@ -10,8 +10,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env as gymnasium_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-import harness  # noqa: F401  (registers the ids)
-from harness.envs.gym_ids import env_id, register_all, registered_ids, variants
+import reachbench  # noqa: F401  (registers the ids)
+from reachbench.envs.gym_ids import env_id, register_all, registered_ids, variants
 
 EXPECTED_IDS = {
     "reachbench/FetchReach-v0", "reachbench/FetchReachDense-v0",
@@ -23,7 +23,7 @@ EXPECTED_IDS = {
 
 def test_import_harness_registers_every_variant_in_a_fresh_interpreter():
     code = (
-        "import gymnasium as gym, harness\n"
+        "import gymnasium as gym, reachbench\n"
         "print(sorted(i for i in gym.registry if i.startswith('reachbench/')))\n"
         "env = gym.make('reachbench/FetchReachBullet-v0'); env.reset(seed=0); env.step(env.action_space.sample())\n"
     )

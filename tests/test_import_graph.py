@@ -1,8 +1,8 @@
-"""`harness/` has no import cycle, counting imports made only for type checking.
+"""`reachbench/` has no import cycle, counting imports made only for type checking.
 
 A cycle hidden behind `if TYPE_CHECKING:` still ties the modules together: none can be read,
 tested or replaced alone, and turning one annotation into a runtime import breaks the
-import. The contract's shared types live in `harness.contract`, below every other module.
+import. The contract's shared types live in `reachbench.core.contract`, below every other module.
 """
 
 from __future__ import annotations
@@ -14,23 +14,23 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 
-import harness
-import harness.algorithm
-import harness.contract
-import harness.protocol
-from harness.contract import AlgorithmLog, RealEnv
-from harness.envs import EnvSpec, make_env
-from harness.protocol import RealStepRecorder
-from harness.runlog.writer import TrainingLog
+import reachbench
+import reachbench.core.algorithm
+import reachbench.core.contract
+import reachbench.core.protocol
+from reachbench.core.contract import AlgorithmLog, RealEnv
+from reachbench.envs import EnvSpec, make_env
+from reachbench.core.protocol import RealStepRecorder
+from reachbench.runlog.writer import TrainingLog
 
-HARNESS_DIR = Path(harness.__file__).parent
+PACKAGE_DIR = Path(reachbench.__file__).parent
 #: The modules that once formed one import circle: the contract layer.
 CONTRACT_MODULES = [
-    "harness.algorithm",
-    "harness.config",
-    "harness.protocol",
-    "harness.registry",
-    "harness.runlog.writer",
+    "reachbench.core.algorithm",
+    "reachbench.core.config",
+    "reachbench.core.protocol",
+    "reachbench.core.algorithm_registry",
+    "reachbench.runlog.writer",
 ]
 
 
@@ -164,19 +164,19 @@ def test_the_detector_finds_a_cycle_behind_type_checking_and_relative_imports(tm
 
 
 def test_the_contract_modules_import_in_one_direction():
-    graph = module_graph(HARNESS_DIR)
+    graph = module_graph(PACKAGE_DIR)
     for module in CONTRACT_MODULES:
         assert module in graph, f"{module} is gone; update CONTRACT_MODULES"
     involved = [cycle for cycle in import_cycles(graph) if set(cycle) & set(CONTRACT_MODULES)]
     assert involved == [], _describe(graph, involved)
-    # The shared types sit below every harness module.
-    assert graph["harness.contract"] == set()
-    assert "harness.contract" in graph["harness.algorithm"]
-    assert "harness.contract" in graph["harness.protocol"]
+    # The shared types sit below every other module.
+    assert graph["reachbench.core.contract"] == set()
+    assert "reachbench.core.contract" in graph["reachbench.core.algorithm"]
+    assert "reachbench.core.contract" in graph["reachbench.core.protocol"]
 
 
-def test_harness_has_no_import_cycle_at_all():
-    graph = module_graph(HARNESS_DIR)
+def test_the_package_has_no_import_cycle_at_all():
+    graph = module_graph(PACKAGE_DIR)
     cycles = import_cycles(graph)
     assert cycles == [], _describe(graph, cycles)
 
@@ -184,15 +184,15 @@ def test_harness_has_no_import_cycle_at_all():
 @pytest.mark.parametrize(
     ("module", "name"),
     [
-        (harness.algorithm, "Observation"),
-        (harness.protocol, "Observation"),
-        (harness.protocol, "EpisodeRecord"),
-        (harness.protocol, "EvalEpisode"),
-        (harness.protocol, "EvalResult"),
+        (reachbench.core.algorithm, "Observation"),
+        (reachbench.core.protocol, "Observation"),
+        (reachbench.core.protocol, "EpisodeRecord"),
+        (reachbench.core.protocol, "EvalEpisode"),
+        (reachbench.core.protocol, "EvalResult"),
     ],
 )
 def test_the_shared_types_are_re_exported_not_copied(module, name):
-    assert getattr(module, name) is getattr(harness.contract, name)
+    assert getattr(module, name) is getattr(reachbench.core.contract, name)
     assert name in module.__all__
 
 

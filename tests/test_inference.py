@@ -1,4 +1,4 @@
-"""Exact tests, intervals, survival estimates and seed counts of `harness.reports.inference`,
+"""Exact tests, intervals, survival estimates and seed counts of `reachbench.reports.inference`,
 checked against hand enumerations, closed forms and small simulations."""
 
 import itertools
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from harness.reports.inference import (
+from reachbench.reports.inference import (
     MC_RESAMPLES,
     bca_interval,
     coverage,
@@ -27,7 +27,7 @@ from harness.reports.inference import (
     unpaired_permutation,
     welch_interval,
 )
-from harness.reports.stats import Interval, bootstrap_mean_ci
+from reachbench.reports.stats import Interval, bootstrap_mean_ci
 
 
 def _sign_flip_by_hand(d, alternative):

@@ -6,8 +6,8 @@ import sys
 import pytest
 import yaml
 
-from harness.cli import main
-from harness.suite import load_suite
+from reachbench.cli.main import main
+from reachbench.core.suite import load_suite
 
 SUITE = {
     "name": "tiny",
@@ -60,7 +60,7 @@ def test_a_file_that_is_not_utf8_text_is_one_line_naming_it(tmp_path, capsys, co
 def test_the_command_line_prints_no_traceback(tmp_path):
     path = tmp_path / "suite.yaml"
     path.write_bytes(LATIN1)
-    proc = subprocess.run([sys.executable, "-m", "harness.cli", "run", str(path)], capture_output=True, text=True, timeout=60)
+    proc = subprocess.run([sys.executable, "-m", "reachbench.cli.main", "run", str(path)], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert proc.stderr.splitlines() == [f"reachbench: error: {path}:2: not UTF-8 text: byte 0xe9 at column 17 ('é' in Latin-1); save the suite file as UTF-8"]
 
@@ -72,7 +72,7 @@ def test_utf8_text_with_non_ascii_characters_and_a_bom_loads(tmp_path):
 
 
 def test_a_valid_study_file_still_loads(tmp_path):
-    from harness.tuning.spec import load_study
+    from reachbench.tuning.study_spec import load_study
 
     path = tmp_path / "study.yaml"
     path.write_text(yaml.safe_dump({**STUDY, "description": "Gain — réglage"}, allow_unicode=True), encoding="utf-8")

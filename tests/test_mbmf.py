@@ -2,14 +2,14 @@ import numpy as np
 import pytest
 import torch
 
-from algorithms.mbmf import MPC, MBMFMPC, Virtual
-from harness.config import resolve_run_config
-from harness.envs import EnvSpec, make_env
-from harness.errors import BudgetExhausted
-from harness.planning import Planner
-from harness.protocol import RealStepRecorder
-from harness.run import execute_run
-from harness.runlog.reader import read_run
+from reachbench.algorithms.mbmf import MPC, MBMFMPC, Virtual
+from reachbench.core.config import resolve_run_config
+from reachbench.envs import EnvSpec, make_env
+from reachbench.core.errors import BudgetExhausted
+from reachbench.components.planning import Planner
+from reachbench.core.protocol import RealStepRecorder
+from reachbench.execution.single_run import execute_run
+from reachbench.runlog.reader import read_run
 
 FAST = {"candidates": 64, "plan_horizon": 3, "model_steps": 50, "model_hidden": [32, 32], "warmup_steps": 60}
 FAST_TD3 = {**FAST, "net_arch": [32, 32], "batch_size": 32, "learning_starts": 32, "updates_per_step": 1}

@@ -2,21 +2,21 @@ import numpy as np
 import pytest
 import torch
 
-from algorithms.mbmf import MBMFConfig, MBMFMPC
-from algorithms.model_free_td3 import ModelFreeTD3, ModelFreeTD3Config
-from algorithms.td3_agent import TD3AgentConfig
-from harness.config import resolve_run_config
-from harness.envs import EnvSpec, make_env
-from harness.errors import BudgetExhausted
-from harness.protocol import RealStepRecorder
-from harness.run import execute_run
-from harness.runlog.reader import read_run
+from reachbench.algorithms.mbmf import MBMFConfig, MBMFMPC
+from reachbench.algorithms.model_free_td3 import ModelFreeTD3, ModelFreeTD3Config
+from reachbench.components.td3_agent import TD3AgentConfig
+from reachbench.core.config import resolve_run_config
+from reachbench.envs import EnvSpec, make_env
+from reachbench.core.errors import BudgetExhausted
+from reachbench.core.protocol import RealStepRecorder
+from reachbench.execution.single_run import execute_run
+from reachbench.runlog.reader import read_run
 
 
 def test_the_model_free_row_has_the_td3_defaults_of_alg2():
     """One TD3 on both sides of a model-based vs model-free comparison."""
     fields = set(TD3AgentConfig.model_fields)
-    # Plus `device` (harness.devices.DeviceConfig), where the networks run, which every
+    # Plus `device` (reachbench.core.devices.DeviceConfig), where the networks run, which every
     # algorithm config with a network has.
     assert fields | {"device"} == set(ModelFreeTD3Config.model_fields)
     assert fields < set(MBMFConfig.model_fields)

@@ -1,9 +1,9 @@
 import numpy as np
 import torch
 
-from harness.envs import ReachTask
-from harness.planning import RandomShooting, make_goal_cost
-from harness.planning.mppi import MPPI
+from reachbench.envs import ReachTask
+from reachbench.components.planning import RandomShooting, make_goal_cost
+from reachbench.components.planning.mppi import MPPI
 
 RESPONSE = 0.032  # FetchReach's grip moves ~3.2 cm per unit action and step
 
@@ -67,10 +67,10 @@ def test_mppi_is_deterministic_given_its_seed():
 
 # ---- Alg. 3 ---------------------------------------------------------------------------
 
-from algorithms.mbmf_mppi import MBMFMPPI  # noqa: E402
-from harness.config import resolve_run_config  # noqa: E402
-from harness.run import execute_run  # noqa: E402
-from harness.runlog.reader import read_run  # noqa: E402
+from reachbench.algorithms.mbmf_mppi import MBMFMPPI  # noqa: E402
+from reachbench.core.config import resolve_run_config  # noqa: E402
+from reachbench.execution.single_run import execute_run  # noqa: E402
+from reachbench.runlog.reader import read_run  # noqa: E402
 
 FAST_MPPI = {"samples": 32, "plan_horizon": 3, "model_steps": 30, "model_hidden": [32, 32], "warmup_steps": 40,
              "net_arch": [32, 32], "batch_size": 32, "learning_starts": 32, "updates_per_step": 1, "virtual_updates": 1}
@@ -88,8 +88,8 @@ def test_alg3_runs_mppi_episodes_with_her_and_a_td3_prior(tmp_path):
 
 
 def test_alg3_planner_uses_the_td3_actor_as_prior():
-    from harness.envs import EnvSpec, make_env
-    from harness.protocol import RealStepRecorder
+    from reachbench.envs import EnvSpec, make_env
+    from reachbench.core.protocol import RealStepRecorder
 
     recorder = RealStepRecorder(make_env(EnvSpec(horizon=20)), 1000, lambda e: None)
     recorder.reset(seed=0)

@@ -12,8 +12,8 @@ import pytest
 from gymnasium_robotics.envs.fetch.reach import MujocoFetchReachEnv
 from gymnasium_robotics.utils import mujoco_utils
 
-from harness.envs import ReachTask
-from harness.envs.mujoco_fetch import TaskFetchReachEnv, UpstreamTaskFetchReachEnv, _shared_model
+from reachbench.envs import ReachTask
+from reachbench.envs.mujoco_fetch import TaskFetchReachEnv, UpstreamTaskFetchReachEnv, _shared_model
 
 HORIZON, STEPS = 50, 300
 
@@ -138,8 +138,8 @@ def test_an_env_that_renders_has_a_model_of_its_own():
 
 _RSS_SCRIPT = """
 import sys
-from harness.envs import ReachTask
-from harness.envs.mujoco_fetch import TaskFetchReachEnv, UpstreamTaskFetchReachEnv
+from reachbench.envs import ReachTask
+from reachbench.envs.mujoco_fetch import TaskFetchReachEnv, UpstreamTaskFetchReachEnv
 
 def rss_mb():
     with open("/proc/self/status") as status:

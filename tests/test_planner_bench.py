@@ -5,15 +5,15 @@ import numpy as np
 import pytest
 import torch
 
-from algorithms.planner_bench import PlannerBench
-from harness.config import resolve_run_config
-from harness.envs import EnvSpec, make_env
-from harness.errors import ReachbenchError
-from harness.planning import RandomShooting
-from harness.planning.mppi import MPPI
-from harness.protocol import RealStepRecorder
-from harness.run import execute_run
-from harness.runlog.reader import read_run
+from reachbench.algorithms.planner_bench import PlannerBench
+from reachbench.core.config import resolve_run_config
+from reachbench.envs import EnvSpec, make_env
+from reachbench.core.errors import ReachbenchError
+from reachbench.components.planning import RandomShooting
+from reachbench.components.planning.mppi import MPPI
+from reachbench.core.protocol import RealStepRecorder
+from reachbench.execution.single_run import execute_run
+from reachbench.runlog.reader import read_run
 
 TINY = {"data_steps": 100, "model_hidden": [16, 16], "model_steps": 40, "model_batch_size": 32, "plan_horizon": 3}
 HORIZON = 20

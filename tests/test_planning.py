@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 import torch
 
-from harness.envs import ReachTask
-from harness.envs.learned import LearnedModelEnv
-from harness.planning import RandomShooting, make_goal_cost
+from reachbench.envs import ReachTask
+from reachbench.components.learned_env import LearnedModelEnv
+from reachbench.components.planning import RandomShooting, make_goal_cost
 
 
 def point_mass(obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
@@ -83,8 +83,8 @@ def test_learned_model_env_steps_with_the_model_and_keeps_the_task():
 
 # ---- the tie-break shared by random shooting and MPPI ------------------------------------
 
-from harness.planning.mppi import MPPI  # noqa: E402
-from harness.planning.ties import lexicographic_argmin, tie_broken_weights  # noqa: E402
+from reachbench.components.planning.mppi import MPPI  # noqa: E402
+from reachbench.components.planning.ties import lexicographic_argmin, tie_broken_weights  # noqa: E402
 
 
 def test_lexicographic_argmin_lets_distance_decide_only_among_the_lowest_costs():

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from harness.runlog.reader import read_run
+from reachbench.runlog.reader import read_run
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -31,7 +31,7 @@ def pip_install(package: Path, target: Path) -> None:
 
 def reachbench(args, site: Path, cwd: Path | None = None):
     env = {**os.environ, "PYTHONPATH": str(site)}
-    return subprocess.run([sys.executable, "-m", "harness.cli", *map(str, args)], capture_output=True, text=True, env=env, cwd=cwd)
+    return subprocess.run([sys.executable, "-m", "reachbench.cli.main", *map(str, args)], capture_output=True, text=True, env=env, cwd=cwd)
 
 
 def test_example_sac_her_plugin_runs_beside_td3_and_renders_its_figure(tmp_path):
@@ -83,14 +83,14 @@ BROKEN = {
     "raises-at-import": ("broken_import", "raise RuntimeError('boom at import')\n", "Thing"),
     "no-config": ("broken_config", textwrap.dedent('''
         import numpy as np
-        from harness.algorithm import Algorithm
+        from reachbench.core.algorithm import Algorithm
         class Thing(Algorithm):
             def train(self, total_steps): pass
             def predict(self, observation): return np.zeros((len(observation["observation"]), 4))
     '''), "Thing"),
     "bad-shape": ("broken_shape", textwrap.dedent('''
         import numpy as np
-        from harness.algorithm import Algorithm, AlgorithmConfig
+        from reachbench.core.algorithm import Algorithm, AlgorithmConfig
         class ThingConfig(AlgorithmConfig):
             pass
         class Thing(Algorithm):
@@ -172,8 +172,8 @@ def test_new_algorithm_refuses_a_registered_name(tmp_path):
 
 
 def test_the_examples_extending_suite_runs_only_the_sac_her_rows_beside_fig8s_logs(tmp_path):
-    from harness.reports.synthetic import evaluation, write_suite_logs
-    from harness.suite import load_suite
+    from reachbench.testing.synthetic_logs import evaluation, write_suite_logs
+    from reachbench.core.suite import load_suite
 
     site = tmp_path / "site"
     pip_install(REPO / "examples/plugin-sac-her", site)

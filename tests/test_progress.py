@@ -5,12 +5,12 @@ import re
 import pytest
 import yaml
 
-from harness.executors import LocalProcessExecutor
-from harness.progress import StepReporter, SuiteProgress, drain
-from harness.runlog.reader import read_run
-from harness.runner import run_suites
-from harness.store import ResultStore
-from harness.suite import load_suite
+from reachbench.execution.executors import LocalProcessExecutor
+from reachbench.execution.progress import StepReporter, SuiteProgress, drain
+from reachbench.runlog.reader import read_run
+from reachbench.execution.suite_runner import run_suites
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
 
 
 def test_total_reports_and_the_remainder_of_runs_that_end_short():

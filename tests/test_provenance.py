@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from harness.provenance import KERNEL_DISPATCH_VARIABLES, cpu, provenance
+from reachbench.core.provenance import KERNEL_DISPATCH_VARIABLES, cpu, provenance
 
 
 def test_provenance_names_the_cpu_and_the_instruction_set_torch_uses() -> None:

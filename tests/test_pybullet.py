@@ -4,10 +4,10 @@ import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from harness.envs import EnvSpec, ReachTask, make_env, upstream_env_id
-from harness.envs.fetch_urdf import fetch_kinematics, link_name, load_fetch_model
-from harness.envs.pybullet_fetch import DENSE_ID, SPARSE_ID, BulletFetchReachEnv
-from harness.envs.task import TABLE_TOP_Z
+from reachbench.envs import EnvSpec, ReachTask, make_env, upstream_env_id
+from reachbench.envs.fetch_urdf import fetch_kinematics, link_name, load_fetch_model
+from reachbench.envs.pybullet_fetch import DENSE_ID, SPARSE_ID, BulletFetchReachEnv
+from reachbench.envs.task import TABLE_TOP_Z
 
 
 @pytest.fixture(scope="module")

@@ -16,10 +16,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from harness.cli import main
-from harness.errors import ReachbenchError
-from harness.ray_executor import RayExecutor
-from harness.runlog.reader import read_run
+from reachbench.cli.main import main
+from reachbench.core.errors import ReachbenchError
+from reachbench.execution.ray_executor import RayExecutor
+from reachbench.runlog.reader import read_run
 
 REPO = Path(__file__).resolve().parent.parent
 RAY = Path(sys.executable).with_name("ray")
@@ -31,7 +31,7 @@ RAY_ENV = {**os.environ, "RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": secrets.tok
 
 
 def reachbench(*args, timeout=600):
-    return subprocess.run([sys.executable, "-m", "harness.cli", *map(str, args)], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "reachbench.cli.main", *map(str, args)], capture_output=True, text=True,
                           timeout=timeout, env=RAY_ENV)
 
 
@@ -88,7 +88,7 @@ def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ra
     finished = {p.name: _digest(p) for p in out.glob("*.mcap")}
     spec.update(seeds=[0, 1, 2], budget={"steps": 6000})
     suite.write_text(yaml.safe_dump(spec))
-    proc = subprocess.Popen([sys.executable, "-m", "harness.cli", "run", str(suite), "--executor", "ray",
+    proc = subprocess.Popen([sys.executable, "-m", "reachbench.cli.main", "run", str(suite), "--executor", "ray",
                              "--address", ray_address, "--results", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=RAY_ENV)
     killed = None
@@ -122,7 +122,7 @@ def test_a_killed_ray_task_resumes_from_the_snapshot_it_shipped_to_the_driver(tm
     suite = tmp_path / "resume.yaml"
     suite.write_text(yaml.safe_dump(spec))
     out, local = tmp_path / "results", tmp_path / "local"
-    proc = subprocess.Popen([sys.executable, "-m", "harness.cli", "run", str(suite), "--executor", "ray", "--address",
+    proc = subprocess.Popen([sys.executable, "-m", "reachbench.cli.main", "run", str(suite), "--executor", "ray", "--address",
                              ray_address, "--results", str(out), "--checkpoint-every", "0.000001"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=RAY_ENV)
     killed = None
@@ -170,7 +170,7 @@ def test_the_ray_executor_refuses_to_hold_runs_back_before_it_connects(monkeypat
         def init(self, **_):
             raise AssertionError("connected to a cluster before refusing")
 
-    monkeypatch.setattr("harness.ray_executor._import_ray", lambda: NoCluster())
+    monkeypatch.setattr("reachbench.execution.ray_executor._import_ray", lambda: NoCluster())
     executor = RayExecutor()
     outcomes = []
     with pytest.raises(ReachbenchError, match="cannot hold runs back"):

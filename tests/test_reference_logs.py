@@ -16,9 +16,9 @@ from pathlib import Path
 
 import pytest
 
-from harness.cli import main
-from harness.digest import file_sha256
-from harness.runlog.writer import MCAP_MAGIC
+from reachbench.cli.main import main
+from reachbench.core.digest import file_sha256
+from reachbench.runlog.writer import MCAP_MAGIC
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "tools" / "reference-logs.sh"
@@ -153,7 +153,7 @@ def test_a_shallow_clone_says_in_one_line_how_to_get_the_history(repo, tmp_path,
 
 @needs_git
 def test_the_shell_script_is_a_thin_wrapper_of_the_subcommand(repo, tmp_path):
-    env = {**os.environ, "REACHBENCH": f"{sys.executable} -m harness.cli", "PYTHONPATH": str(ROOT)}
+    env = {**os.environ, "REACHBENCH": f"{sys.executable} -m reachbench.cli.main", "PYTHONPATH": str(ROOT)}
     run = lambda *args: subprocess.run(["bash", str(TOOL), *args], cwd=repo, capture_output=True, text=True, env=env)  # noqa: E731
     assert run("new", str(tmp_path / "logs")).returncode == 0
     (tmp_path / "logs" / "aaaa.mcap").write_bytes(b"a")

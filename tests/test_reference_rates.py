@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 
 from harness import machine_speed
-from harness.config import resolve_run_config
-from harness.estimate import CostModel, estimate, family_key
-from harness.machine_speed import CALIBRATION_VERSION, Calibration
-from harness.reference_rates import (
+from reachbench.core.config import resolve_run_config
+from reachbench.execution.estimate import CostModel, estimate, family_key
+from reachbench.execution.machine_speed import CALIBRATION_VERSION, Calibration
+from reachbench.execution.reference_rates import (
     CalibratedReference,
     ReferenceRates,
     evaluation_env_steps,
@@ -22,8 +22,8 @@ from harness.reference_rates import (
     scaled_rate,
     shipped,
 )
-from harness.reports.synthetic import write_log
-from harness.suite import load_suite
+from reachbench.testing.synthetic_logs import write_log
+from reachbench.core.suite import load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 REFERENCE = Calibration(td3_update_seconds=0.01, mujoco_step_seconds=0.001)
@@ -126,7 +126,7 @@ def test_the_shipped_rates_price_the_paper_suites_families():
     suite = load_suite(REPO / "suites/paper/fig8.yaml", "paper")
     for label in ("mppi", "mbmf-mpc", "td3-her"):
         run = next(r for r in suite.runs if r.label == label)
-        assert family_key(run.config) in rates.seconds_per_step, f"fig8's {label} family: regenerate harness/data/reference_rates.json"
+        assert family_key(run.config) in rates.seconds_per_step, f"fig8's {label} family: regenerate reachbench/data/reference_rates.json"
     for algorithm in ("ddpg", "td3", "mf-td3", "mbmf-mpc", "mbmf-mppi", "oracle", "random", "planner-bench"):
         assert rates.seconds_per_step[algorithm] > 0
     # At the reference's own speed, a family's estimate is its median rate times its steps.

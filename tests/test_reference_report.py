@@ -8,7 +8,7 @@ from urllib.parse import unquote
 
 import pytest
 
-from harness.reports.replication import README_END, README_START
+from reachbench.reports.replication import README_END, README_START
 
 ROOT = Path(__file__).resolve().parent.parent
 REPORT = ROOT / "reports" / "paper"

@@ -10,7 +10,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-from harness.suite import load_suite
+from reachbench.core.suite import load_suite
 
 ROOT = Path(__file__).resolve().parent.parent
 MANIFEST = ROOT / "reports" / "paper" / "data" / "logs.csv"

@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 from PIL import Image, ImageSequence
 
-from harness.config import resolve_run_config
-from harness.errors import ReachbenchError
-from harness.render import RenderFailure, render_run, render_runs
-from harness.render.frames import animation_steps, filmstrip_steps
-from harness.run import execute_run
-from harness.runlog.writer import RunLogWriter
+from reachbench.core.config import resolve_run_config
+from reachbench.core.errors import ReachbenchError
+from reachbench.render import RenderFailure, render_run, render_runs
+from reachbench.render.frames import animation_steps, filmstrip_steps
+from reachbench.execution.single_run import execute_run
+from reachbench.runlog.writer import RunLogWriter
 
 WIDTH, HEIGHT, HORIZON, STRIDE, GOALS, COLUMNS = 80, 60, 10, 2, 2, 3
 

@@ -8,15 +8,15 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from harness.reports import render
-from harness.reports import report as report_module
-from harness.reports.claims import ALPHA
-from harness.reports.inference import holm
-from harness.reports.report import build_sections
-from harness.reports.sections import all_claims
-from harness.reports.synthetic import episode, evaluation, write_log
-from harness.store import ResultStore
-from harness.suite import Suite, load_suite
+from reachbench.reports import render
+from reachbench.reports import report as report_module
+from reachbench.reports.claims import ALPHA
+from reachbench.reports.inference import holm
+from reachbench.reports.report import build_sections
+from reachbench.reports.sections import all_claims
+from reachbench.testing.synthetic_logs import episode, evaluation, write_log
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import Suite, load_suite
 
 PAPER = Path(__file__).resolve().parent.parent / "suites" / "paper"
 

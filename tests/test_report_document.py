@@ -2,11 +2,11 @@
 
 import base64
 
-from harness.reports.document import (
+from reachbench.reports.document import (
     BulletList, ByPage, Gallery, Heading, Image, Item, Link, Paragraph, Picture, Strong, Table, Verdict, text,
 )
-from harness.reports.page_html import html_page
-from harness.reports.page_markdown import markdown, markdown_page
+from reachbench.reports.page_html import html_page
+from reachbench.reports.page_markdown import markdown, markdown_page
 
 
 def test_both_pages_write_one_tree_each_in_its_own_way(tmp_path):

@@ -6,18 +6,18 @@ import pandas as pd
 import pytest
 import yaml
 
-from harness.errors import ReachbenchError
-from harness.reports.curves import aggregate, run_curve
-from harness.reports.data import SuiteData
-from harness.reports.metrics import RunData
-from harness.reports import render
-from harness.reports.render import RAGGED_NOTE
-from harness.reports.report import build_report, build_sections
-from harness.reports.spec import load_declarations
-from harness.reports.synthetic import episode, evaluation, write_suite_logs
-from harness.reports.tables import figure_table
-from harness.store import ResultStore
-from harness.suite import load_suite
+from reachbench.core.errors import ReachbenchError
+from reachbench.reports.curves import aggregate, run_curve
+from reachbench.reports.data import SuiteData
+from reachbench.reports.metrics import RunData
+from reachbench.reports import render
+from reachbench.reports.plots import RAGGED_NOTE
+from reachbench.reports.report import build_report, build_sections
+from reachbench.reports.report_spec import load_declarations
+from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
+from reachbench.reports.tables import figure_table
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
 
 
 def test_the_band_ends_where_fewer_than_all_seeds_remain():
@@ -48,7 +48,7 @@ def test_curves_without_the_quantity_are_left_out_not_drawn_as_zero():
 
 
 def load_declarations_figure(overrides):
-    from harness.reports.spec import FigureSpec
+    from reachbench.reports.report_spec import FigureSpec
 
     base = {"id": "f", "title": "t", "x": "episodes", "panels": [{"curves": [{"label": "a", "select": {"label": "a"}}]}]}
     return FigureSpec.model_validate({**base, **overrides})

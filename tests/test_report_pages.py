@@ -23,12 +23,12 @@ import pytest
 import yaml
 from PIL import Image
 
-from harness.cli import main
-from harness.reports import report as report_module
-from harness.reports.pictures import CurvePicture, chosen_runs
-from harness.reports.synthetic import episode, evaluation, write_log
-from harness.render import Rendering
-from harness.suite import SuiteRun, load_suite
+from reachbench.cli.main import main
+from reachbench.reports import report as report_module
+from reachbench.reports.pictures import CurvePicture, chosen_runs
+from reachbench.testing.synthetic_logs import episode, evaluation, write_log
+from reachbench.render import Rendering
+from reachbench.core.suite import SuiteRun, load_suite
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 UPDATE = os.environ.get("REACHBENCH_UPDATE_GOLDEN") == "1"

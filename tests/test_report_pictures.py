@@ -10,12 +10,12 @@ import re
 import yaml
 from PIL import Image
 
-from harness.cli import main
-from harness.reports.pictures import animation_stride
-from harness.reports.synthetic import evaluation, write_log
-from harness.run import execute_run
-from harness.store import ResultStore
-from harness.suite import load_suite
+from reachbench.cli.main import main
+from reachbench.reports.pictures import animation_stride
+from reachbench.testing.synthetic_logs import evaluation, write_log
+from reachbench.execution.single_run import execute_run
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
 
 HORIZON, GOALS = 10, 2
 

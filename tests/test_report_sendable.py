@@ -11,14 +11,14 @@ from pathlib import Path
 import pytest
 import yaml
 
-from harness.reports.data import SuiteData
-from harness.reports.export import CURVE_COLUMNS, write_figure_csvs
-from harness.reports.report import build_report
-from harness.reports.runs import curve_runs, mixed_provenance_note, non_default_params
-from harness.reports.spec import load_declarations
-from harness.reports.synthetic import episode, evaluation, write_log
-from harness.store import ResultStore
-from harness.suite import load_suite
+from reachbench.reports.data import SuiteData
+from reachbench.reports.export import CURVE_COLUMNS, write_figure_csvs
+from reachbench.reports.report import build_report
+from reachbench.reports.runs import curve_runs, mixed_provenance_note, non_default_params
+from reachbench.reports.report_spec import load_declarations
+from reachbench.testing.synthetic_logs import episode, evaluation, write_log
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
 
 SEEDS = (0, 1, 2)
 SUCCESS = {"tuned": 0.5, "default": 0.2, "floor": 0.0}  # final success of seed 0; each seed adds 0.1

@@ -7,16 +7,16 @@ import numpy as np
 import pytest
 import yaml
 
-from harness.cli import main
-from harness.errors import ReachbenchError
-from harness.executors import LocalProcessExecutor
-from harness.reports.data import SuiteData
-from harness.reports.spec import load_declarations
-from harness.reports.tables import summarize_figure
-from harness.runlog.reader import read_run
-from harness.runner import run_suite
-from harness.store import ResultStore
-from harness.suite import load_suite
+from reachbench.cli.main import main
+from reachbench.core.errors import ReachbenchError
+from reachbench.execution.executors import LocalProcessExecutor
+from reachbench.reports.data import SuiteData
+from reachbench.reports.report_spec import load_declarations
+from reachbench.reports.tables import summarize_figure
+from reachbench.runlog.reader import read_run
+from reachbench.execution.suite_runner import run_suite
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
 
 FIGURES = [
     {

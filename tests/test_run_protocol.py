@@ -1,14 +1,14 @@
 import numpy as np
 import pytest
 
-from harness.algorithm import Algorithm, AlgorithmConfig
-from harness.config import resolve_run_config
-from harness.envs import EnvSpec
-from harness.errors import ReachbenchError
-from harness.protocol import Evaluator, RealStepRecorder, evaluation_seeds
-from harness.envs import make_env
-from harness.run import execute_run
-from harness.runlog.reader import read_run
+from reachbench.core.algorithm import Algorithm, AlgorithmConfig
+from reachbench.core.config import resolve_run_config
+from reachbench.envs import EnvSpec
+from reachbench.core.errors import ReachbenchError
+from reachbench.core.protocol import Evaluator, RealStepRecorder, evaluation_seeds
+from reachbench.envs import make_env
+from reachbench.execution.single_run import execute_run
+from reachbench.runlog.reader import read_run
 
 
 def _run(results_dir, algorithm, steps, params=None, env=None, seed=0, every=100, episodes=10):
@@ -74,7 +74,7 @@ def test_recorder_enforces_the_budget_and_action_shape():
     recorder.reset(seed=0)
     with pytest.raises(ReachbenchError, match="shape"):
         recorder.step(np.zeros(3))
-    from harness.errors import BudgetExhausted
+    from reachbench.core.errors import BudgetExhausted
 
     with pytest.raises(BudgetExhausted):
         for _ in range(8):
@@ -97,8 +97,8 @@ class _WrongShape(Algorithm):
 
 
 def test_wrong_action_shape_from_predict_is_reported(monkeypatch, results_dir):
-    import harness.run as run_module
-    import harness.config as config_module
+    import reachbench.execution.single_run as run_module
+    import reachbench.core.config as config_module
 
     monkeypatch.setattr(run_module, "load_algorithm", lambda name: _WrongShape)
     monkeypatch.setattr(config_module, "load_algorithm", lambda name: _WrongShape)

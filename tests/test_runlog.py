@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from harness.config import resolve_run_config
-from harness.protocol import EpisodeRecord
-from harness.run import execute_run
-from harness.runlog.reader import load_results, read_evaluation_episodes, read_run
-from harness.contract import EvalResult
-from harness.runlog.writer import ProgressFile, RunLogWriter, process_alive, remove_stale_partials
-from harness.store import ResultStore
+from reachbench.core.config import resolve_run_config
+from reachbench.core.protocol import EpisodeRecord
+from reachbench.execution.single_run import execute_run
+from reachbench.runlog.reader import load_results, read_evaluation_episodes, read_run
+from reachbench.core.contract import EvalResult
+from reachbench.runlog.writer import ProgressFile, RunLogWriter, process_alive, remove_stale_partials
+from reachbench.store.results_dir import ResultStore
 
 
 def _config(seed=0):
@@ -32,7 +32,7 @@ def test_stock_mcap_reader_opens_the_log_without_project_code(results_dir):
         f"""
         import importlib.util, json, sys
         sys.path.append({sysconfig.get_paths()["purelib"]!r})
-        assert importlib.util.find_spec("harness") is None, "project code is importable"
+        assert importlib.util.find_spec("reachbench") is None, "project code is importable"
         from mcap.reader import make_reader
         with open({str(path)!r}, "rb") as f:
             reader = make_reader(f)

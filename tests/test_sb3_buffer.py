@@ -2,10 +2,10 @@
 
 import torch
 
-from algorithms.sb3_offpolicy import TD3
-from harness.envs import EnvSpec, make_env
-from harness.protocol import RealStepRecorder
-from harness.run import seed_everything
+from reachbench.algorithms.sb3_offpolicy import TD3
+from reachbench.envs import EnvSpec, make_env
+from reachbench.core.protocol import RealStepRecorder
+from reachbench.execution.single_run import seed_everything
 
 
 class _Log:

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 from pydantic import Field
 
-import harness.run as run_module
-from algorithms.sb3_offpolicy import DDPG, TD3, OffPolicyConfig
-from harness.algorithm import AlgorithmConfig
-from harness.config import resolve_run_config
-from harness.envs import make_env
-from harness.errors import ReachbenchError
-from harness.protocol import Evaluator, RealStepRecorder
-from harness.run import execute_run
-from harness.runlog.reader import read_run
+import reachbench.execution.single_run as run_module
+from reachbench.algorithms.sb3_offpolicy import DDPG, TD3, OffPolicyConfig
+from reachbench.core.algorithm import AlgorithmConfig
+from reachbench.core.config import resolve_run_config
+from reachbench.envs import make_env
+from reachbench.core.errors import ReachbenchError
+from reachbench.core.protocol import Evaluator, RealStepRecorder
+from reachbench.execution.single_run import execute_run
+from reachbench.runlog.reader import read_run
 
 REPO = Path(__file__).resolve().parents[1]
 BEFORE = json.loads((REPO / "tests/data/default_params_before_device.json").read_text())

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from harness.reports.stats import (
+from reachbench.reports.stats import (
     bootstrap_mean_ci,
     difference_ci,
     interquartile_mean,

@@ -7,14 +7,14 @@ from pathlib import Path
 import pytest
 import yaml
 
-from harness.cli import main
-from harness.errors import ReachbenchError
-from harness.reports.report import build_report, build_sections
-from harness.reports.sections import all_claims
-from harness.reports.spec import load_declarations
-from harness.reports.synthetic import episode, evaluation, write_suite_logs
-from harness.store import ResultStore
-from harness.suite import load_suite
+from reachbench.cli.main import main
+from reachbench.core.errors import ReachbenchError
+from reachbench.reports.report import build_report, build_sections
+from reachbench.reports.sections import all_claims
+from reachbench.reports.report_spec import load_declarations
+from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 

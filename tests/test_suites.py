@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from harness.cli import main
-from harness.errors import ReachbenchError
-from harness.runlog.reader import read_run
-from harness.suite import load_suite
+from reachbench.cli.main import main
+from reachbench.core.errors import ReachbenchError
+from reachbench.runlog.reader import read_run
+from reachbench.core.suite import load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -83,7 +83,7 @@ def test_an_exclude_may_address_runs_a_profile_leaves_out(tmp_path):
 
 
 def test_a_profile_exclude_drops_rows_for_that_profile_only(tmp_path):
-    from harness.reports.spec import load_declarations
+    from reachbench.reports.report_spec import load_declarations
 
     figure = {"id": "f", "title": "t", "x": "steps", "y": "eval_success",
               "panels": [{"curves": [{"label": "r", "select": {"label": "random"}}]}]}
@@ -211,7 +211,7 @@ def test_sigkill_mid_run_keeps_finished_logs_and_resume_completes(tmp_path):
         budget={"steps": 3000}, evaluation={"every": 1000, "episodes": 2},
     )
     out = tmp_path / "r"
-    command = [sys.executable, "-m", "harness.cli", "run", str(path), "--results", str(out), "--jobs", "1"]
+    command = [sys.executable, "-m", "reachbench.cli.main", "run", str(path), "--results", str(out), "--jobs", "1"]
     proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 120
     try:
@@ -239,7 +239,7 @@ def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
         budget={"steps": 20000}, evaluation={"every": 5000, "episodes": 2},
     )
     out = tmp_path / "r"
-    command = [sys.executable, "-m", "harness.cli", "run", str(path), "--results", str(out), "--jobs", "2"]
+    command = [sys.executable, "-m", "reachbench.cli.main", "run", str(path), "--results", str(out), "--jobs", "2"]
     # Ctrl-C in a terminal sends SIGINT to the whole foreground process group.
     proc = subprocess.Popen(
         command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
@@ -254,7 +254,7 @@ def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
     assert proc.returncode == 130
     assert "interrupted" in err and "Traceback" not in err
     assert list(out.glob("*.mcap*")) == []
-    status = subprocess.run([sys.executable, "-m", "harness.cli", "status", str(path), "--results", str(out)],
+    status = subprocess.run([sys.executable, "-m", "reachbench.cli.main", "status", str(path), "--results", str(out)],
                             capture_output=True, text=True)
     assert "0 done, 2 missing, 0 failed" in status.stdout
 

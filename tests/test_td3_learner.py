@@ -8,9 +8,9 @@ import pytest
 import torch
 from torch import nn
 
-from algorithms.td3_learner import TD3Learner, TD3LearnerConfig
-from harness.models.batched import BatchedMLP
-from harness.models.dynamics import mlp
+from reachbench.components.td3_learner import TD3Learner, TD3LearnerConfig
+from reachbench.components.models.batched import BatchedMLP
+from reachbench.components.models.dynamics import mlp
 
 
 def _batch(rng: np.random.Generator, n: int = 64) -> dict[str, np.ndarray]:

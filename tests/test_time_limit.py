@@ -1,12 +1,12 @@
 import pytest
 import yaml
 
-from harness.cli import TIME_LIMIT_EXIT, main
-from harness.errors import ReachbenchError
-from harness.estimate import CostModel, write_probe
-from harness.store import ResultStore
-from harness.suite import load_suite
-from harness.time_limit import TimeLimit, parse_duration
+from reachbench.cli.main import TIME_LIMIT_EXIT, main
+from reachbench.core.errors import ReachbenchError
+from reachbench.execution.estimate import CostModel, write_probe
+from reachbench.store.results_dir import ResultStore
+from reachbench.core.suite import load_suite
+from reachbench.execution.time_limit import TimeLimit, parse_duration
 
 
 @pytest.mark.parametrize(("text", "seconds"), [("5400", 5400), ("2h30m", 9000), ("90m", 5400), ("1.5h", 5400), ("45s", 45), ("1h2m3s", 3723)])

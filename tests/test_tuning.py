@@ -14,15 +14,15 @@ import pytest
 import yaml
 from optuna.trial import TrialState
 
-from harness.errors import ReachbenchError
+from reachbench.core.errors import ReachbenchError
 import sqlalchemy.exc
 
-from harness.tuning import optimize
-from harness.tuning.optimize import default_storage, open_storage, open_study, tune
-from harness.reports.spec import load_declarations
-from harness.suite import load_suite
-from harness.tuning.report import write_tune_report
-from harness.tuning.spec import load_study
+from reachbench.tuning import optimize
+from reachbench.tuning.optimize import default_storage, open_storage, open_study, tune
+from reachbench.reports.report_spec import load_declarations
+from reachbench.core.suite import load_suite
+from reachbench.tuning.report import write_tune_report
+from reachbench.tuning.study_spec import load_study
 
 STUDY = {
     "name": "oracle-gain",
@@ -257,7 +257,7 @@ def test_a_storage_that_cannot_be_reached_fails_at_once_naming_the_url(monkeypat
 def test_two_tune_processes_share_one_postgres_study_without_duplicates(tmp_path, postgres_url):
     path = write_study(tmp_path, enqueue=[], pruner={"type": "none"})
     results = tmp_path / "results"
-    command = [sys.executable, "-m", "harness.cli", "tune", str(path), "--trials", "6", "--storage", postgres_url, "--results", str(results)]
+    command = [sys.executable, "-m", "reachbench.cli.main", "tune", str(path), "--trials", "6", "--storage", postgres_url, "--results", str(results)]
     workers = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
     outputs = [w.communicate(timeout=300) for w in workers]
     assert all(w.returncode == 0 for w in workers), outputs

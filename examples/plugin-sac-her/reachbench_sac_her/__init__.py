@@ -11,7 +11,7 @@ from typing import Any
 from pydantic import Field
 from stable_baselines3 import SAC
 
-from algorithms.sb3_offpolicy import OffPolicyConfig, SB3OffPolicyAlgorithm
+from reachbench.api import OffPolicyConfig, SB3OffPolicyAlgorithm
 
 
 class SACHERConfig(OffPolicyConfig):

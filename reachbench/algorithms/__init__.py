@@ -1,0 +1,1 @@
+"""Built-in algorithms. Each registers through the `reachbench.algorithms` entry points."""

@@ -1,0 +1,1 @@
+"""The `reachbench` command: the top layer, one module per group of subcommands."""
