@@ -157,7 +157,7 @@ def test_the_snapshot_of_another_run_is_refused_naming_the_run_ids(tmp_path, cap
 
 
 def test_a_write_killed_before_its_rename_leaves_the_previous_snapshot_whole(tmp_path, monkeypatch):
-    from harness import snapshot
+    from reachbench.store import snapshot
 
     path = tmp_path / "run.snapshot"
     snapshot.write_snapshot(path, {"run_id": "a"}, {"value": 1})
@@ -221,7 +221,7 @@ def test_checkpoint_every_takes_seconds_or_durations_and_zero_turns_it_off():
 
 
 def test_a_snapshot_is_due_at_the_first_evaluation_mark_after_the_period(tmp_path, monkeypatch):
-    from harness import checkpoint
+    from reachbench.execution import checkpoint
 
     now = [0.0]
     monkeypatch.setattr(checkpoint.time, "monotonic", lambda: now[0])

@@ -18,7 +18,7 @@ import pytest
 
 from reachbench.cli.main import main
 from reachbench.core.digest import file_sha256
-from reachbench.runlog.writer import MCAP_MAGIC
+from reachbench.runlog.files import MCAP_MAGIC
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "tools" / "reference-logs.sh"

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from harness import machine_speed
+from reachbench.execution import machine_speed
 from reachbench.core.config import resolve_run_config
 from reachbench.execution.estimate import CostModel, estimate, family_key
 from reachbench.execution.machine_speed import CALIBRATION_VERSION, Calibration

@@ -8,7 +8,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from reachbench.reports import render
+from reachbench.reports import plots
 from reachbench.reports import report as report_module
 from reachbench.reports.claims import ALPHA
 from reachbench.reports.inference import holm
@@ -80,7 +80,7 @@ def _skip_image_files(monkeypatch):
         plt.close(fig)
         return [out_dir / f"{name}.{suffix}" for suffix in formats]
 
-    monkeypatch.setattr(render, "_save", save)
+    monkeypatch.setattr(plots, "_save", save)
 
 
 def test_fig6_verdicts_are_the_same_alone_and_in_the_full_report(tmp_path, monkeypatch):

@@ -10,7 +10,7 @@ from reachbench.core.errors import ReachbenchError
 from reachbench.reports.curves import aggregate, run_curve
 from reachbench.reports.data import SuiteData
 from reachbench.reports.metrics import RunData
-from reachbench.reports import render
+from reachbench.reports import plots
 from reachbench.reports.plots import RAGGED_NOTE
 from reachbench.reports.report import build_report, build_sections
 from reachbench.reports.report_spec import load_declarations
@@ -176,7 +176,7 @@ def test_a_panel_without_runs_says_so_instead_of_drawing_an_empty_axis(tmp_path,
         saved[name] = {axis.get_title(): ([t.get_text() for t in axis.texts], len(axis.get_xticks())) for axis in fig.axes}
         return []
 
-    monkeypatch.setattr(render, "_save", keep_texts)
+    monkeypatch.setattr(plots, "_save", keep_texts)
     build_sections([suite], store, tmp_path / "report")
     for name in ("ret", "ret-profile"):
         (dense_texts, dense_ticks), (sparse_texts, sparse_ticks) = saved[name]["dense"], saved[name]["sparse"]
@@ -189,12 +189,12 @@ def test_a_long_legend_sits_below_the_x_label_and_inside_the_saved_image(tmp_pat
     the saved image must hold the legend and the title whole."""
     from PIL import Image
 
-    fig, axis = render.plt.subplots(figsize=(5.2, 4.0))
+    fig, axis = plots.plt.subplots(figsize=(5.2, 4.0))
     fig.suptitle("a title that the crop must keep")
     for k in range(7):
         axis.plot([0, 1], [k, k + 1], label=f"a long curve label, variant {k} (missing 1/5 runs)")
     axis.set_xlabel("real env steps")
-    render._legend(axis)
+    plots._legend(axis)
     fig.tight_layout()
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
@@ -203,7 +203,7 @@ def test_a_long_legend_sits_below_the_x_label_and_inside_the_saved_image(tmp_pat
     assert legend.y1 < label.y0  # display coordinates grow upwards
     assert axis.get_window_extent(renderer).height > 0.6 * fig.bbox.height  # the axes keep their height
     legend_height_inches = legend.height / fig.dpi
-    (png, _pdf) = render._save(fig, tmp_path, "legend")
+    (png, _pdf) = plots._save(fig, tmp_path, "legend")
     width, height = Image.open(png).size
     # The image grew by the legend's height below the 4-inch figure (at 120 dpi), title kept.
     assert height >= (4.0 + 0.8 * legend_height_inches) * 120

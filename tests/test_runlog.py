@@ -18,7 +18,8 @@ from reachbench.core.protocol import EpisodeRecord
 from reachbench.execution.single_run import execute_run
 from reachbench.runlog.reader import load_results, read_evaluation_episodes, read_run
 from reachbench.core.contract import EvalResult
-from reachbench.runlog.writer import ProgressFile, RunLogWriter, process_alive, remove_stale_partials
+from reachbench.runlog.files import ProgressFile, process_alive, remove_stale_partials
+from reachbench.runlog.writer import RunLogWriter
 from reachbench.store.results_dir import ResultStore
 
 

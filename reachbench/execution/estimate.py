@@ -31,7 +31,7 @@ from mcap.reader import make_reader
 
 from reachbench.core.config import Budget, RunConfig
 from reachbench.runlog.schema import RUN_METADATA, SUMMARY_METADATA
-from reachbench.runlog.writer import FINISHED_SUFFIX
+from reachbench.runlog.files import FINISHED_SUFFIX
 
 
 def cost_keys(config: dict) -> tuple[str, str, str]:

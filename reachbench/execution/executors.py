@@ -28,7 +28,7 @@ from typing import Any, Callable, Iterable, Protocol
 
 from reachbench.execution.checkpoint import DEFAULT_CHECKPOINT_EVERY, SnapshotHook
 from reachbench.execution.progress import StepReporter, drain
-from reachbench.runlog.writer import remove_stale_partials
+from reachbench.runlog.files import remove_stale_partials
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from typing import Any, Callable, Iterable
 
 from reachbench.core.errors import ReachbenchError
 from reachbench.execution.executors import AdmitHook, RunOutcome, RunTask, StepsHook, execute_task
-from reachbench.runlog.writer import log_path, partial_path_for, publish, write_durably
+from reachbench.runlog.files import log_path, partial_path_for, publish, write_durably
 from reachbench.store.snapshot import remove_snapshot, snapshot_path, write_snapshot_bytes
 
 INSTALL_HINT = "pip install 'reachbench[ray]' (or `.venv/bin/pip install ray`)"

@@ -177,7 +177,7 @@ def rates_from_results(root: Path, manifest: Path | None = None) -> MeasuredRate
     """Median seconds per real step by cost key over the finished logs in `root` (only the
     manifest's finished runs, at its wall seconds, when one is given)."""
     from reachbench.execution.estimate import log_cost
-    from reachbench.runlog.writer import FINISHED_SUFFIX
+    from reachbench.runlog.files import FINISHED_SUFFIX
 
     wanted = _manifest_runs(manifest) if manifest is not None else None
     by_key: dict[str, list[float]] = {}

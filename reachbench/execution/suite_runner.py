@@ -13,7 +13,7 @@ from reachbench.execution.checkpoint import DEFAULT_CHECKPOINT_EVERY
 from reachbench.execution.estimate import CostModel
 from reachbench.execution.executors import Executor, RunOutcome, RunTask
 from reachbench.execution.progress import SuiteProgress, clock_text
-from reachbench.runlog.writer import FINISHED_SUFFIX
+from reachbench.runlog.files import FINISHED_SUFFIX
 from reachbench.store.results_dir import ResultStore, RunStatus
 from reachbench.core.suite import Suite, SuiteRun
 from reachbench.execution.time_limit import TimeLimit

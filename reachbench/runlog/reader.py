@@ -15,7 +15,7 @@ from zstandard import ZstdError
 
 from reachbench.core.errors import ReachbenchError
 from reachbench.runlog.schema import EVALUATION_EPISODES, RUN_METADATA, SUMMARY_METADATA
-from reachbench.runlog.writer import FINISHED_SUFFIX
+from reachbench.runlog.files import FINISHED_SUFFIX
 
 
 @dataclass

@@ -32,7 +32,7 @@ from typing import Iterator
 
 from reachbench.core.errors import ReachbenchError
 from reachbench.core.digest import file_sha256
-from reachbench.runlog.writer import is_complete_log
+from reachbench.runlog.files import is_complete_log
 from reachbench.core.validation import check_directory_path
 
 BRANCH = "reference-logs"

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from reachbench.store.snapshot import SnapshotRefused, read_header, snapshot_path
-from reachbench.runlog.writer import (
+from reachbench.runlog.files import (
     CORRUPT_SUFFIX,
     PARTIAL_SUFFIX,
     is_complete_log,

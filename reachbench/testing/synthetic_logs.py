@@ -16,7 +16,7 @@ from mcap.writer import CompressionType, Writer
 
 from reachbench.core.config import RunConfig
 from reachbench.runlog.schema import EPISODE_SCHEMA, EVALUATION_SCHEMA, RUN_METADATA, SUMMARY_METADATA
-from reachbench.runlog.writer import log_path
+from reachbench.runlog.files import log_path
 from reachbench.core.suite import Suite, SuiteRun
 
 # Where FetchReach's gripper starts (metres): synthetic trajectories begin here.

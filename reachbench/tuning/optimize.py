@@ -30,7 +30,7 @@ from reachbench.core.protocol import EvalResult
 from reachbench.reports.metrics import RunData, compute_metric, higher_is_better
 from reachbench.execution.single_run import execute_run
 from reachbench.runlog.reader import RunLog, read_run
-from reachbench.runlog.writer import process_alive
+from reachbench.runlog.files import process_alive
 from reachbench.store.results_dir import ResultStore
 from reachbench.tuning.study_spec import ParamSpace, Study, decode_choice, encode_choice, load_study
 

@@ -52,7 +52,7 @@ def suite_snippet(study: Study, params: dict) -> str:
         "evaluation": base.evaluation.model_dump(),
     }
     if config.model_validate(tuned_params) != config.model_validate(dict(base.params)):
-        reachbench.algorithms.append({"name": base.algorithm, "label": base_label, "params": dict(base.params)})
+        algorithms.append({"name": base.algorithm, "label": base_label, "params": dict(base.params)})
         figure_id = f"{study.name}-best"
         suite["figures"] = [{
             "id": figure_id,
