@@ -22,3 +22,18 @@ def test_the_add_a_claim_how_to_holds_and_fails_as_it_says(tmp_path, monkeypatch
     namespace["test_h2_holds_when_td3_is_faster_and_fails_when_it_is_slower"](tmp_path)
     # And the other way round: the claim is not a test that cannot fail.
     assert namespace["verdict"](tmp_path / "equal", 6000) == "inconclusive"
+
+
+def test_the_add_an_algorithm_how_to_suite_loads_with_its_figure(tmp_path):
+    import textwrap
+
+    from reachbench.core.suite import load_suite
+    from reachbench.reports.report_spec import load_declarations
+
+    page = DOCS / "plugins.md"
+    (suite,) = [textwrap.dedent(b) for b in _blocks(page, "yaml") if textwrap.dedent(b).startswith("name: my-suite")]
+    # The page's plugin is not installed here: a built-in stands in for it under its label.
+    (tmp_path / "my-suite.yaml").write_text(suite.replace("name: my-algo", "name: oracle"), encoding="utf-8")
+    loaded = load_suite(tmp_path / "my-suite.yaml")
+    assert len(loaded.runs) == 4 and {run.title for run in loaded.runs} == {"mine", "random"}
+    assert [figure.id for figure in load_declarations(loaded).figures] == ["mine"]
