@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: setup test docs bench replicate reference-report clean lock
+.PHONY: setup test test-fast lint docs bench replicate reference-report clean lock
 
 # `make replicate PROFILE=quick` for a first look in minutes; `paper` is the full replication.
 # RESULTS: where the run logs go (keep a long replication's outside the work tree);
@@ -36,6 +36,11 @@ $(STAMP): requirements.lock pyproject.toml
 
 test: setup
 	$(BIN)/python -m pytest -q tests
+
+# ruff's lint and format check (pyproject.toml's [tool.ruff]); `ruff format .` fixes the format.
+lint: setup
+	$(BIN)/ruff check --quiet .
+	$(BIN)/ruff format --check --quiet .
 
 # The manual (mkdocs.yml, docs/) into site/; --strict: a broken link or anchor fails.
 docs: setup

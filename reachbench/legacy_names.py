@@ -67,7 +67,7 @@ MOVES: dict[str, str] = {
     "harness.cli_reference": "reachbench.cli.reference_page",
     "harness.file_schemas": "reachbench.cli.file_schemas",
     "harness.scaffold": "reachbench.cli.scaffold",
-    }
+}
 
 
 def new_name(old: str) -> str:
@@ -107,8 +107,7 @@ class _MovedFinder(importlib.abc.MetaPathFinder):
 def alias_old_package(root: str) -> None:
     """Make `root.x.y` import as the module it moved to, and warn once that it moved."""
     warnings.warn(
-        f"the package '{root}' is now part of 'reachbench' ({root} -> {new_name(root)}); "
-        f"the old name stays for one release",
+        f"the package '{root}' is now part of 'reachbench' ({root} -> {new_name(root)}); the old name stays for one release",
         FutureWarning,
         stacklevel=3,
     )

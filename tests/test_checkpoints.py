@@ -30,6 +30,7 @@ def _kill_at(step: int):
     def hook(real_steps: int) -> None:
         if real_steps >= step:
             raise Killed(f"killed at real step {real_steps}")
+
     return hook
 
 
@@ -57,28 +58,76 @@ def assert_same_log(resumed: Path, uninterrupted: Path) -> None:
     pd.testing.assert_frame_equal(a.evaluations, b.evaluations)
     pd.testing.assert_frame_equal(a.losses, b.losses)
     pd.testing.assert_frame_equal(a.model, b.model)
-    assert {k: v for k, v in a.summary.items() if k not in WALL_KEYS} == {k: v for k, v in b.summary.items() if k not in WALL_KEYS}
+    assert {k: v for k, v in a.summary.items() if k not in WALL_KEYS} == {
+        k: v for k, v in b.summary.items() if k not in WALL_KEYS
+    }
     assert a.config == b.config and a.meta["run_id"] == b.meta["run_id"]
 
 
 CASES = {
     "mf-td3": ("mf-td3", {**FAST_TD3, "her": True}, {"horizon": 20}, 200, 40, (70, 150)),
-    "mbmf-mpc": ("mbmf-mpc", {**FAST_MODEL, **FAST_TD3, "virtual_updates": 1, "gate_threshold": 10.0, "her": True},
-                 {"horizon": 20, "reward": "dense"}, 200, 40, (90, 150)),
-    "virtual": ("virtual", {**FAST_MODEL, **FAST_TD3, "virtual_episodes": 1, "gate_threshold": 10.0},
-                {"horizon": 20}, 200, 40, (90, 150)),
-    "mbmf-mppi": ("mbmf-mppi", {**FAST_MODEL, **FAST_TD3, "samples": 16, "virtual_updates": 1, "gate_threshold": 10.0},
-                  {"horizon": 20, "reward": "dense"}, 160, 40, (70, 130)),
+    "mbmf-mpc": (
+        "mbmf-mpc",
+        {**FAST_MODEL, **FAST_TD3, "virtual_updates": 1, "gate_threshold": 10.0, "her": True},
+        {"horizon": 20, "reward": "dense"},
+        200,
+        40,
+        (90, 150),
+    ),
+    "virtual": (
+        "virtual",
+        {**FAST_MODEL, **FAST_TD3, "virtual_episodes": 1, "gate_threshold": 10.0},
+        {"horizon": 20},
+        200,
+        40,
+        (90, 150),
+    ),
+    "mbmf-mppi": (
+        "mbmf-mppi",
+        {**FAST_MODEL, **FAST_TD3, "samples": 16, "virtual_updates": 1, "gate_threshold": 10.0},
+        {"horizon": 20, "reward": "dense"},
+        160,
+        40,
+        (70, 130),
+    ),
     "mpc": ("mpc", {**FAST_MODEL, "task": "reach-break"}, {"horizon": 20, "reward": "dense"}, 200, 40, (90, 150)),
-    "planner-bench": ("planner-bench", {"data_steps": 200, "model_hidden": [16, 16], "model_steps": 40, "model_batch_size": 32,
-                                        "plan_horizon": 3, "samples": 16, "prior": "td3", "td3_updates": 20, "net_arch": [16, 16],
-                                        "batch_size": 16}, {"horizon": 20}, 200, 40, (70, 150)),
+    "planner-bench": (
+        "planner-bench",
+        {
+            "data_steps": 200,
+            "model_hidden": [16, 16],
+            "model_steps": 40,
+            "model_batch_size": 32,
+            "plan_horizon": 3,
+            "samples": 16,
+            "prior": "td3",
+            "td3_updates": 20,
+            "net_arch": [16, 16],
+            "batch_size": 16,
+        },
+        {"horizon": 20},
+        200,
+        40,
+        (70, 150),
+    ),
     # learning_starts past the first snapshot: the random actions' generator is saved too.
-    "td3-her": ("td3", {"her": True, "net_arch": [16, 16], "batch_size": 16, "learning_starts": 60},
-                {"horizon": 20}, 200, 40, (70, 150)),
+    "td3-her": (
+        "td3",
+        {"her": True, "net_arch": [16, 16], "batch_size": 16, "learning_starts": 60},
+        {"horizon": 20},
+        200,
+        40,
+        (70, 150),
+    ),
     # VecNormalize's running statistics are part of the snapshot.
-    "td3-her-normalize": ("td3", {"her": True, "normalize": True, "net_arch": [16, 16], "batch_size": 16, "learning_starts": 60},
-                          {"horizon": 20}, 200, 40, (70, 150)),
+    "td3-her-normalize": (
+        "td3",
+        {"her": True, "normalize": True, "net_arch": [16, 16], "batch_size": 16, "learning_starts": 60},
+        {"horizon": 20},
+        200,
+        40,
+        (70, 150),
+    ),
 }
 
 
@@ -98,6 +147,7 @@ def test_a_run_interrupted_twice_ends_with_the_uninterrupted_log(name, tmp_path)
 
 # ---- refused snapshots ----------------------------------------------------------------
 
+
 def _interrupted_once(tmp_path: Path, name: str = "mf-td3"):
     config = _config(name)
     results = tmp_path / "results"
@@ -109,7 +159,7 @@ def _interrupted_once(tmp_path: Path, name: str = "mf-td3"):
 def _rewrite_header(path: Path, **changes) -> None:
     data = path.read_bytes()
     line_end = data.index(b"\n", len(MAGIC))
-    header = {**json.loads(data[len(MAGIC):line_end]), **changes}
+    header = {**json.loads(data[len(MAGIC) : line_end]), **changes}
     path.write_bytes(MAGIC + json.dumps(header).encode() + data[line_end:])
 
 
@@ -127,13 +177,16 @@ def _garbage(path: Path) -> None:
     path.write_bytes(b"\x00" * 64)
 
 
-@pytest.mark.parametrize(("damage", "reason"), [
-    (_truncate, "truncated"),
-    (_flip_a_payload_byte, "damaged (its payload does not match the header's sha256)"),
-    (_garbage, "not a reachbench snapshot"),
-    (lambda path: _rewrite_header(path, code_version="0123abcd"), "made with code_version '0123abcd', this run has"),
-    (lambda path: _rewrite_header(path, config_sha256="f" * 64), "made with config_sha256 'fff"),
-])
+@pytest.mark.parametrize(
+    ("damage", "reason"),
+    [
+        (_truncate, "truncated"),
+        (_flip_a_payload_byte, "damaged (its payload does not match the header's sha256)"),
+        (_garbage, "not a reachbench snapshot"),
+        (lambda path: _rewrite_header(path, code_version="0123abcd"), "made with code_version '0123abcd', this run has"),
+        (lambda path: _rewrite_header(path, config_sha256="f" * 64), "made with config_sha256 'fff"),
+    ],
+)
 def test_a_damaged_or_foreign_snapshot_is_refused_and_the_run_starts_from_zero(damage, reason, tmp_path, capsys):
     config, results, path = _interrupted_once(tmp_path)
     damage(path)
@@ -149,7 +202,9 @@ def test_a_damaged_or_foreign_snapshot_is_refused_and_the_run_starts_from_zero(d
 
 def test_the_snapshot_of_another_run_is_refused_naming_the_run_ids(tmp_path, capsys):
     config, results, path = _interrupted_once(tmp_path)
-    other = resolve_run_config("mf-td3", {**FAST_TD3, "her": False}, {"horizon": 20}, 0, {"steps": 200}, {"every": 40, "episodes": 3})
+    other = resolve_run_config(
+        "mf-td3", {**FAST_TD3, "her": False}, {"horizon": 20}, 0, {"steps": 200}, {"every": 40, "episodes": 3}
+    )
     path.rename(snapshot_path(results, other.run_id))
     execute_run(other, results, checkpoint_every=None)
     err = capsys.readouterr().err
@@ -174,6 +229,7 @@ def test_a_write_killed_before_its_rename_leaves_the_previous_snapshot_whole(tmp
 
 # ---- the command line: status, resuming in a fresh process --------------------------
 
+
 def test_status_shows_the_snapshot_and_run_resumes_from_it_in_a_fresh_process(tmp_path, capsys):
     import yaml
 
@@ -182,10 +238,18 @@ def test_status_shows_the_snapshot_and_run_resumes_from_it_in_a_fresh_process(tm
 
     _, params, env, steps, every, _ = CASES["mf-td3"]
     suite_file = tmp_path / "tiny.yaml"
-    suite_file.write_text(yaml.safe_dump({
-        "name": "tiny", "algorithms": [{"name": "mf-td3", "params": params}], "env": env, "seeds": [0],
-        "budget": {"steps": steps}, "evaluation": {"every": every, "episodes": 3},
-    }))
+    suite_file.write_text(
+        yaml.safe_dump(
+            {
+                "name": "tiny",
+                "algorithms": [{"name": "mf-td3", "params": params}],
+                "env": env,
+                "seeds": [0],
+                "budget": {"steps": steps},
+                "evaluation": {"every": every, "episodes": 3},
+            }
+        )
+    )
     config = load_suite(suite_file).runs[0].config
     results = tmp_path / "results"
     with pytest.raises(Killed):
@@ -204,14 +268,16 @@ def test_status_shows_the_snapshot_and_run_resumes_from_it_in_a_fresh_process(tm
     with pytest.raises(Killed):
         execute_run(config, results, on_steps=report_then_kill, checkpoint_every=EVERY_MARK)
     assert reported == [at]
-    assert main(["run", str(suite_file), "--results", str(results), "--jobs", "1", "--quiet", "--checkpoint-every", "0.000001"]) == 0
+    assert (
+        main(["run", str(suite_file), "--results", str(results), "--jobs", "1", "--quiet", "--checkpoint-every", "0.000001"]) == 0
+    )
     assert_same_log(results / f"{config.run_id}.mcap", execute_run(config, tmp_path / "once", checkpoint_every=None))
     assert not list(results.glob("*.snapshot*"))
 
 
 def test_checkpoint_every_takes_seconds_or_durations_and_zero_turns_it_off():
-    from reachbench.execution.checkpoint import parse_checkpoint_every
     from reachbench.cli.main import build_parser
+    from reachbench.execution.checkpoint import parse_checkpoint_every
 
     assert parse_checkpoint_every("300") == 300.0 and parse_checkpoint_every("5m") == 300.0
     assert parse_checkpoint_every("0.5") == 0.5 and parse_checkpoint_every("0") is None
@@ -226,8 +292,14 @@ def test_a_snapshot_is_due_at_the_first_evaluation_mark_after_the_period(tmp_pat
     now = [0.0]
     monkeypatch.setattr(checkpoint.time, "monotonic", lambda: now[0])
     written = []
-    every = checkpoint.Checkpointer(tmp_path / "r.snapshot", {"run_id": "r"}, 300.0, lambda: {"x": 1}, lambda: {},
-                                    on_snapshot=lambda _, n: written.append(now[0]))
+    every = checkpoint.Checkpointer(
+        tmp_path / "r.snapshot",
+        {"run_id": "r"},
+        300.0,
+        lambda: {"x": 1},
+        lambda: {},
+        on_snapshot=lambda _, n: written.append(now[0]),
+    )
     for t, mark in [(100, True), (200, False), (310, False), (320, True), (330, False), (500, True), (640, True)]:
         now[0] = t
         if mark:

@@ -9,13 +9,13 @@ import pytest
 import yaml
 
 from reachbench.core.errors import ReachbenchError
+from reachbench.core.suite import load_suite
 from reachbench.reports.claims import evaluate_claim
 from reachbench.reports.data import SuiteData
 from reachbench.reports.metrics import MetricSpec, RunData, compute_metric, goals_reached
 from reachbench.reports.report_spec import load_declarations
-from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
+from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
 
 SEEDS = [0, 1, 2, 3, 4]
 _dirs = itertools.count()
@@ -30,11 +30,20 @@ def suite_file(tmp_path, checks, sweep=False, figures=(), horizon=50):
         algorithms = [{"name": "oracle", "label": "good"}, {"name": "oracle", "label": "bad", "params": {"gain": 5.0}}]
         env = {"reward": "dense", "horizon": horizon}
     path = tmp_path / f"suite{next(_dirs)}.yaml"
-    path.write_text(yaml.safe_dump({
-        "name": "claims", "algorithms": algorithms, "env": env, "seeds": SEEDS,
-        "budget": {"steps": 5000}, "evaluation": {"every": 1000, "episodes": 10},
-        "figures": list(figures), "claims": [{"id": "T", "section": "t", "text": "t", "checks": checks}],
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "claims",
+                "algorithms": algorithms,
+                "env": env,
+                "seeds": SEEDS,
+                "budget": {"steps": 5000},
+                "evaluation": {"every": 1000, "episodes": 10},
+                "figures": list(figures),
+                "claims": [{"id": "T", "section": "t", "text": "t", "checks": checks}],
+            }
+        )
+    )
     return path
 
 
@@ -51,8 +60,10 @@ def evals(successes, reached=None, returns=None):
     goals, so that rates are not rounded)."""
     reached = reached or [None] * len(successes)
     returns = returns or [-10.0] * len(successes)
-    return [evaluation(1000 * i, 20 * i, s, mean_return=r, reached=h, goals=1000)
-            for i, (s, r, h) in enumerate(zip(successes, returns, reached))]
+    return [
+        evaluation(1000 * i, 20 * i, s, mean_return=r, reached=h, goals=1000)
+        for i, (s, r, h) in enumerate(zip(successes, returns, reached))
+    ]
 
 
 def by_label(good, bad):
@@ -120,14 +131,21 @@ def reaching_at(step):
 
 @pytest.mark.parametrize(
     "good_at, bad_at, verdict",
-    [([1000, 2000, 2000, 2000, 2000], [4000, 4000, 5000, 5000, 4000], "holds"),  # ratio 0.4, below 2/3 on every seed
-     ([4000, 4000, 5000, 4000, 4000], [4000, 5000, 5000, 5000, 5000], "fails"),  # ratio 0.88, above 2/3 on every seed
-     ([1000, 4000, 1000, 4000, 2000], [3000, 4000, 3000, 5000, 4000], "inconclusive")],  # ratio 0.63, 3 seeds below, 2 above
+    [
+        ([1000, 2000, 2000, 2000, 2000], [4000, 4000, 5000, 5000, 4000], "holds"),  # ratio 0.4, below 2/3 on every seed
+        ([4000, 4000, 5000, 4000, 4000], [4000, 5000, 5000, 5000, 5000], "fails"),  # ratio 0.88, above 2/3 on every seed
+        ([1000, 4000, 1000, 4000, 2000], [3000, 4000, 3000, 5000, 4000], "inconclusive"),
+    ],  # ratio 0.63, 3 seeds below, 2 above
 )
 def test_ratio_relation_for_much_faster(tmp_path, good_at, bad_at, verdict):
     make = by_label(lambda seed: ([], reaching_at(good_at[seed])), lambda seed: ([], reaching_at(bad_at[seed])))
-    check = {"metric": {"name": "steps_to_success", "threshold": 0.9}, "better": {"label": "good"}, "worse": {"label": "bad"},
-             "relation": "ratio", "max_ratio": 0.6667}
+    check = {
+        "metric": {"name": "steps_to_success", "threshold": 0.9},
+        "better": {"label": "good"},
+        "worse": {"label": "bad"},
+        "relation": "ratio",
+        "max_ratio": 0.6667,
+    }
     result = check_result(tmp_path, check, make)
     assert result.verdict == verdict
     assert result.paired and "at most 0.6667 x" in result.description
@@ -149,7 +167,13 @@ def test_ratio_relation_for_much_faster(tmp_path, good_at, bad_at, verdict):
 def test_ratio_reason_counts_censored_seeds(tmp_path):
     never = evals([0.0] * 6)  # censored at budget + one period: 6000
     make = by_label(lambda seed: ([], reaching_at(1000)), lambda seed: ([], never))
-    check = {"metric": "steps_to_success", "better": {"label": "good"}, "worse": {"label": "bad"}, "relation": "ratio", "max_ratio": 0.5}
+    check = {
+        "metric": "steps_to_success",
+        "better": {"label": "good"},
+        "worse": {"label": "bad"},
+        "relation": "ratio",
+        "max_ratio": 0.5,
+    }
     result = check_result(tmp_path, check, make)
     # A censored seed counts at the horizon (min(T, 6000)): 1000 <= 0.5 x 6000 on every seed.
     assert result.verdict == "holds" and result.p_holds == pytest.approx(1 / 32)
@@ -160,10 +184,12 @@ def test_ratio_reason_counts_censored_seeds(tmp_path):
 
 @pytest.mark.parametrize(
     "check, message",
-    [({"relation": "ratio"}, "exactly one of max_ratio, min_ratio"),
-     ({"relation": "ratio", "min_ratio": 1.5}, "lower-is-better: its ratio bound is max_ratio"),
-     ({"max_ratio": 0.5}, "max_ratio and min_ratio need relation: ratio"),
-     ({"relation": "ratio", "max_ratio": 0.5, "margin": 1.0}, "not margin")],
+    [
+        ({"relation": "ratio"}, "exactly one of max_ratio, min_ratio"),
+        ({"relation": "ratio", "min_ratio": 1.5}, "lower-is-better: its ratio bound is max_ratio"),
+        ({"max_ratio": 0.5}, "max_ratio and min_ratio need relation: ratio"),
+        ({"relation": "ratio", "max_ratio": 0.5, "margin": 1.0}, "not margin"),
+    ],
 )
 def test_ratio_declarations_are_validated(tmp_path, check, message):
     full = {"metric": "steps_to_success", "better": {"label": "good"}, "worse": {"label": "bad"}, **check}
@@ -181,8 +207,14 @@ def returns_of(level, spread=0.1):
 @pytest.mark.parametrize("better_level, verdict", [(-10.5, "holds"), (-13.0, "fails")])
 def test_horizon_scaled_margin(tmp_path, better_level, verdict):
     # margin 0.02 x horizon 50 = 1.0 return unit: -10.5 is within it of -10, -13 is not.
-    check = {"metric": "final_eval_return", "better": {"label": "good"}, "worse": {"label": "bad"},
-             "relation": "not_worse", "margin": 0.02, "margin_scale": "horizon"}
+    check = {
+        "metric": "final_eval_return",
+        "better": {"label": "good"},
+        "worse": {"label": "bad"},
+        "relation": "not_worse",
+        "margin": 0.02,
+        "margin_scale": "horizon",
+    }
     result = check_result(tmp_path, check, by_label(returns_of(better_level), returns_of(-10.0)))
     assert result.verdict == verdict
     assert "margin 1;" in result.reason
@@ -192,17 +224,31 @@ def test_horizon_scaled_margin(tmp_path, better_level, verdict):
 
 
 def test_a_horizon_scaled_margin_needs_one_horizon(tmp_path):
-    check = {"metric": "final_eval_return", "better": {"label": "good"}, "worse": {"label": "bad"},
-             "relation": "not_worse", "margin": 0.02, "margin_scale": "horizon"}
-    with pytest.raises(ReachbenchError, match=r"claims\[0\]\.checks\[0\]\.margin_scale: horizon needs one episode length on both sides \(found 50, 100\)"):
+    check = {
+        "metric": "final_eval_return",
+        "better": {"label": "good"},
+        "worse": {"label": "bad"},
+        "relation": "not_worse",
+        "margin": 0.02,
+        "margin_scale": "horizon",
+    }
+    with pytest.raises(
+        ReachbenchError,
+        match=r"claims\[0\]\.checks\[0\]\.margin_scale: horizon needs one episode length on both sides \(found 50, 100\)",
+    ):
         load_declarations(load_suite(suite_file(tmp_path, [check], horizon=[50, 100])))
 
 
 @pytest.mark.parametrize("better_level, verdict", [(-6.0, "holds"), (-9.0, "fails")])
 def test_margin_relative_to_the_worse_mean(tmp_path, better_level, verdict):
     # "Much better": at least 25% of the reference's distance from the best return (0).
-    check = {"metric": "final_eval_return", "better": {"label": "good"}, "worse": {"label": "bad"},
-             "margin": 0.25, "margin_scale": "worse_mean"}
+    check = {
+        "metric": "final_eval_return",
+        "better": {"label": "good"},
+        "worse": {"label": "bad"},
+        "margin": 0.25,
+        "margin_scale": "worse_mean",
+    }
     result = check_result(tmp_path, check, by_label(returns_of(better_level), returns_of(-10.0)))
     assert result.verdict == verdict
     assert "margin 2.5;" in result.reason
@@ -234,9 +280,13 @@ def test_window_metrics_number_an_actors_own_episodes_from_one():
     run = RunData(frame, pd.DataFrame(), 0)
     # TD3's own episodes 1..4 have returns -1..-4 and succeed on even ones.
     assert compute_metric(run, MetricSpec(name="episode_success_rate", actor="td3", window=(2, 3))) == 0.5
-    assert compute_metric(run, MetricSpec(name="episode_spread", actor="td3", window=(1, 4))) == pytest.approx(np.std([1, 2, 3, 4]))
+    assert compute_metric(run, MetricSpec(name="episode_spread", actor="td3", window=(1, 4))) == pytest.approx(
+        np.std([1, 2, 3, 4])
+    )
     assert compute_metric(run, MetricSpec(name="episode_spread", quantity="success", actor="td3", window=(1, 4))) == 0.5
-    assert compute_metric(run, MetricSpec(name="success_variability", actor="td3", window=(1, 4))) == pytest.approx(np.std([1, -1, 1]))
+    assert compute_metric(run, MetricSpec(name="success_variability", actor="td3", window=(1, 4))) == pytest.approx(
+        np.std([1, -1, 1])
+    )
     # Default window: the second half of the actor's episodes (3 and 4).
     assert compute_metric(run, MetricSpec(name="episode_spread", actor="td3")) == pytest.approx(0.5)
     # A window the run never reached has no value, rather than a value over fewer episodes.
@@ -273,14 +323,20 @@ def stable_after(count, spread_late):
 
 @pytest.mark.parametrize("spread_late, verdict", [(False, "holds"), (True, "fails")])
 def test_episode_spread_of_the_td3_actor_after_100_episodes(tmp_path, spread_late, verdict):
-    check = {"metric": {"name": "episode_spread", "quantity": "success", "window": [100, 200], "actor": "td3"},
-             "select": {"label": "good"}, "at_most": 0.2}
+    check = {
+        "metric": {"name": "episode_spread", "quantity": "success", "window": [100, 200], "actor": "td3"},
+        "select": {"label": "good"},
+        "at_most": 0.2,
+    }
     assert check_result(tmp_path, check, lambda run: stable_after(400, spread_late)(run.config.seed)).verdict == verdict
 
 
 def test_a_window_the_runs_never_reached_is_inconclusive(tmp_path):
-    check = {"metric": {"name": "episode_spread", "quantity": "success", "window": [100, 200], "actor": "td3"},
-             "select": {"label": "good"}, "at_most": 0.2}
+    check = {
+        "metric": {"name": "episode_spread", "quantity": "success", "window": [100, 200], "actor": "td3"},
+        "select": {"label": "good"},
+        "at_most": 0.2,
+    }
     result = check_result(tmp_path, check, lambda run: stable_after(300, False)(run.config.seed))  # 150 TD3 episodes
     assert result.verdict == "inconclusive" and "select: 5 without a value" in result.reason
 
@@ -293,8 +349,12 @@ def test_td3_actor_rate_against_the_mpc_actors(tmp_path, metric, td3_rate, verdi
         hits = lambda rate: lambda k: (-10.0, bool(rng.random() < rate))  # noqa: E731
         return alternating(80, td3=hits(td3_rate), mpc=hits(0.5)), evals([0.0, 1.0])
 
-    check = {"metric": {"name": metric, "actor": "td3", "window": [1, 40]}, "worse_metric": {"name": metric, "actor": "mpc", "window": [1, 40]},
-             "better": {"label": "good"}, "worse": {"label": "good"}}
+    check = {
+        "metric": {"name": metric, "actor": "td3", "window": [1, 40]},
+        "worse_metric": {"name": metric, "actor": "mpc", "window": [1, 40]},
+        "better": {"label": "good"},
+        "worse": {"label": "good"},
+    }
     assert check_result(tmp_path, check, make).verdict == verdict
 
 
@@ -305,33 +365,53 @@ def test_goals_reached_counts_goal_changes_and_final_success():
     assert goals_reached(np.array(episode(0, "td3", -5.0, False)["goal"]), False) == 0
     frame = pd.DataFrame([moving, episode(1, "mpc", -9.0, False)])
     # -40 over 4 goals; an episode that reached none counts its return against one goal.
-    assert compute_metric(RunData(frame, pd.DataFrame(), 0), MetricSpec(name="return_per_goal", window=(1, 2))) == pytest.approx((-10 - 9) / 2)
-    assert compute_metric(RunData(frame, pd.DataFrame(), 0), MetricSpec(name="episode_return", window=(1, 2))) == pytest.approx((-40 - 9) / 2)
-    assert compute_metric(RunData(frame, pd.DataFrame(), 0), MetricSpec(name="episode_return", window=(2, 2))) == pytest.approx(-9)
+    assert compute_metric(RunData(frame, pd.DataFrame(), 0), MetricSpec(name="return_per_goal", window=(1, 2))) == pytest.approx(
+        (-10 - 9) / 2
+    )
+    assert compute_metric(RunData(frame, pd.DataFrame(), 0), MetricSpec(name="episode_return", window=(1, 2))) == pytest.approx(
+        (-40 - 9) / 2
+    )
+    assert compute_metric(RunData(frame, pd.DataFrame(), 0), MetricSpec(name="episode_return", window=(2, 2))) == pytest.approx(
+        -9
+    )
 
 
 @pytest.mark.parametrize("td3_return, verdict", [(-6.0, "holds"), (-15.0, "fails")])
 def test_return_per_goal_compares_reach_next_episodes_per_goal(tmp_path, td3_return, verdict):
     # The MPC actor reaches 4 goals per episode for -40 (-10 a goal); TD3 one goal each.
     def make(run):
-        records = [episode(i, "td3", td3_return + jitter(run.config.seed, 0.5), True, length=20) if i % 2 else
-                   episode(i, "mpc", -40.0 + jitter(run.config.seed, 1.0), True, length=20, goal_changes=3) for i in range(40)]
+        records = [
+            episode(i, "td3", td3_return + jitter(run.config.seed, 0.5), True, length=20)
+            if i % 2
+            else episode(i, "mpc", -40.0 + jitter(run.config.seed, 1.0), True, length=20, goal_changes=3)
+            for i in range(40)
+        ]
         return records, evals([0.0, 1.0])
 
     metric = {"name": "return_per_goal", "actor": "td3", "window": [1, 20]}
-    check = {"metric": metric, "worse_metric": {**metric, "actor": "mpc"}, "better": {"label": "good"}, "worse": {"label": "good"}}
+    check = {
+        "metric": metric,
+        "worse_metric": {**metric, "actor": "mpc"},
+        "better": {"label": "good"},
+        "worse": {"label": "good"},
+    }
     assert check_result(tmp_path, check, make).verdict == verdict
     # On the whole-episode return TD3 wins either way: MPC's episodes add up four goals' returns.
     # (Per goal has the opposite bias where an actor holds its one goal for the rest of the
     # episode: the holding counts against that goal. C6 compares episode returns, as Fig. 4a.)
-    plain = {"metric": {"name": "final_return", "actor": "td3", "last": 20}, "worse_metric": {"name": "final_return", "actor": "mpc", "last": 20},
-             "better": {"label": "good"}, "worse": {"label": "good"}}
+    plain = {
+        "metric": {"name": "final_return", "actor": "td3", "last": 20},
+        "worse_metric": {"name": "final_return", "actor": "mpc", "last": 20},
+        "better": {"label": "good"},
+        "worse": {"label": "good"},
+    }
     assert check_result(tmp_path, plain, make).verdict == "holds"
 
 
 def fluctuating(success_flips, distance_scaled):
     """TD3 episodes whose success flips (or not) and whose goal distance varies; the return
     is -100 x distance when `distance_scaled` (a dense return), else a constant -10."""
+
     def make(seed):
         records = []
         for i in range(60):
@@ -340,6 +420,7 @@ def fluctuating(success_flips, distance_scaled):
             ret = -100.0 * distance if distance_scaled else -10.0
             records.append(episode(i, "td3", ret, success, distance=distance, length=5))
         return records, evals([0.0, 1.0])
+
     return make
 
 
@@ -354,7 +435,11 @@ def test_success_variability(tmp_path, stable_is_better, verdict):
 def test_normalised_return_variability_ignores_goal_distance(tmp_path, stable_is_better, verdict):
     # A return proportional to the goal's distance is stable once normalised; a constant one is not.
     make = by_label(fluctuating(False, stable_is_better), fluctuating(False, not stable_is_better))
-    check = {"metric": {"name": "normalised_return_variability", "actor": "td3"}, "better": {"label": "good"}, "worse": {"label": "bad"}}
+    check = {
+        "metric": {"name": "normalised_return_variability", "actor": "td3"},
+        "better": {"label": "good"},
+        "worse": {"label": "bad"},
+    }
     assert check_result(tmp_path, check, make).verdict == verdict
     # On the raw return the distance-scaled one looks unstable: the reverse verdict.
     raw = {**check, "metric": {"name": "return_variability", "actor": "td3"}}
@@ -363,12 +448,14 @@ def test_normalised_return_variability_ignores_goal_distance(tmp_path, stable_is
 
 @pytest.mark.parametrize(
     "metric, message",
-    [({"name": "final_return", "window": [1, 2]}, "window belongs to an episode-window metric"),
-     ({"name": "episode_spread", "window": [5, 2]}, r"needs 1 <= first <= last"),
-     ({"name": "success_variability", "quantity": "return"}, "quantity 'return' is not allowed for success_variability"),
-     ({"name": "param_to_reach", "param": "gain"}, "param_to_reach needs param, of and level"),
-     ({"name": "final_eval_success", "level": 0.9}, "belong to param_to_reach"),
-     ({"name": "episode_spread", "window_unit": "steps"}, "window_unit steps needs a window")],
+    [
+        ({"name": "final_return", "window": [1, 2]}, "window belongs to an episode-window metric"),
+        ({"name": "episode_spread", "window": [5, 2]}, r"needs 1 <= first <= last"),
+        ({"name": "success_variability", "quantity": "return"}, "quantity 'return' is not allowed for success_variability"),
+        ({"name": "param_to_reach", "param": "gain"}, "param_to_reach needs param, of and level"),
+        ({"name": "final_eval_success", "level": 0.9}, "belong to param_to_reach"),
+        ({"name": "episode_spread", "window_unit": "steps"}, "window_unit steps needs a window"),
+    ],
 )
 def test_metric_parameters_are_validated(tmp_path, metric, message):
     check = {"metric": metric, "select": {"label": "good"}, "at_least": 0.5}
@@ -381,11 +468,13 @@ def test_metric_parameters_are_validated(tmp_path, metric, message):
 
 def sweep_maker(dense_from, sparse_from):
     """Final success 1 from the given gain on (per reward); None: never."""
+
     def make(run):
         reaches_from = dense_from if run.config.env.reward == "dense" else sparse_from
         gain = run.config.params["gain"]
         success = 1.0 if reaches_from is not None and gain >= reaches_from[run.config.seed] else 0.2
         return [], evals([0.0, success])
+
     return make
 
 
@@ -415,8 +504,14 @@ def test_param_to_reach_censors_a_seed_that_never_gets_there(tmp_path):
 
 
 def test_param_to_reach_needs_the_param_to_be_an_axis(tmp_path):
-    check = {"metric": {**TO_REACH, "param": "learning_rate"}, "better": {"env.reward": "dense"}, "worse": {"env.reward": "sparse"}}
-    with pytest.raises(ReachbenchError, match=r"suite\d+\.yaml: claims\[0\]\.checks\[0\]\.metric\.param: 'params\.learning_rate' is not an axis"):
+    check = {
+        "metric": {**TO_REACH, "param": "learning_rate"},
+        "better": {"env.reward": "dense"},
+        "worse": {"env.reward": "sparse"},
+    }
+    with pytest.raises(
+        ReachbenchError, match=r"suite\d+\.yaml: claims\[0\]\.checks\[0\]\.metric\.param: 'params\.learning_rate' is not an axis"
+    ):
         load_declarations(load_suite(suite_file(tmp_path, [check], sweep=True)))
 
 
@@ -456,10 +551,12 @@ def test_censored_seeds_count_at_the_horizon(tmp_path, good_at, bad_at, relation
 
 @pytest.mark.parametrize(
     "at, bound, verdict",
-    [([1000, 2000, 1000, 2000, 1000], 3000, "holds"),
-     # Two seeds never got there (6000, past the bound): three lean holds, two fails, p = 4/32.
-     ([1000, 2000, 99999, 99999, 1000], 5000, "inconclusive"),
-     ([4000, 5000, 99999, 99999, 4000], 2000, "fails")],  # past the bound on every seed, censored or not
+    [
+        ([1000, 2000, 1000, 2000, 1000], 3000, "holds"),
+        # Two seeds never got there (6000, past the bound): three lean holds, two fails, p = 4/32.
+        ([1000, 2000, 99999, 99999, 1000], 5000, "inconclusive"),
+        ([4000, 5000, 99999, 99999, 4000], 2000, "fails"),
+    ],  # past the bound on every seed, censored or not
 )
 def test_a_threshold_on_a_censored_metric_counts_censored_seeds_at_the_horizon(tmp_path, at, bound, verdict):
     make = lambda run: ([], reaching_at(at[run.config.seed]))  # noqa: E731
@@ -499,17 +596,51 @@ def test_the_registry_keeps_every_metric_suite_files_name():
     from reachbench.reports.metrics import METRICS
 
     assert list(METRICS) == [
-        "final_eval_success", "eval_success_auc", "eval_return_auc", "reached_success", "steps_to_success",
-        "eval_success_at_episode", "final_eval_return", "final_eval_reached", "eval_reached_auc", "eval_reached_at_episode",
-        "final_return", "return_variability", "success_variability", "normalised_return_variability", "episode_spread",
-        "episode_success_rate", "episode_reached_rate", "episode_return", "return_per_goal", "param_to_reach", "param_mean",
+        "final_eval_success",
+        "eval_success_auc",
+        "eval_return_auc",
+        "reached_success",
+        "steps_to_success",
+        "eval_success_at_episode",
+        "final_eval_return",
+        "final_eval_reached",
+        "eval_reached_auc",
+        "eval_reached_at_episode",
+        "final_return",
+        "return_variability",
+        "success_variability",
+        "normalised_return_variability",
+        "episode_spread",
+        "episode_success_rate",
+        "episode_reached_rate",
+        "episode_return",
+        "return_per_goal",
+        "param_to_reach",
+        "param_mean",
     ]
     lower_is_better = {n for n, m in METRICS.items() if not m.higher_is_better}
-    assert lower_is_better == {"steps_to_success", "return_variability", "success_variability",
-                               "normalised_return_variability", "episode_spread", "param_to_reach"}
+    assert lower_is_better == {
+        "steps_to_success",
+        "return_variability",
+        "success_variability",
+        "normalised_return_variability",
+        "episode_spread",
+        "param_to_reach",
+    }
     assert {n: m.area_of for n, m in METRICS.items() if m.area_of} == {
-        "eval_success_auc": "success_rate", "eval_return_auc": "mean_return", "eval_reached_auc": "reached_rate"}
+        "eval_success_auc": "success_rate",
+        "eval_return_auc": "mean_return",
+        "eval_reached_auc": "reached_rate",
+    }
     assert {n for n, m in METRICS.items() if m.episodes_only} == {
-        "final_return", "return_variability", "success_variability", "normalised_return_variability", "episode_spread",
-        "episode_success_rate", "episode_reached_rate", "episode_return", "return_per_goal"}
+        "final_return",
+        "return_variability",
+        "success_variability",
+        "normalised_return_variability",
+        "episode_spread",
+        "episode_success_rate",
+        "episode_reached_rate",
+        "episode_return",
+        "return_per_goal",
+    }
     assert {n for n, m in METRICS.items() if m.sweep} == {"param_to_reach", "param_mean"}

@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 import yaml
 
+from reachbench.core.suite import SuiteRun, load_suite
 from reachbench.reports.claims import ClaimResult, evaluate_claim
 from reachbench.reports.data import SuiteData
 from reachbench.reports.report_spec import load_declarations
-from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import SuiteRun, load_suite
+from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
 
 SUITES = Path(__file__).resolve().parent.parent / "suites"
 PAPER = SUITES / "paper"
@@ -68,8 +68,11 @@ def whole_run(result: ClaimResult, primary: int):
     """The secondary check of the same two sides as the `primary`-th primary check, over the
     whole run (no window)."""
     of = result.claim.checks[result.claim.primary_checks()[primary]]
-    return next(c for c, spec in zip(result.checks, result.claim.checks)
-                if not spec.primary and spec.metric.window is None and (spec.better, spec.worse) == (of.better, of.worse))
+    return next(
+        c
+        for c, spec in zip(result.checks, result.claim.checks)
+        if not spec.primary and spec.metric.window is None and (spec.better, spec.worse) == (of.better, of.worse)
+    )
 
 
 def jitter_of(seed: int, scale: float) -> float:
@@ -95,8 +98,10 @@ def chained(records):
 def floor_returns(run, leaves_at=None, count=300):
     """Sparse training episodes of 100 steps at the floor (-100, a little per-seed noise), or
     leaving it for -20 from episode `leaves_at` (1-based) on."""
-    records = [episode(i, "td3", -20.0 if leaves_at and i + 1 >= leaves_at else -100.0 + jitter(run, 1.0), False,
-                       length=100, points=2) for i in range(count)]
+    records = [
+        episode(i, "td3", -20.0 if leaves_at and i + 1 >= leaves_at else -100.0 + jitter(run, 1.0), False, length=100, points=2)
+        for i in range(count)
+    ]
     return records, [evaluation(0, 0, 0.0), evaluation(100 * count, count, 0.0)]
 
 
@@ -127,11 +132,13 @@ def reaching_90_at(step, every=1000, last=30000):
 
 def c4_make(td3_at, ddpg_at):
     """TD3 + HER and DDPG + HER reaching 90% at these steps (one per seed; None: never)."""
+
     def make(run):
         if run.label not in ("td3-her", "ddpg-her"):
             return None
         at = (td3_at if run.label == "td3-her" else ddpg_at)[run.config.seed]
         return [], reaching_90_at(99999 if at is None else at)
+
     return make
 
 
@@ -207,12 +214,14 @@ MEASURED_MPC = lambda k: (-11.5, True, 15)  # noqa: E731
 
 @pytest.mark.parametrize(
     "td3, mpc, verdict, failing",
-    [(lambda k: (-6.0, True, 0), REACH_NEXT_MPC, "holds", None),  # stable, -6 an episode against -40
-     (lambda k: (-6.0, k % 2 == 0, 0), REACH_NEXT_MPC, "fails", 0),  # succeeds every other episode
-     (lambda k: (-50.0, True, 0), REACH_NEXT_MPC, "fails", 1),  # stable, but -50 is below MPC's -40
-     # Per goal MPC would look better (-0.72 against -1.3); the episode return, which Fig. 4a
-     # plots, says the TD3 actor.
-     (lambda k: (-1.3, True, 0), MEASURED_MPC, "holds", None)],
+    [
+        (lambda k: (-6.0, True, 0), REACH_NEXT_MPC, "holds", None),  # stable, -6 an episode against -40
+        (lambda k: (-6.0, k % 2 == 0, 0), REACH_NEXT_MPC, "fails", 0),  # succeeds every other episode
+        (lambda k: (-50.0, True, 0), REACH_NEXT_MPC, "fails", 1),  # stable, but -50 is below MPC's -40
+        # Per goal MPC would look better (-0.72 against -1.3); the episode return, which Fig. 4a
+        # plots, says the TD3 actor.
+        (lambda k: (-1.3, True, 0), MEASURED_MPC, "holds", None),
+    ],
 )
 def test_c6_the_td3_actor_is_stable_and_its_episode_return_beats_mpcs(tmp_path, td3, mpc, verdict, failing):
     def make(run):
@@ -257,15 +266,18 @@ def c7_make(next_fluctuates, others_fluctuate):
         # episodes in the same 40,000 real steps.
         mpc_length = 15 if task == "reach-break" else 100
         swings = next_fluctuates if task == "reach-next" else others_fluctuate
-        return alternating_episodes(run, fluctuating(swings), lambda k: (-10.0, True, 0), count=10**6, mpc_length=mpc_length,
-                                    budget_steps=40000)
+        return alternating_episodes(
+            run, fluctuating(swings), lambda k: (-10.0, True, 0), count=10**6, mpc_length=mpc_length, budget_steps=40000
+        )
+
     return make
 
 
 @pytest.mark.parametrize("next_fluctuates, others_fluctuate, verdict", [(False, True, "holds"), (True, False, "fails")])
 def test_c7_td3_normalised_return_varies_more_under_reach_stop_and_break(tmp_path, next_fluctuates, others_fluctuate, verdict):
-    result = claim_on(tmp_path, "fig4", "C7", c7_make(next_fluctuates, others_fluctuate),
-                      seeds=SIX_SEEDS if verdict == "fails" else None)
+    result = claim_on(
+        tmp_path, "fig4", "C7", c7_make(next_fluctuates, others_fluctuate), seeds=SIX_SEEDS if verdict == "fails" else None
+    )
     assert result.verdict == verdict, reasons(result)
     assert [c.primary for c in result.checks] == [True, True, False, False]
     # The primary endpoint: over the TD3 actor's episodes 1-100, the std of changes of return / 0.1
@@ -273,8 +285,12 @@ def test_c7_td3_normalised_return_varies_more_under_reach_stop_and_break(tmp_pat
     # at equal real steps agrees.
     assert all(c.verdict == verdict for c in result.checks)
     for check in result.primary:
-        np.testing.assert_allclose(check.differences, 200.0 if verdict == "holds" else -200.0, rtol=1e-3)  # distances rounded to 10 um
-    assert (result.p_holds, result.p_fails) == ((pytest.approx(1 / 32), 1.0) if verdict == "holds" else (1.0, pytest.approx(2 / 64)))
+        np.testing.assert_allclose(
+            check.differences, 200.0 if verdict == "holds" else -200.0, rtol=1e-3
+        )  # distances rounded to 10 um
+    assert (result.p_holds, result.p_fails) == (
+        (pytest.approx(1 / 32), 1.0) if verdict == "holds" else (1.0, pytest.approx(2 / 64))
+    )
 
 
 def test_c7_reads_the_td3_actors_first_100_episodes(tmp_path):
@@ -300,14 +316,17 @@ def final_return_by_label(levels, reward="dense"):
             return None
         level = levels[run.label] + jitter(run, 0.2)
         return [], [evaluation(0, 0, 0.0, mean_return=-60.0), evaluation(30000, 300, 1.0, mean_return=level)]
+
     return make
 
 
 @pytest.mark.parametrize(
     "levels, verdict, failing",
-    [({"virtual-td3": -8.4, "real-td3": -8.0, "mpc": -12.0}, "holds", []),  # within 10% of real TD3, both beat MPC
-     ({"virtual-td3": -10.0, "real-td3": -8.0, "mpc": -12.0}, "fails", [0]),  # 25% worse than real TD3
-     ({"virtual-td3": -8.0, "real-td3": -8.0, "mpc": -6.0}, "fails", [1, 2])],  # MPC is best
+    [
+        ({"virtual-td3": -8.4, "real-td3": -8.0, "mpc": -12.0}, "holds", []),  # within 10% of real TD3, both beat MPC
+        ({"virtual-td3": -10.0, "real-td3": -8.0, "mpc": -12.0}, "fails", [0]),  # 25% worse than real TD3
+        ({"virtual-td3": -8.0, "real-td3": -8.0, "mpc": -6.0}, "fails", [1, 2]),
+    ],  # MPC is best
 )
 def test_c12_virtual_td3_not_worse_than_real_and_both_beat_mpc(tmp_path, levels, verdict, failing):
     # Three primary checks: a fail needs six seeds (3 x 1/64 = 0.047).
@@ -352,8 +371,11 @@ def test_c14_virtual_td3_reaches_90_percent_of_sparse_goals_by_episode_300(tmp_p
             return None
         level = reached + jitter(run, 0.02)
         # Final-step success stays at 0.5: the sparse criterion of section 4.3.4 is "reached at some step".
-        return [], [evaluation(0, 0, 0.0), evaluation(15000, 150, 0.4, reached=level - 0.2, goals=100),
-                    evaluation(30000, 300, 0.5, reached=level, goals=100)]
+        return [], [
+            evaluation(0, 0, 0.0),
+            evaluation(15000, 150, 0.4, reached=level - 0.2, goals=100),
+            evaluation(30000, 300, 0.5, reached=level, goals=100),
+        ]
 
     result = claim_on(tmp_path, "fig7", "C14", make)
     assert result.verdict == verdict, [c.reason for c in result.checks]
@@ -365,10 +387,12 @@ def test_c14_virtual_td3_reaches_90_percent_of_sparse_goals_by_episode_300(tmp_p
 def ramp(at, late=1.0, late_from=None):
     """Evaluation success rising linearly from 0 at step 0 to 1 at `at` (then 1), and `late`
     from step `late_from` on."""
+
     def success(step):
         if late_from is not None and step >= late_from:
             return late
         return min(1.0, step / at)
+
     return success
 
 
@@ -379,12 +403,14 @@ def from_step(start, at):
 
 def curves(choose, every=2000, last=40000):
     """A maker giving each run the evaluation curve `choose(run)` (None: no log), every `every` steps."""
+
     def make(run):
         success = choose(run)
         if success is None:
             return None
         steps = range(0, last + 1, every)
         return [], [evaluation(s, s // 100, success(s), goals=1000) for s in steps]
+
     return make
 
 
@@ -413,7 +439,9 @@ def test_c8_both_experiences_beat_either_alone_over_the_learning_phase(tmp_path,
     # TD3-only, so only the early window says "both".
     fast, middle, slow = ramp(4000, late=0.8, late_from=20000), ramp(8000), ramp(12000)
     arms = dict(both=fast, td3=middle, mpc=slow) if verdict == "holds" else dict(both=slow, td3=middle, mpc=fast)
-    result = claim_on(tmp_path, "fig5", "C8", by_experience(**arms), profile="paper", seeds=SIX_SEEDS if verdict == "fails" else None)
+    result = claim_on(
+        tmp_path, "fig5", "C8", by_experience(**arms), profile="paper", seeds=SIX_SEEDS if verdict == "fails" else None
+    )
     assert result.verdict == verdict, reasons(result)
     assert primary_verdicts(result) == [verdict, verdict]
     window = window_of(result, 0)
@@ -441,12 +469,14 @@ def test_c9_td3_experience_alone_beats_mpc_experience_alone(tmp_path, verdict):
 # ---------------------------------------------------------------- C10, C11, C11b (fig6)
 
 
-def fig6_arms(arms, others=ramp(8000)):
+def fig6_arms(arms, others=ramp(8000)):  # noqa: B008  (read, never changed)
     """A maker for fig6: `arms[(label or experience, reward)]` is each row's curve; rows it does
     not name (the claim's secondary comparisons) get `others`, so no run of a claim is missing."""
+
     def choose(run):
         row = run.config.params.get("experience", run.label)
         return arms.get((row, run.config.env.reward), others)
+
     return curves(choose)
 
 
@@ -454,8 +484,12 @@ def fig6_arms(arms, others=ramp(8000)):
 def test_c10_dense_trains_better_than_sparse_over_the_learning_phase(tmp_path, verdict):
     # Dense reaches 1.0 at 4000-8000, sparse at 8000-12000 (the pilot's shape); to fail, sparse is
     # the faster under experience=td3 on every seed.
-    arms = {("both", "dense"): ramp(4000), ("both", "sparse"): ramp(10000),
-            ("td3", "dense"): ramp(6000), ("td3", "sparse"): ramp(12000)}
+    arms = {
+        ("both", "dense"): ramp(4000),
+        ("both", "sparse"): ramp(10000),
+        ("td3", "dense"): ramp(6000),
+        ("td3", "sparse"): ramp(12000),
+    }
     if verdict == "fails":
         arms[("td3", "dense")], arms[("td3", "sparse")] = arms[("td3", "sparse")], arms[("td3", "dense")]
     result = claim_on(tmp_path, "fig6", "C10", fig6_arms(arms), profile="paper", seeds=SIX_SEEDS if verdict == "fails" else None)
@@ -475,15 +509,21 @@ def c11_arms(worse_row, holds):
     with_sparse, without_sparse = from_step(10000, 14000), from_step(10000, 20000)
     if not holds:
         with_dense, without_dense, with_sparse, without_sparse = without_dense, with_dense, without_sparse, with_sparse
-    return {("both", "dense"): with_dense, (worse_row, "dense"): without_dense,
-            ("both", "sparse"): with_sparse, (worse_row, "sparse"): without_sparse}
+    return {
+        ("both", "dense"): with_dense,
+        (worse_row, "dense"): without_dense,
+        ("both", "sparse"): with_sparse,
+        (worse_row, "sparse"): without_sparse,
+    }
 
 
 @pytest.mark.parametrize("claim_id, worse_row", [("C11", "td3"), ("C11b", "td3-model-free")])
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_c11_with_mpc_experience_beats_without_on_each_rewards_window(tmp_path, claim_id, worse_row, verdict):
     arms = c11_arms(worse_row, verdict == "holds")
-    result = claim_on(tmp_path, "fig6", claim_id, fig6_arms(arms), profile="paper", seeds=SIX_SEEDS if verdict == "fails" else None)
+    result = claim_on(
+        tmp_path, "fig6", claim_id, fig6_arms(arms), profile="paper", seeds=SIX_SEEDS if verdict == "fails" else None
+    )
     # The data is made for a dense window ending by 12,000 steps and a sparse one beyond 10,000.
     (_, dense_end), (_, sparse_end) = window_of(result, 0), window_of(result, 1)
     assert dense_end <= 12000 and sparse_end > 10000
@@ -507,7 +547,9 @@ def test_c16b_alg3s_td3_learns_faster_than_alg2s_over_the_learning_phase(tmp_pat
     fast, slow = ramp(1000), ramp(2500)
     arms = {"mppi": fast, "mbmf-mpc": slow} if verdict == "holds" else {"mppi": slow, "mbmf-mpc": fast}
     # fig8 runs three seeds by default (smallest p 1/8): its paper profile runs five, every 250 steps.
-    result = claim_on(tmp_path, "fig8", "C16b", curves(lambda run: arms.get(run.label, slow), every=250, last=3000), profile="paper")
+    result = claim_on(
+        tmp_path, "fig8", "C16b", curves(lambda run: arms.get(run.label, slow), every=250, last=3000), profile="paper"
+    )
     assert result.verdict == verdict, reasons(result)
     # Over the whole 3000 steps: 1 at 1000 gives (500 + 2000) / 3000, 1 at 2500 (1250 + 500) / 3000.
     window = window_of(result, 0)
@@ -525,6 +567,7 @@ def test_c16b_alg3s_td3_learns_faster_than_alg2s_over_the_learning_phase(tmp_pat
 def planner_returns(levels):
     """Final evaluation return per run: `levels[label]` is (return at samples <= 16, return at 64
     and more); final-step success 1 from 64 samples on, 0.5 below, for every planner."""
+
     def make(run):
         if run.label not in levels:
             return None
@@ -533,6 +576,7 @@ def planner_returns(levels):
         ret = (small if samples <= 16 else large) + jitter(run, 1.0)
         success = 1.0 if samples >= 64 else 0.5
         return [], [evaluation(0, 0, 0.0, mean_return=-50.0, goals=100), evaluation(2000, 0, success, mean_return=ret, goals=100)]
+
     return make
 
 
@@ -576,8 +620,9 @@ def test_b1_td3_and_ddpg_with_her_reach_90_percent_within_the_budget(tmp_path, r
         at = 4000 + 500 * run.config.seed if reached else 99999
         return [], [evaluation(s, s // 50, 0.95 if s >= at else 0.5) for s in range(0, 10001, 500)]
 
-    result = claim_on(tmp_path, "baselines", "B1", make, profile="paper" if reached else None,
-                      seeds=None if reached else SIX_SEEDS)
+    result = claim_on(
+        tmp_path, "baselines", "B1", make, profile="paper" if reached else None, seeds=None if reached else SIX_SEEDS
+    )
     assert result.verdict == verdict, reasons(result)
     seeds = 5 if reached else 6
     for check in result.primary:

@@ -12,7 +12,9 @@ from reachbench.cli.main import main, parse_assignments
 
 def test_parse_assignments_keeps_lists_together():
     assert parse_assignments("her=true,net_arch=[64, 64],goal_selection_strategy=final", "--set") == {
-        "her": True, "net_arch": [64, 64], "goal_selection_strategy": "final",
+        "her": True,
+        "net_arch": [64, 64],
+        "goal_selection_strategy": "final",
     }
 
 
@@ -43,21 +45,53 @@ def test_bad_inputs_give_one_line_errors(capsys, argv, message, tmp_path):
 def test_cli_error_has_no_traceback_and_exits_nonzero():
     proc = subprocess.run(
         [sys.executable, "-m", "reachbench.cli.main", "run", "--algo", "nope", "--steps", "5"],
-        capture_output=True, text=True,
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "unknown algorithm 'nope'" in proc.stderr
 
 
 def test_single_run_prints_where_the_log_went(capsys, tmp_path):
-    assert main(["run", "--algo", "oracle", "--steps", "50", "--eval-every", "0", "--eval-episodes", "2", "--results", str(tmp_path), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "--algo",
+                "oracle",
+                "--steps",
+                "50",
+                "--eval-every",
+                "0",
+                "--eval-episodes",
+                "2",
+                "--results",
+                str(tmp_path),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "final evaluation success 1.00" in out
     assert f"log: {tmp_path}" in out and out.strip().endswith(".mcap")
 
 
 def test_single_run_dry_run_runs_nothing_and_a_done_run_is_not_redone(capsys, tmp_path):
-    argv = ["run", "--algo", "oracle", "--steps", "50", "--eval-every", "0", "--eval-episodes", "2", "--results", str(tmp_path), "--quiet"]
+    argv = [
+        "run",
+        "--algo",
+        "oracle",
+        "--steps",
+        "50",
+        "--eval-every",
+        "0",
+        "--eval-episodes",
+        "2",
+        "--results",
+        str(tmp_path),
+        "--quiet",
+    ]
     assert main([*argv, "--dry-run"]) == 0
     assert "missing" in capsys.readouterr().out and not list(tmp_path.iterdir())
     assert main(argv) == 0
@@ -143,9 +177,9 @@ def test_status_shows_a_run_in_flight_with_how_far_it_is(tmp_path, capsys):
     running, crashed, _ = (run.run_id for run in load_suite(suite_path).runs)
     owner = f"{os.getpid()}@{socket.gethostname()}"
     (results / f"{running}.{owner}.mcap.partial").write_bytes(b"")
-    (results / f"{running}.{owner}.progress.json").write_text(json.dumps(
-        {"budget_episodes": 8, "budget_steps": None, "episodes": 3, "real_steps": 75, "last_evaluation": None}
-    ))
+    (results / f"{running}.{owner}.progress.json").write_text(
+        json.dumps({"budget_episodes": 8, "budget_steps": None, "episodes": 3, "real_steps": 75, "last_evaluation": None})
+    )
     (results / f"{crashed}.999999999@{socket.gethostname()}.mcap.partial").write_bytes(b"")  # no such process
     assert main(["status", str(suite_path), "--results", str(results)]) == 0
     out = capsys.readouterr().out
@@ -158,8 +192,13 @@ def test_a_reader_that_goes_away_ends_the_command_quietly(tmp_path):
     # `reachbench status | head -1`: the pipe closes while status is still printing.
     read_end, write_end = os.pipe()
     os.close(read_end)
-    proc = subprocess.run([sys.executable, "-m", "reachbench.cli.main", "status", "suites/smoke.yaml", "--results", str(tmp_path)],
-                          stdout=write_end, stderr=subprocess.PIPE, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "reachbench.cli.main", "status", "suites/smoke.yaml", "--results", str(tmp_path)],
+        stdout=write_end,
+        stderr=subprocess.PIPE,
+        text=True,
+        timeout=120,
+    )
     os.close(write_end)
     assert proc.returncode == 141
     assert proc.stderr == ""

@@ -15,6 +15,19 @@ def test_the_committed_reference_is_the_parsers_help():
 
 def test_it_covers_every_command_and_reference_subcommand():
     text = cli_reference()
-    for command in ("run", "status", "report", "tune", "tune-report", "new-algorithm", "compare", "algorithms",
-                    "reference pull", "reference verify", "reference save", "reference pack", "reference new"):
+    for command in (
+        "run",
+        "status",
+        "report",
+        "tune",
+        "tune-report",
+        "new-algorithm",
+        "compare",
+        "algorithms",
+        "reference pull",
+        "reference verify",
+        "reference save",
+        "reference pack",
+        "reference new",
+    ):
         assert f"## `reachbench {command}`" in text

@@ -13,11 +13,11 @@ import yaml
 from scipy import stats
 
 from reachbench.cli.main import main
+from reachbench.core.errors import ReachbenchError
+from reachbench.core.suite import SuiteRun, load_suite
 from reachbench.reports.compare import compare, parse_margins
 from reachbench.reports.inference import welch_equivalence
 from reachbench.testing.synthetic_logs import episode, evaluation, write_log
-from reachbench.core.errors import ReachbenchError
-from reachbench.core.suite import SuiteRun, load_suite
 
 SUITE = {
     "name": "cmp",
@@ -26,11 +26,31 @@ SUITE = {
     "seeds": [0, 1, 2, 3, 4],
     "budget": {"steps": 200},
     "evaluation": {"every": 100, "episodes": 100},
-    "figures": [{"id": "succ", "title": "Success", "x": "steps", "y": "eval_success",
-                 "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}},
-                                        {"label": "random", "select": {"algorithm": "random"}}]}]}],
-    "claims": [{"id": "K1", "section": "t", "text": "oracle learns more than random", "figure": "succ",
-                "checks": [{"metric": "eval_success_auc", "better": {"algorithm": "oracle"}, "worse": {"algorithm": "random"}}]}],
+    "figures": [
+        {
+            "id": "succ",
+            "title": "Success",
+            "x": "steps",
+            "y": "eval_success",
+            "panels": [
+                {
+                    "curves": [
+                        {"label": "oracle", "select": {"algorithm": "oracle"}},
+                        {"label": "random", "select": {"algorithm": "random"}},
+                    ]
+                }
+            ],
+        }
+    ],
+    "claims": [
+        {
+            "id": "K1",
+            "section": "t",
+            "text": "oracle learns more than random",
+            "figure": "succ",
+            "checks": [{"metric": "eval_success_auc", "better": {"algorithm": "oracle"}, "worse": {"algorithm": "random"}}],
+        }
+    ],
 }
 BASE = {"oracle": 0.8, "random": 0.3}
 # Per-seed deviations of the final success; a rerun elsewhere draws them in another order.
@@ -50,8 +70,9 @@ def write_logs(results: Path, suite_path: Path, level, only: str | None = None) 
         if only is not None and run.config.algorithm != only:
             continue
         final = float(np.clip(level(run), 0.0, 1.0))
-        evaluations = [evaluation(step, step // 50, final * step / 200, mean_return=-50 + 40 * final, goals=100)
-                       for step in (0, 100, 200)]
+        evaluations = [
+            evaluation(step, step // 50, final * step / 200, mean_return=-50 + 40 * final, goals=100) for step in (0, 100, 200)
+        ]
         episodes = [episode(i, "agent", -50 + 40 * final, i == 3) for i in range(4)]
         write_log(results, run.config, episodes, evaluations)
 
@@ -85,7 +106,9 @@ def test_identical_copies_are_consistent_metric_by_metric_and_log_by_log(tmp_pat
         assert "5/5" in line and "consistent: identical: equal values for the 5 seed(s)" in line
     assert "run families: 2 with logs in both, 0 in A only, 0 in B only" in out
     assert "K1     cmp    holds         holds         10/10     same verdict" in out
-    assert out.rstrip().endswith("result: consistent (10 consistent, 0 inconsistent, 0 not comparable; 1 claim, every verdict the same)")
+    assert out.rstrip().endswith(
+        "result: consistent (10 consistent, 0 inconsistent, 0 not comparable; 1 claim, every verdict the same)"
+    )
 
 
 def test_a_rerun_with_other_values_from_the_same_distribution_is_consistent_not_identical(tmp_path, suite_path):
@@ -126,8 +149,12 @@ def test_a_log_that_records_another_config_is_left_out_and_fails_the_comparison(
     run = suite.runs[0]
     changed = run.config.model_copy(update={"params": {**run.config.params, "gain": 99.0}})
     assert changed.run_id != run.run_id
-    moved = write_log(tmp_path / "b", changed, [episode(i, "agent", -10.0, True) for i in range(4)],
-                      [evaluation(s, s // 50, 1.0, goals=100) for s in (0, 100, 200)])
+    moved = write_log(
+        tmp_path / "b",
+        changed,
+        [episode(i, "agent", -10.0, True) for i in range(4)],
+        [evaluation(s, s // 50, 1.0, goals=100) for s in (0, 100, 200)],
+    )
     moved.replace(tmp_path / "b" / f"{run.run_id}.mcap")  # a rerun of another config, under this run's name
     code, out = compare_cli(capsys, tmp_path / "a", tmp_path / "b", suite_path)
     assert code == 1
@@ -171,12 +198,15 @@ def test_relative_margins_scale_with_the_reference_mean(tmp_path, suite_path):
     assert oracle_return.margin.describe(oracle_return.mean_a) == "1.8 (0.1|A|)"
 
 
-@pytest.mark.parametrize("text, message", [
-    ("final_eval_success", "expected METRIC=VALUE"),
-    ("success=0.1", "expected METRIC=VALUE, METRIC one of final_eval_success,"),
-    ("final_eval_success=-1", "VALUE must be a positive number (the metric's units for final_eval_success)"),
-    ("final_return=abc", "VALUE must be a positive number (a fraction of |mean of A| for final_return)"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("final_eval_success", "expected METRIC=VALUE"),
+        ("success=0.1", "expected METRIC=VALUE, METRIC one of final_eval_success,"),
+        ("final_eval_success=-1", "VALUE must be a positive number (the metric's units for final_eval_success)"),
+        ("final_return=abc", "VALUE must be a positive number (a fraction of |mean of A| for final_return)"),
+    ],
+)
 def test_a_bad_margin_is_a_one_line_error(text, message):
     with pytest.raises(ReachbenchError, match=message.replace("(", r"\(").replace(")", r"\)").replace("|", r"\|")):
         parse_margins([text])

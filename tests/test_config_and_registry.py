@@ -1,8 +1,8 @@
 import pytest
 
+from reachbench.core.algorithm_registry import available_names, load_algorithm
 from reachbench.core.config import resolve_run_config
 from reachbench.core.errors import ReachbenchError
-from reachbench.core.algorithm_registry import available_names, load_algorithm
 
 
 def _config(**overrides):

@@ -10,17 +10,17 @@ import torch
 
 from reachbench.algorithms.mbmf_mppi import MBMFMPPI
 from reachbench.algorithms.sb3_offpolicy import TD3 as SB3TD3
-from reachbench.components.td3_learner import TD3Learner, TD3LearnerConfig
-from reachbench.core.config import resolve_run_config
-from reachbench.core.devices import DeviceConfig, resolve
-from reachbench.envs import EnvSpec, ReachTask, make_env
-from reachbench.core.errors import BudgetExhausted, ReachbenchError
 from reachbench.components.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, Normalizer, TransitionData
 from reachbench.components.planning import RandomShooting, make_goal_cost
 from reachbench.components.planning.mppi import MPPI
-from reachbench.core.protocol import RealStepRecorder
+from reachbench.components.td3_learner import TD3Learner, TD3LearnerConfig
 from reachbench.core.algorithm_registry import available_names, load_algorithm
+from reachbench.core.config import resolve_run_config
+from reachbench.core.devices import DeviceConfig, resolve
+from reachbench.core.errors import BudgetExhausted, ReachbenchError
+from reachbench.core.protocol import RealStepRecorder
 from reachbench.core.suite import load_suite
+from reachbench.envs import EnvSpec, ReachTask, make_env
 
 REPO = Path(__file__).resolve().parents[1]
 #: Every built-in algorithm's default `model_dump(mode="json")`, written before `device` existed
@@ -112,8 +112,10 @@ def test_an_unknown_device_is_refused_naming_the_key_and_the_allowed_values():
 # ---- cpu computes what no device argument computes --------------------------------------------
 def _batch(rng: np.random.Generator, n: int = 32) -> dict[str, np.ndarray]:
     return {
-        "obs": rng.standard_normal((n, 10)).astype(np.float32), "goal": rng.standard_normal((n, 3)).astype(np.float32),
-        "action": rng.uniform(-1, 1, (n, 4)).astype(np.float32), "reward": -(rng.random(n) < 0.7).astype(np.float32),
+        "obs": rng.standard_normal((n, 10)).astype(np.float32),
+        "goal": rng.standard_normal((n, 3)).astype(np.float32),
+        "action": rng.uniform(-1, 1, (n, 4)).astype(np.float32),
+        "reward": -(rng.random(n) < 0.7).astype(np.float32),
         "next_obs": rng.standard_normal((n, 10)).astype(np.float32),
     }
 
@@ -151,8 +153,11 @@ def _model_run(**device):
     mppi = MPPI(model, cost, 4, samples=40, horizon=4, seed=4, **device)
     mppi.reset(3)
     return (
-        fit.record(), fit.curve, model.predict(rng.standard_normal((7, 10)), rng.uniform(-1, 1, (7, 4))),
-        [shooting.plan(obs, goal) for _ in range(2)], [mppi.plan(obs, goal) for _ in range(2)],
+        fit.record(),
+        fit.curve,
+        model.predict(rng.standard_normal((7, 10)), rng.uniform(-1, 1, (7, 4))),
+        [shooting.plan(obs, goal) for _ in range(2)],
+        [mppi.plan(obs, goal) for _ in range(2)],
     )
 
 
@@ -206,11 +211,22 @@ def test_sb3_gets_the_resolved_device(no_cuda):
 def test_on_cuda_every_piece_runs_there():
     cuda = torch.device("cuda")
     losses, actions, params = _td3_run(device=cuda)
-    assert np.isfinite([l["critic_loss"] for l in losses]).all() and actions.shape == (5, 4)
+    assert np.isfinite([record["critic_loss"] for record in losses]).all() and actions.shape == (5, 4)
     assert {p.device.type for p in params} == {"cuda"}
     record, _, predicted, shooting, mppi = _model_run(device=cuda)
     assert np.isfinite(predicted).all() and all(a.shape == (3, 4) for a in shooting + mppi)
-    algo = _algorithm(MBMFMPPI, {"device": "cuda", "model_hidden": [8], "net_arch": [8], "samples": 8, "warmup_steps": 20, "learning_starts": 8, "batch_size": 8})
+    algo = _algorithm(
+        MBMFMPPI,
+        {
+            "device": "cuda",
+            "model_hidden": [8],
+            "net_arch": [8],
+            "samples": 8,
+            "warmup_steps": 20,
+            "learning_starts": 8,
+            "batch_size": 8,
+        },
+    )
     with pytest.raises(BudgetExhausted):  # the recorder ends training at its budget
         algo.train(100)
     assert algo.predict({"observation": np.zeros((2, 10)), "desired_goal": np.zeros((2, 3))}).shape == (2, 4)

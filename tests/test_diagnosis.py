@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from reachbench.core.errors import ReachbenchError
+from reachbench.core.suite import load_suite
 from reachbench.reports.claims import CheckResult, ClaimResult, evaluate_claim
 from reachbench.reports.data import SuiteData
 from reachbench.reports.diagnosis import diagnose, lean_text
@@ -17,11 +18,10 @@ from reachbench.reports.families import adjust_families
 from reachbench.reports.inference import seeds_for_power
 from reachbench.reports.replication import README_END, README_START, update_readme
 from reachbench.reports.report import build_report
-from reachbench.reports.sections import claim_notes
 from reachbench.reports.report_spec import ClaimSpec, load_declarations
-from reachbench.testing.synthetic_logs import evaluation, write_log, write_suite_logs
+from reachbench.reports.sections import claim_notes
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
+from reachbench.testing.synthetic_logs import evaluation, write_log, write_suite_logs
 from tests.test_claims_paper import PAPER, c4_make, claim_on, shifted
 from tests.test_reference_report import unresolved
 
@@ -29,54 +29,82 @@ from tests.test_reference_report import unresolved
 def _check(verdict, effect=0.1, seeds=5, without_value=0, lean=(5, 0), paired=True):
     """A paired check whose per-seed differences lean `lean` = (holds, fails) seeds."""
     p_holds, p_fails = {"holds": (1 / 32, 1.0), "fails": (1.0, 1 / 32)}.get(verdict, (0.2, 0.8))
-    return CheckResult("a check", verdict, "the reason", {"better": seeds, "worse": seeds}, comparison=True, paired=paired,
-                       p_holds=p_holds, p_fails=p_fails, effect=effect, spread=0.2, lean_holds=lean[0] if paired else 0,
-                       lean_fails=lean[1] if paired else 0, without_value=without_value)
+    return CheckResult(
+        "a check",
+        verdict,
+        "the reason",
+        {"better": seeds, "worse": seeds},
+        comparison=True,
+        paired=paired,
+        p_holds=p_holds,
+        p_fails=p_fails,
+        effect=effect,
+        spread=0.2,
+        lean_holds=lean[0] if paired else 0,
+        lean_fails=lean[1] if paired else 0,
+        without_value=without_value,
+    )
 
 
 def _claim(verdict, checks, setup=(), missing=(), claim_id="X1", caveats=(), seeds_needed=0, family=None):
-    spec = ClaimSpec(id=claim_id, section="t", text="t", family=family, setup_differences=list(setup), caveats=list(caveats),
-                     checks=[{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}] * len(checks))
+    spec = ClaimSpec(
+        id=claim_id,
+        section="t",
+        text="t",
+        family=family,
+        setup_differences=list(setup),
+        caveats=list(caveats),
+        checks=[{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}] * len(checks),
+    )
     p_holds, p_fails = checks[0].p_holds, checks[0].p_fails
     return ClaimResult(spec, verdict, checks, list(missing), p_holds, p_fails, p_holds, p_fails, 1, seeds_needed)
 
 
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_a_claims_caveats_are_printed_whatever_its_verdict(verdict):
-    notes = claim_notes(_claim(verdict, [_check(verdict, effect=0.1 if verdict == "holds" else -0.1)],
-                               caveats=["the setup tilts it", "so does this"]))
+    notes = claim_notes(
+        _claim(
+            verdict, [_check(verdict, effect=0.1 if verdict == "holds" else -0.1)], caveats=["the setup tilts it", "so does this"]
+        )
+    )
     assert "caveats: the setup tilts it; so does this" in notes
     # A caveat is no setup difference: it never becomes the reason a claim fails.
     assert not any(n.startswith("why not holds: a difference of setup") for n in notes)
     plain = claim_notes(_claim(verdict, [_check(verdict, effect=0.1 if verdict == "holds" else -0.1)]))
     # Every claim states its endpoint's numbers; one that does not hold says why.
-    assert plain[0].startswith("primary endpoint (project family of 1): one-sided p 0.0312 for holds" if verdict == "holds"
-                               else "primary endpoint (project family of 1): one-sided p 1 for holds, 0.0312 for fails")
+    assert plain[0].startswith(
+        "primary endpoint (project family of 1): one-sided p 0.0312 for holds"
+        if verdict == "holds"
+        else "primary endpoint (project family of 1): one-sided p 1 for holds, 0.0312 for fails"
+    )
     assert plain == [n for n in notes if not n.startswith("caveats")]
     assert any(n.startswith("why not holds") for n in plain) == (verdict == "fails")
 
 
-@pytest.mark.parametrize(("claim", "category", "seeds"), [
-    (_claim("holds", [_check("holds")]), None, None),
-    # Missing runs come first for an open claim, whatever else it lacks.
-    (_claim("inconclusive", [_check("inconclusive")], missing=["abc (t, seed 1)"], seeds_needed=9), "incomplete", None),
-    (_claim("inconclusive", [_check("inconclusive", seeds=1)], missing=["abc (t, seed 1)"]), "incomplete", None),
-    # One seed with a value because the others' runs are too short for the window: longer runs.
-    (_claim("inconclusive", [_check("inconclusive", seeds=1, without_value=4)]), "too_short", None),
-    # One seed because the profile runs one: no test at all.
-    (_claim("inconclusive", [_check("inconclusive", seeds=1)]), "unpowered", None),
-    (_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5)), _check("holds")]), "not_reproduced", None),
-    # A fail stands with runs missing (it names them, see below).
-    (_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5))], missing=["abc (t, seed 1)"]), "not_reproduced", None),
-    (_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5))], setup=["50-step episodes"]), "setup_difference", None),
-    # Leaning one way, decidable within the cap: how many seeds per side would decide it.
-    (_claim("inconclusive", [_check("inconclusive", lean=(4, 1))], seeds_needed=9), "not_powered", 9),
-    (_claim("inconclusive", [_check("inconclusive", effect=-0.1, lean=(1, 4))], seeds_needed=14), "not_powered", 14),
-    # Leaning one way, but the cap's seeds would not give the power.
-    (_claim("inconclusive", [_check("inconclusive", lean=(3, 2))], seeds_needed=None), "unpowered", None),
-    # Equal on every seed: no number of seeds decides it.
-    (_claim("inconclusive", [_check("inconclusive", effect=0.0, lean=(0, 0))], seeds_needed=None), "undecidable", None),
-])
+@pytest.mark.parametrize(
+    ("claim", "category", "seeds"),
+    [
+        (_claim("holds", [_check("holds")]), None, None),
+        # Missing runs come first for an open claim, whatever else it lacks.
+        (_claim("inconclusive", [_check("inconclusive")], missing=["abc (t, seed 1)"], seeds_needed=9), "incomplete", None),
+        (_claim("inconclusive", [_check("inconclusive", seeds=1)], missing=["abc (t, seed 1)"]), "incomplete", None),
+        # One seed with a value because the others' runs are too short for the window: longer runs.
+        (_claim("inconclusive", [_check("inconclusive", seeds=1, without_value=4)]), "too_short", None),
+        # One seed because the profile runs one: no test at all.
+        (_claim("inconclusive", [_check("inconclusive", seeds=1)]), "unpowered", None),
+        (_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5)), _check("holds")]), "not_reproduced", None),
+        # A fail stands with runs missing (it names them, see below).
+        (_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5))], missing=["abc (t, seed 1)"]), "not_reproduced", None),
+        (_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5))], setup=["50-step episodes"]), "setup_difference", None),
+        # Leaning one way, decidable within the cap: how many seeds per side would decide it.
+        (_claim("inconclusive", [_check("inconclusive", lean=(4, 1))], seeds_needed=9), "not_powered", 9),
+        (_claim("inconclusive", [_check("inconclusive", effect=-0.1, lean=(1, 4))], seeds_needed=14), "not_powered", 14),
+        # Leaning one way, but the cap's seeds would not give the power.
+        (_claim("inconclusive", [_check("inconclusive", lean=(3, 2))], seeds_needed=None), "unpowered", None),
+        # Equal on every seed: no number of seeds decides it.
+        (_claim("inconclusive", [_check("inconclusive", effect=0.0, lean=(0, 0))], seeds_needed=None), "undecidable", None),
+    ],
+)
 def test_each_way_a_claim_can_fall_short_gets_its_own_diagnosis(claim, category, seeds):
     diagnosis = diagnose(claim)
     assert (diagnosis.category if diagnosis else None) == category
@@ -102,13 +130,16 @@ def test_the_lean_counts_seeds_where_the_test_is_paired_and_names_the_direction_
     assert lean_text(mixed) == "leans fails: 3 of 5 seeds"
 
 
-@pytest.mark.parametrize(("claim_id", "family", "label"), [
-    ("C12", None, "the paper's result does not reproduce"),
-    ("A1", "proposals", "the paper's proposal does not show"),  # the paper never ran its proposals
-    ("C11b", None, "the claimed result does not show"),  # a suffixed id is one of the project's readings
-    ("S1", None, "the claimed result does not show"),
-    ("X1", None, "the claimed result does not show"),
-])
+@pytest.mark.parametrize(
+    ("claim_id", "family", "label"),
+    [
+        ("C12", None, "the paper's result does not reproduce"),
+        ("A1", "proposals", "the paper's proposal does not show"),  # the paper never ran its proposals
+        ("C11b", None, "the claimed result does not show"),  # a suffixed id is one of the project's readings
+        ("S1", None, "the claimed result does not show"),
+        ("X1", None, "the claimed result does not show"),
+    ],
+)
 def test_only_the_papers_results_are_said_not_to_reproduce(claim_id, family, label):
     failing = diagnose(_claim("fails", [_check("fails", effect=-0.1, lean=(0, 5))], claim_id=claim_id, family=family))
     assert failing.category == "not_reproduced" and failing.label == label
@@ -117,7 +148,9 @@ def test_only_the_papers_results_are_said_not_to_reproduce(claim_id, family, lab
 
 def test_an_estimate_that_leans_holds_says_how_many_seeds_would_decide_it(tmp_path):
     # TD3 + HER 4 of 5 seeds within 2/3 of DDPG + HER's steps, one well outside: p 0.125.
-    result = adjust_families([claim_on(tmp_path, "fig2", "C4", c4_make([1000, 5000, 3000, 2000, 4000], shifted(6000, spread=2)))])[0]
+    result = adjust_families(
+        [claim_on(tmp_path, "fig2", "C4", c4_make([1000, 5000, 3000, 2000, 4000], shifted(6000, spread=2)))]
+    )[0]
     check = result.checks[0]
     assert result.verdict == "inconclusive" and result.p_holds == pytest.approx(4 / 32)
     assert (check.lean_holds, check.lean_fails) == (4, 1)
@@ -165,8 +198,14 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     readme.write_text(f"# title\n\n{README_START}\nold table\n{README_END}\n\nrest\n")
     # One log records its wall time, as a real run's does (rewritten with the same curve).
     timed = next(r.config for r in suite.runs if r.config.env.reward == "dense")
-    write_log(results, timed, [], [evaluation(s, s // 100, 0.95) for s in range(0, 30001, 1000)], summary={"wall_seconds": 612.5},
-              provenance={"cpu": {"model": "Some CPU", "torch_capability": "AVX512"}})
+    write_log(
+        results,
+        timed,
+        [],
+        [evaluation(s, s // 100, 0.95) for s in range(0, 30001, 1000)],
+        summary={"wall_seconds": 612.5},
+        provenance={"cpu": {"model": "Some CPU", "torch_capability": "AVX512"}},
+    )
     build_report([suite], ResultStore(results), out, link_logs=False, readme=readme)
 
     text = readme.read_text()
@@ -214,10 +253,14 @@ def test_the_table_reports_a_claim_that_cannot_be_decided_with_its_diagnosis(tmp
     build_report([suite], ResultStore(results), out)
     index = (out / "index.md").read_text()
     row = next(line for line in index.splitlines() if line.startswith("| **C5**"))
-    assert ("| **inconclusive** (leans neither way; undecidable as designed) | difference 0.00 [0.00, 0.00] "
-            "| 1 (holds; family of 1) | 5 pairs |") in row
-    assert ("why not holds: undecidable as designed: leans neither way: the primary endpoint's estimate sits on its "
-            "bound, so no number of seeds decides it") in index
+    assert (
+        "| **inconclusive** (leans neither way; undecidable as designed) | difference 0.00 [0.00, 0.00] "
+        "| 1 (holds; family of 1) | 5 pairs |"
+    ) in row
+    assert (
+        "why not holds: undecidable as designed: leans neither way: the primary endpoint's estimate sits on its "
+        "bound, so no number of seeds decides it"
+    ) in index
     assert "primary endpoint (paper family of 1): one-sided p 1 for holds, 1 for fails" in index
     assert ".mcap)" in index  # by default the logs are linked
     # The per-seed differences plot: every seed at 0.
@@ -233,14 +276,17 @@ def test_a_readme_without_the_markers_is_refused_with_what_it_needs(tmp_path):
         update_readme(tmp_path / "absent.md", "| table |")
 
 
-@pytest.mark.parametrize(("dense_success", "missing_seed", "verdict", "category"), [
-    (0.95, None, "holds", None),
-    # The primary endpoint holds on the runs there are, but a hold must rest on all of them.
-    (0.95, 4, "inconclusive", "incomplete"),
-    # A fail stands with runs missing, and names them.
-    (0.02, None, "fails", "failed"),
-    (0.02, 4, "fails", "failed"),
-])
+@pytest.mark.parametrize(
+    ("dense_success", "missing_seed", "verdict", "category"),
+    [
+        (0.95, None, "holds", None),
+        # The primary endpoint holds on the runs there are, but a hold must rest on all of them.
+        (0.95, 4, "inconclusive", "incomplete"),
+        # A fail stands with runs missing, and names them.
+        (0.02, None, "fails", "failed"),
+        (0.02, 4, "fails", "failed"),
+    ],
+)
 def test_a_claim_with_runs_missing_never_holds_but_may_fail(tmp_path, dense_success, missing_seed, verdict, category):
     suite = _fig3_logs(tmp_path / "results", dense_success, missing_seed=missing_seed, missing_reward="sparse")
     claim = next(c for c in load_declarations(suite).claims if c.id == "C5")

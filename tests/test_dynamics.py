@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 import torch
 
-from reachbench.envs import EnvSpec, make_env
 from reachbench.components.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, Normalizer, TransitionData
+from reachbench.envs import EnvSpec, make_env
 
 
 def _random_fetch_data(steps: int, seed: int = 0) -> TransitionData:
@@ -63,7 +63,7 @@ def test_early_stopping_ends_a_fit_that_stops_improving_and_keeps_its_best_weigh
     # It ran `patience` checks past its best one, none of them 1% better than the best.
     best = int(np.argmin(errors))
     assert len(errors) - 1 - best == 2
-    assert all(error >= errors[best] * 0.99 for error in errors[best + 1:])
+    assert all(error >= errors[best] * 0.99 for error in errors[best + 1 :])
     # The model it keeps is the best one: its validation error is the curve's minimum.
     assert result.val_error == pytest.approx(min(errors))
     v_inputs, v_targets = ModelTrainer(model, ModelTrainingConfig(), seed=0)._targets(*fetch_data.split(validation=True))
@@ -72,7 +72,9 @@ def test_early_stopping_ends_a_fit_that_stops_improving_and_keeps_its_best_weigh
     assert kept == pytest.approx(min(errors), rel=1e-5)
     # Patience 0 always runs the full budget.
     torch.manual_seed(0)
-    full = ModelTrainer(DynamicsModel(10, 4, hidden=(200, 200)), ModelTrainingConfig(steps=600, patience=0), seed=0).fit(fetch_data)
+    full = ModelTrainer(DynamicsModel(10, 4, hidden=(200, 200)), ModelTrainingConfig(steps=600, patience=0), seed=0).fit(
+        fetch_data
+    )
     assert full.steps == 600 and len(full.curve) == 12
 
 

@@ -3,10 +3,10 @@ import gymnasium_robotics
 import numpy as np
 import pytest
 
-from reachbench.envs import EnvSpec, ReachTask, make_env
-from reachbench.envs.task import FIXED_GOAL_HEIGHT, TABLE_TOP_Z
 from reachbench.core.errors import ReachbenchError
 from reachbench.core.validation import validate
+from reachbench.envs import EnvSpec, ReachTask, make_env
+from reachbench.envs.task import FIXED_GOAL_HEIGHT, TABLE_TOP_Z
 
 gym.register_envs(gymnasium_robotics)
 

@@ -137,8 +137,8 @@ def test_status_counts_a_run_in_flight_at_the_part_it_has_left(tmp_path, capsys)
     import os
     import socket
 
-    from reachbench.store.results_dir import InFlight
     from reachbench.core.suite import load_suite
+    from reachbench.store.results_dir import InFlight
 
     suite, results = _suite_file(tmp_path, "[{name: oracle}]", "[0, 1]", 400, 0)
     assert main(["run", str(suite), "--results", str(results), "--jobs", "1", "--quiet"]) == 0

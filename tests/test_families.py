@@ -5,6 +5,7 @@ on a null simulation, and verdicts that draw nothing at random."""
 import numpy as np
 import pytest
 
+from reachbench.core.suite import load_suite
 from reachbench.reports import inference
 from reachbench.reports.claims import ALPHA, CheckResult, ClaimResult, evaluate_claim, primary_p_values
 from reachbench.reports.data import SuiteData
@@ -12,9 +13,8 @@ from reachbench.reports.diagnosis import diagnose
 from reachbench.reports.families import adjust_families, check_seeds_needed
 from reachbench.reports.inference import paired_sign_flip, seeds_for_power
 from reachbench.reports.report_spec import ClaimSpec, load_declarations
-from reachbench.testing.synthetic_logs import write_suite_logs
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
+from reachbench.testing.synthetic_logs import write_suite_logs
 from tests.test_claims_paper import PAPER, c4_make, claim_on, shifted
 
 THRESHOLD = [{"metric": "final_eval_success", "select": {"seed": 0}, "at_least": 0.9}]
@@ -25,8 +25,18 @@ def spec(claim_id, family=None, checks=1):
 
 
 def check(p_holds=1.0, p_fails=1.0, effect=0.1, spread=0.2, paired=True):
-    return CheckResult("a check", "inconclusive", "", {"better": 5, "worse": 5}, comparison=True, paired=paired,
-                       p_holds=p_holds, p_fails=p_fails, effect=effect, spread=spread)
+    return CheckResult(
+        "a check",
+        "inconclusive",
+        "",
+        {"better": 5, "worse": 5},
+        comparison=True,
+        paired=paired,
+        p_holds=p_holds,
+        p_fails=p_fails,
+        effect=effect,
+        spread=spread,
+    )
 
 
 def claim(claim_id, p_holds=1.0, p_fails=1.0, family=None, missing=(), **check_fields):
@@ -40,10 +50,16 @@ def by_id(results):
 
 
 def test_holm_runs_within_each_family_and_never_across():
-    results = adjust_families([
-        claim("C1", p_holds=0.01), claim("X1", p_holds=0.04), claim("C2", p_holds=0.02),
-        claim("C3", p_holds=0.04), claim("X2", p_holds=0.03), claim("A1", p_holds=0.04, family="proposals"),
-    ])
+    results = adjust_families(
+        [
+            claim("C1", p_holds=0.01),
+            claim("X1", p_holds=0.04),
+            claim("C2", p_holds=0.02),
+            claim("C3", p_holds=0.04),
+            claim("X2", p_holds=0.03),
+            claim("A1", p_holds=0.04, family="proposals"),
+        ]
+    )
     # In the order given, each with its family's size.
     assert [r.claim.id for r in results] == ["C1", "X1", "C2", "C3", "X2", "A1"]
     got = by_id(results)
@@ -70,11 +86,15 @@ def test_holm_adjusts_the_fails_direction_on_its_own():
 
 
 def test_a_claim_with_missing_runs_never_holds_after_adjustment_but_may_fail():
-    results = by_id(adjust_families([
-        claim("C1", p_holds=0.001, missing=["abc (t, seed 4)"]),
-        claim("C2", p_fails=0.001, effect=-0.1, missing=["def (t, seed 4)"]),
-        claim("C3", p_holds=0.001),
-    ]))
+    results = by_id(
+        adjust_families(
+            [
+                claim("C1", p_holds=0.001, missing=["abc (t, seed 4)"]),
+                claim("C2", p_fails=0.001, effect=-0.1, missing=["def (t, seed 4)"]),
+                claim("C3", p_holds=0.001),
+            ]
+        )
+    )
     assert results["C1"].adjusted_p_holds == pytest.approx(0.003) and results["C1"].verdict == "inconclusive"
     assert diagnose(results["C1"]).category == "incomplete"
     assert results["C2"].verdict == "fails"
@@ -82,13 +102,17 @@ def test_a_claim_with_missing_runs_never_holds_after_adjustment_but_may_fail():
 
 
 def test_seeds_needed_is_filled_for_an_inconclusive_claim_and_zero_for_a_decided_one():
-    results = by_id(adjust_families([
-        claim("C1", p_holds=0.2, effect=1.0, spread=1.0),  # leans holds
-        claim("C2", p_fails=0.3, effect=-0.8, spread=0.6, paired=False),  # leans fails, unpaired
-        claim("C3", p_holds=0.001),  # holds: needs no more seeds
-        claim("C4", p_fails=0.4, effect=0.05, spread=5.0),  # 80% power would need far more than 20
-        claim("C5", effect=0.0),  # leans neither way
-    ]))
+    results = by_id(
+        adjust_families(
+            [
+                claim("C1", p_holds=0.2, effect=1.0, spread=1.0),  # leans holds
+                claim("C2", p_fails=0.3, effect=-0.8, spread=0.6, paired=False),  # leans fails, unpaired
+                claim("C3", p_holds=0.001),  # holds: needs no more seeds
+                claim("C4", p_fails=0.4, effect=0.05, spread=5.0),  # 80% power would need far more than 20
+                claim("C5", effect=0.0),  # leans neither way
+            ]
+        )
+    )
     # 80% power at Holm's strictest level in a family of five, 0.05 / 5, with the pilot's effect
     # and spread: 13 pairs for an effect of one spread; unpaired, 13 a side for 4/3 of one.
     level = ALPHA / 5
@@ -110,7 +134,9 @@ def test_seeds_needed_respects_the_exact_tests_floor():
 
 def test_an_inconclusive_claim_says_how_many_seeds_would_decide_it_on_real_logs(tmp_path):
     # TD3 + HER within 2/3 of DDPG + HER's steps on 4 of 5 seeds: p 4/32, leaning holds.
-    result = adjust_families([claim_on(tmp_path, "fig2", "C4", c4_make([1000, 5000, 3000, 2000, 4000], shifted(6000, spread=2)))])[0]
+    result = adjust_families(
+        [claim_on(tmp_path, "fig2", "C4", c4_make([1000, 5000, 3000, 2000, 4000], shifted(6000, spread=2)))]
+    )[0]
     primary = result.checks[0]
     assert result.verdict == "inconclusive" and result.lean == "holds"
     assert result.seeds_needed == seeds_for_power(primary.effect, primary.spread, ALPHA) and 5 < result.seeds_needed <= 20
@@ -137,9 +163,20 @@ def null_family(rng, n_seeds, members=5):
         differences = rng.normal(size=n_seeds) - rng.normal(size=n_seeds)
         holds, fails = paired_sign_flip(differences, "greater"), paired_sign_flip(differences, "less")
         verdict = "holds" if holds.p_value <= ALPHA else "fails" if fails.p_value <= ALPHA else "inconclusive"
-        checks = [CheckResult("null", verdict, "", {"better": n_seeds, "worse": n_seeds}, comparison=True, paired=True,
-                              p_holds=holds.p_value, p_fails=fails.p_value, effect=float(np.mean(differences)),
-                              spread=float(np.std(differences, ddof=1)))]
+        checks = [
+            CheckResult(
+                "null",
+                verdict,
+                "",
+                {"better": n_seeds, "worse": n_seeds},
+                comparison=True,
+                paired=True,
+                p_holds=holds.p_value,
+                p_fails=fails.p_value,
+                effect=float(np.mean(differences)),
+                spread=float(np.std(differences, ddof=1)),
+            )
+        ]
         results.append(ClaimResult(spec(f"C{k + 1}"), "inconclusive", checks, [], *primary_p_values(checks)))
     return results
 
@@ -166,9 +203,20 @@ def test_holm_keeps_the_family_wise_rate_of_false_holds_at_five_percent():
 
 
 def _fingerprint(result):
-    return repr((result.verdict, result.p_holds, result.p_fails, result.adjusted_p_holds, result.adjusted_p_fails,
-                 result.seeds_needed, [(c.verdict, c.reason, c.p_holds, c.p_fails, c.effect, c.spread, c.estimate,
-                                        c.differences.tolist()) for c in result.checks]))
+    return repr(
+        (
+            result.verdict,
+            result.p_holds,
+            result.p_fails,
+            result.adjusted_p_holds,
+            result.adjusted_p_fails,
+            result.seeds_needed,
+            [
+                (c.verdict, c.reason, c.p_holds, c.p_fails, c.effect, c.spread, c.estimate, c.differences.tolist())
+                for c in result.checks
+            ],
+        )
+    )
 
 
 def test_a_verdict_is_the_same_whatever_the_random_seeds(tmp_path, monkeypatch):

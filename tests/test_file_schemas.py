@@ -9,8 +9,8 @@ import jsonschema
 import pytest
 import yaml
 
-from reachbench.cli.main import main
 from reachbench.cli.file_schemas import reference_markdown, schema_text, study_schema, suite_schema
+from reachbench.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent
 SUITE_FILES = sorted([*ROOT.glob("suites/**/*.yaml"), *ROOT.glob("examples/**/*.yaml")])

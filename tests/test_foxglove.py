@@ -10,7 +10,6 @@ import pytest
 from mcap.reader import make_reader
 
 import reachbench.runlog
-
 from reachbench.core.config import resolve_run_config
 from reachbench.execution.single_run import execute_run
 

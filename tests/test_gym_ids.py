@@ -14,10 +14,14 @@ import reachbench  # noqa: F401  (registers the ids)
 from reachbench.envs.gym_ids import env_id, register_all, registered_ids, variants
 
 EXPECTED_IDS = {
-    "reachbench/FetchReach-v0", "reachbench/FetchReachDense-v0",
-    "reachbench/FetchReachFixedGoal-v0", "reachbench/FetchReachDenseFixedGoal-v0",
-    "reachbench/FetchReachBullet-v0", "reachbench/FetchReachBulletDense-v0",
-    "reachbench/FetchReachBulletFixedGoal-v0", "reachbench/FetchReachBulletDenseFixedGoal-v0",
+    "reachbench/FetchReach-v0",
+    "reachbench/FetchReachDense-v0",
+    "reachbench/FetchReachFixedGoal-v0",
+    "reachbench/FetchReachDenseFixedGoal-v0",
+    "reachbench/FetchReachBullet-v0",
+    "reachbench/FetchReachBulletDense-v0",
+    "reachbench/FetchReachBulletFixedGoal-v0",
+    "reachbench/FetchReachBulletDenseFixedGoal-v0",
 }
 
 

@@ -19,8 +19,8 @@ import reachbench.core.algorithm
 import reachbench.core.contract
 import reachbench.core.protocol
 from reachbench.core.contract import AlgorithmLog, RealEnv
-from reachbench.envs import EnvSpec, make_env
 from reachbench.core.protocol import RealStepRecorder
+from reachbench.envs import EnvSpec, make_env
 from reachbench.runlog.writer import TrainingLog
 
 PACKAGE_DIR = Path(reachbench.__file__).parent
@@ -145,15 +145,18 @@ def _write_package(root: Path, files: dict[str, str]) -> Path:
 
 
 def test_the_detector_finds_a_cycle_behind_type_checking_and_relative_imports(tmp_path):
-    package = _write_package(tmp_path, {
-        "pkg/__init__.py": "",
-        "pkg/low.py": "import numpy\nfrom pkg.sub import helper\n",
-        "pkg/a.py": "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from pkg.sub.b import B\n",
-        "pkg/sub/__init__.py": "",
-        "pkg/sub/b.py": "from ..c import C\nfrom . import d\n",
-        "pkg/c.py": "def f():\n    import pkg.a\nfrom pkg import low\n",
-        "pkg/sub/d.py": "from pkg.low import thing\n",
-    })
+    package = _write_package(
+        tmp_path,
+        {
+            "pkg/__init__.py": "",
+            "pkg/low.py": "import numpy\nfrom pkg.sub import helper\n",
+            "pkg/a.py": "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from pkg.sub.b import B\n",
+            "pkg/sub/__init__.py": "",
+            "pkg/sub/b.py": "from ..c import C\nfrom . import d\n",
+            "pkg/c.py": "def f():\n    import pkg.a\nfrom pkg import low\n",
+            "pkg/sub/d.py": "from pkg.low import thing\n",
+        },
+    )
     graph = module_graph(package)
     assert graph["pkg.a"] == {"pkg.sub.b"}
     assert graph["pkg.sub.b"] == {"pkg.c", "pkg.sub.d"}

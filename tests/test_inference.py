@@ -404,8 +404,10 @@ def test_null_rejection_rates_single_and_holm_family():
         single += p["e0"] <= alpha
         family += any(q <= alpha for q in holm(p).values())
         unadjusted += any(q <= alpha for q in p.values())
-    print(f"null rejection: single {single / reps:.3f}, Holm family-wise {family / reps:.3f}, "
-          f"unadjusted family-wise {unadjusted / reps:.3f}")
+    print(
+        f"null rejection: single {single / reps:.3f}, Holm family-wise {family / reps:.3f}, "
+        f"unadjusted family-wise {unadjusted / reps:.3f}"
+    )
     assert single / reps <= 0.065
     assert family / reps <= 0.065
     # without Holm, any of 5 rejects about 1 - (1 - 0.047)^5 = 0.21 of the time

@@ -30,7 +30,10 @@ PNG = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x10"
 CASES = {
     "latin-1": (LATIN1, ":2: not UTF-8 text: byte 0xe9 at column 17 ('é' in Latin-1); save the {what} as UTF-8"),
     "binary": (PNG, ":1: not a text file: byte 0x89 at column 1 is not UTF-8; a {what} must be UTF-8 YAML text"),
-    "nul bytes": (b"name: ti\x00ny\n", ":1: not a text file: control character U+0000 at column 9; a {what} must be UTF-8 YAML text"),
+    "nul bytes": (
+        b"name: ti\x00ny\n",
+        ":1: not a text file: control character U+0000 at column 9; a {what} must be UTF-8 YAML text",
+    ),
     "utf-16": ("name: tiny\n".encode("utf-16"), ": UTF-16 text; save the {what} as UTF-8"),
 }
 COMMANDS = {  # command line (FILE for the file) -> what the file is
@@ -60,9 +63,13 @@ def test_a_file_that_is_not_utf8_text_is_one_line_naming_it(tmp_path, capsys, co
 def test_the_command_line_prints_no_traceback(tmp_path):
     path = tmp_path / "suite.yaml"
     path.write_bytes(LATIN1)
-    proc = subprocess.run([sys.executable, "-m", "reachbench.cli.main", "run", str(path)], capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-m", "reachbench.cli.main", "run", str(path)], capture_output=True, text=True, timeout=60
+    )
     assert proc.returncode == 2
-    assert proc.stderr.splitlines() == [f"reachbench: error: {path}:2: not UTF-8 text: byte 0xe9 at column 17 ('é' in Latin-1); save the suite file as UTF-8"]
+    assert proc.stderr.splitlines() == [
+        f"reachbench: error: {path}:2: not UTF-8 text: byte 0xe9 at column 17 ('é' in Latin-1); save the suite file as UTF-8"
+    ]
 
 
 def test_utf8_text_with_non_ascii_characters_and_a_bom_loads(tmp_path):

@@ -70,7 +70,9 @@ def test_every_import_goes_down_the_layers():
 def test_the_runtime_never_imports_the_testing_and_benchmark_tools():
     graph = module_graph(PACKAGE_DIR)
     runtime = {m: t for m, t in graph.items() if _rank(m, sorted(NOT_RUNTIME)) is None}
-    offending = [f"{m} imports {t}" for m, ts in sorted(runtime.items()) for t in sorted(ts) if _rank(t, sorted(NOT_RUNTIME)) is not None]
+    offending = [
+        f"{m} imports {t}" for m, ts in sorted(runtime.items()) for t in sorted(ts) if _rank(t, sorted(NOT_RUNTIME)) is not None
+    ]
     assert offending == [], "\n".join(offending)
 
 
@@ -87,15 +89,22 @@ def test_every_package_and_module_of_reachbench_is_in_a_layer():
         # core importing the runlog: upward
         ({"pkg/core/low.py": "from pkg.runlog import writer\n"}, ["pkg.core.low imports pkg.runlog.writer, a higher layer"]),
         # the same, hidden behind TYPE_CHECKING inside a function
-        ({"pkg/core/low.py": "def f():\n    from typing import TYPE_CHECKING\n    if TYPE_CHECKING:\n        import pkg.runlog.writer\n"},
-         ["pkg.core.low imports pkg.runlog.writer, a higher layer"]),
+        (
+            {
+                "pkg/core/low.py": "def f():\n    from typing import TYPE_CHECKING\n    if TYPE_CHECKING:\n        import pkg.runlog.writer\n"
+            },
+            ["pkg.core.low imports pkg.runlog.writer, a higher layer"],
+        ),
         # downward and sideways within a package: allowed
         ({"pkg/runlog/reader.py": "from pkg.core import low\nfrom pkg.runlog import writer\n"}, []),
     ],
 )
 def test_the_check_fails_on_an_upward_import_and_passes_a_downward_one(tmp_path: Path, files, expected):
     base = {
-        "pkg/__init__.py": "", "pkg/core/__init__.py": "", "pkg/core/low.py": "", "pkg/runlog/__init__.py": "",
+        "pkg/__init__.py": "",
+        "pkg/core/__init__.py": "",
+        "pkg/core/low.py": "",
+        "pkg/runlog/__init__.py": "",
         "pkg/runlog/writer.py": "from pkg.core import low\n",
     }
     package = _write_package(tmp_path, {**base, **files})

@@ -2,12 +2,12 @@ import numpy as np
 import pytest
 import torch
 
-from reachbench.algorithms.mbmf import MPC, MBMFMPC, Virtual
-from reachbench.core.config import resolve_run_config
-from reachbench.envs import EnvSpec, make_env
-from reachbench.core.errors import BudgetExhausted
+from reachbench.algorithms.mbmf import MBMFMPC, MPC, Virtual
 from reachbench.components.planning import Planner
+from reachbench.core.config import resolve_run_config
+from reachbench.core.errors import BudgetExhausted
 from reachbench.core.protocol import RealStepRecorder
+from reachbench.envs import EnvSpec, make_env
 from reachbench.execution.single_run import execute_run
 from reachbench.runlog.reader import read_run
 
@@ -72,7 +72,7 @@ def test_mpc_episode_follows_the_task_setting(task):
         first = int(np.argmax(distances < 0.05))
         # Every action after the goal was reached holds the end effector (zero motion).
         act = algo.data._act[: len(algo.data)]
-        assert np.all(act[before + first:] == 0) and np.any(act[before:before + first] != 0)
+        assert np.all(act[before + first :] == 0) and np.any(act[before : before + first] != 0)
         assert np.all(np.linalg.norm(episode.grip[first:] - episode.grip[first], axis=1) < 0.02)
     else:
         # A new goal every time the goal is reached, until the step limit.
@@ -99,7 +99,7 @@ def test_td3_replay_holds_only_the_chosen_actors_real_transitions(experience):
     # The replay's transitions are exactly the chosen actors' real ones, in order.
     real_obs = algo.data._obs[: len(algo.data)]
     offsets = {"mpc": [60], "td3": [80], "both": [60, 80]}[experience]
-    expected_obs = np.concatenate([real_obs[o:o + 20] for o in offsets])
+    expected_obs = np.concatenate([real_obs[o : o + 20] for o in offsets])
     np.testing.assert_array_equal(algo.replay.gather(np.arange(len(algo.replay)))["obs"], expected_obs)
     assert recorder.virtual_steps == 0  # virtual_updates defaults to 0
 
@@ -138,7 +138,9 @@ def test_virtual_transitions_of_the_variants_are_model_predictions_with_the_task
 
 
 def test_virtual_td3_never_sees_a_real_transition():
-    algo, recorder, episodes = _build(Virtual, {**FAST_TD3, "gate_threshold": 10.0, "virtual_episodes": 2}, budget=150, horizon=30)
+    algo, recorder, episodes = _build(
+        Virtual, {**FAST_TD3, "gate_threshold": 10.0, "virtual_episodes": 2}, budget=150, horizon=30
+    )
     with pytest.raises(BudgetExhausted):
         algo.train(150)
     assert {e.actor for e in episodes} == {"random", "mpc"}  # TD3 never acts in the real env
@@ -152,8 +154,12 @@ def test_virtual_td3_never_sees_a_real_transition():
 
 def test_mbmf_mpc_run_logs_both_actors_and_the_model(results_dir):
     config = resolve_run_config(
-        "mbmf-mpc", {**FAST_TD3, "virtual_updates": 1, "her": True, "gate_threshold": 10.0}, {"horizon": 20, "reward": "sparse"},
-        0, {"steps": 200}, {"every": 100, "episodes": 4},
+        "mbmf-mpc",
+        {**FAST_TD3, "virtual_updates": 1, "her": True, "gate_threshold": 10.0},
+        {"horizon": 20, "reward": "sparse"},
+        0,
+        {"steps": 200},
+        {"every": 100, "episodes": 4},
     )
     log = read_run(execute_run(config, results_dir))
     assert log.summary["real_steps"] == 200 and log.summary["virtual_steps"] > 0
@@ -208,7 +214,9 @@ def test_the_paper_schedule_refits_the_model_once_per_iteration(refit):
 
 
 def test_virtual_episodes_start_only_from_reset_states_of_the_real_env():
-    algo, recorder, episodes = _build(Virtual, {**FAST_TD3, "gate_threshold": 10.0, "virtual_episodes": 3}, budget=150, horizon=30)
+    algo, recorder, episodes = _build(
+        Virtual, {**FAST_TD3, "gate_threshold": 10.0, "virtual_episodes": 3}, budget=150, horizon=30
+    )
     assert algo.config.virtual_start == "reset"
     starts = []
     reset = algo.learned_env.reset
@@ -246,7 +254,14 @@ def test_virtual_start_any_draws_from_all_real_states():
 def test_a_deterministic_virtual_batch_is_predicted_once_for_all_p_updates(mode, predictions_per_round):
     # P = 3: literal and real batches depend only on the replayed batch and T_phi, so one
     # prediction feeds all three updates; actor and random draw a new action each time.
-    params = {**FAST_TD3, "experience": "both", "virtual_updates": 3, "learning_starts": 8, "gate_threshold": 10.0, "virtual_action": mode}
+    params = {
+        **FAST_TD3,
+        "experience": "both",
+        "virtual_updates": 3,
+        "learning_starts": 8,
+        "gate_threshold": 10.0,
+        "virtual_action": mode,
+    }
     algo, _, _ = _build(MBMFMPC, params, horizon=20)
     algo.warmup()
     algo.fit_model()
@@ -262,7 +277,7 @@ def test_a_deterministic_virtual_batch_is_predicted_once_for_all_p_updates(mode,
     if predictions_per_round == 1:
         # The three virtual updates of a round see the very same transitions.
         for r in range(rounds):
-            first, *rest = updated[4 * r + 1: 4 * r + 4]
+            first, *rest = updated[4 * r + 1 : 4 * r + 4]
             assert all(all(np.array_equal(first[k], other[k]) for k in first) for other in rest)
 
 

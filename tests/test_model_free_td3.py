@@ -2,13 +2,13 @@ import numpy as np
 import pytest
 import torch
 
-from reachbench.algorithms.mbmf import MBMFConfig, MBMFMPC
+from reachbench.algorithms.mbmf import MBMFMPC, MBMFConfig
 from reachbench.algorithms.model_free_td3 import ModelFreeTD3, ModelFreeTD3Config
 from reachbench.components.td3_agent import TD3AgentConfig
 from reachbench.core.config import resolve_run_config
-from reachbench.envs import EnvSpec, make_env
 from reachbench.core.errors import BudgetExhausted
 from reachbench.core.protocol import RealStepRecorder
+from reachbench.envs import EnvSpec, make_env
 from reachbench.execution.single_run import execute_run
 from reachbench.runlog.reader import read_run
 
@@ -56,8 +56,12 @@ def test_model_free_td3_and_alg2_share_the_agent_class():
 
 def test_mf_td3_runs_under_the_harness(results_dir):
     config = resolve_run_config(
-        "mf-td3", {"her": True, "net_arch": [32, 32], "batch_size": 32, "learning_starts": 50}, {"horizon": 25}, 0,
-        {"steps": 150}, {"every": 75, "episodes": 3},
+        "mf-td3",
+        {"her": True, "net_arch": [32, 32], "batch_size": 32, "learning_starts": 50},
+        {"horizon": 25},
+        0,
+        {"steps": 150},
+        {"every": 75, "episodes": 3},
     )
     log = read_run(execute_run(config, results_dir))
     assert log.summary["real_steps"] == 150 and set(log.episodes.actor) == {"td3"}

@@ -1,9 +1,9 @@
 import numpy as np
 import torch
 
-from reachbench.envs import ReachTask
 from reachbench.components.planning import RandomShooting, make_goal_cost
 from reachbench.components.planning.mppi import MPPI
+from reachbench.envs import ReachTask
 
 RESPONSE = 0.032  # FetchReach's grip moves ~3.2 cm per unit action and step
 
@@ -61,7 +61,9 @@ def test_a_good_prior_seeds_the_sequence_and_fills_its_last_slot():
 
 def test_mppi_is_deterministic_given_its_seed():
     cost = make_goal_cost(ReachTask("sparse"), 0.1)
-    plans = [MPPI(point_mass, cost, 4, samples=32, horizon=4, seed=3).plan(np.zeros((2, 10)), np.ones((2, 3)) * 0.1) for _ in range(2)]
+    plans = [
+        MPPI(point_mass, cost, 4, samples=32, horizon=4, seed=3).plan(np.zeros((2, 10)), np.ones((2, 3)) * 0.1) for _ in range(2)
+    ]
     np.testing.assert_array_equal(*plans)
 
 
@@ -72,8 +74,18 @@ from reachbench.core.config import resolve_run_config  # noqa: E402
 from reachbench.execution.single_run import execute_run  # noqa: E402
 from reachbench.runlog.reader import read_run  # noqa: E402
 
-FAST_MPPI = {"samples": 32, "plan_horizon": 3, "model_steps": 30, "model_hidden": [32, 32], "warmup_steps": 40,
-             "net_arch": [32, 32], "batch_size": 32, "learning_starts": 32, "updates_per_step": 1, "virtual_updates": 1}
+FAST_MPPI = {
+    "samples": 32,
+    "plan_horizon": 3,
+    "model_steps": 30,
+    "model_hidden": [32, 32],
+    "warmup_steps": 40,
+    "net_arch": [32, 32],
+    "batch_size": 32,
+    "learning_starts": 32,
+    "updates_per_step": 1,
+    "virtual_updates": 1,
+}
 
 
 def test_alg3_runs_mppi_episodes_with_her_and_a_td3_prior(tmp_path):
@@ -82,14 +94,14 @@ def test_alg3_runs_mppi_episodes_with_her_and_a_td3_prior(tmp_path):
     log = read_run(execute_run(config, tmp_path))
     # After the random warm-up every real episode is the MPPI actor's (Alg. 3 has no TD3 episode).
     actors = log.episodes["actor"].tolist()
-    assert actors[0] == "random" and set(actors[actors.index("mpc"):]) == {"mpc"}
+    assert actors[0] == "random" and set(actors[actors.index("mpc") :]) == {"mpc"}
     assert log.summary["real_steps"] == 120
     assert not log.losses.empty and {"critic_loss"} <= set(log.losses.columns)
 
 
 def test_alg3_planner_uses_the_td3_actor_as_prior():
-    from reachbench.envs import EnvSpec, make_env
     from reachbench.core.protocol import RealStepRecorder
+    from reachbench.envs import EnvSpec, make_env
 
     recorder = RealStepRecorder(make_env(EnvSpec(horizon=20)), 1000, lambda e: None)
     recorder.reset(seed=0)

@@ -84,8 +84,17 @@ def test_fast_step_looks_nothing_up_by_name(monkeypatch):
     def forbidden(*args, **kwargs):
         raise AssertionError("a by-name lookup on the fast path")
 
-    for name in ("robot_get_obs", "get_joint_qpos", "get_joint_qvel", "set_joint_qpos", "get_site_xpos",
-                 "get_site_xvelp", "mocap_set_action", "reset_mocap2body_xpos", "ctrl_set_action"):
+    for name in (
+        "robot_get_obs",
+        "get_joint_qpos",
+        "get_joint_qvel",
+        "set_joint_qpos",
+        "get_site_xpos",
+        "get_site_xvelp",
+        "mocap_set_action",
+        "reset_mocap2body_xpos",
+        "ctrl_set_action",
+    ):
         monkeypatch.setattr(mujoco_utils, name, forbidden)
     monkeypatch.setattr(mujoco_utils.mujoco, "mj_name2id", forbidden)
     for action in random_actions(0)[:60]:  # through a truncation and its reset
@@ -160,8 +169,9 @@ def _rss(kind: str) -> tuple[float, float]:
     """RSS (MB) that the first env and the 20 after it add to a fresh process."""
     root = Path(__file__).resolve().parents[1]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")])}
-    out = subprocess.run([sys.executable, "-c", _RSS_SCRIPT, kind], cwd=root, env=env,
-                         capture_output=True, text=True, check=True, timeout=300).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", _RSS_SCRIPT, kind], cwd=root, env=env, capture_output=True, text=True, check=True, timeout=300
+    ).stdout
     start, first, last = map(float, out.split()[-3:])
     return first - start, last - first
 
@@ -169,8 +179,10 @@ def _rss(kind: str) -> tuple[float, float]:
 def test_twenty_more_envs_cost_far_less_memory_than_twenty_models():
     shared_first, shared_20 = _rss("shared")
     unshared_first, unshared_20 = _rss("unshared")
-    print(f"\nRSS: first env + 20 more: shared {shared_first:.1f} + {shared_20:.1f} MB "
-          f"(21 envs {shared_first + shared_20:.1f} MB); unshared {unshared_first:.1f} + {unshared_20:.1f} MB "
-          f"(21 envs {unshared_first + unshared_20:.1f} MB)")
+    print(
+        f"\nRSS: first env + 20 more: shared {shared_first:.1f} + {shared_20:.1f} MB "
+        f"(21 envs {shared_first + shared_20:.1f} MB); unshared {unshared_first:.1f} + {unshared_20:.1f} MB "
+        f"(21 envs {unshared_first + unshared_20:.1f} MB)"
+    )
     assert shared_20 < 100
     assert shared_20 < unshared_20 / 2

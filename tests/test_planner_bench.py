@@ -6,12 +6,12 @@ import pytest
 import torch
 
 from reachbench.algorithms.planner_bench import PlannerBench
-from reachbench.core.config import resolve_run_config
-from reachbench.envs import EnvSpec, make_env
-from reachbench.core.errors import ReachbenchError
 from reachbench.components.planning import RandomShooting
 from reachbench.components.planning.mppi import MPPI
+from reachbench.core.config import resolve_run_config
+from reachbench.core.errors import ReachbenchError
 from reachbench.core.protocol import RealStepRecorder
+from reachbench.envs import EnvSpec, make_env
 from reachbench.execution.single_run import execute_run
 from reachbench.runlog.reader import read_run
 
@@ -65,8 +65,12 @@ def test_runs_fit_the_same_model_and_evaluate_the_planner_at_the_end(tmp_path):
     logs = {}
     for planner, samples in (("mppi", 8), ("random-shooting", 32)):
         config = resolve_run_config(
-            "planner-bench", {**TINY, "planner": planner, "samples": samples}, {"horizon": HORIZON}, 0,
-            {"steps": TINY["data_steps"]}, {"every": 0, "episodes": 2},
+            "planner-bench",
+            {**TINY, "planner": planner, "samples": samples},
+            {"horizon": HORIZON},
+            0,
+            {"steps": TINY["data_steps"]},
+            {"every": 0, "episodes": 2},
         )
         logs[planner] = read_run(execute_run(config, tmp_path))
     mppi, shooting = logs["mppi"], logs["random-shooting"]
@@ -106,11 +110,14 @@ def test_predict_starts_mppi_afresh_at_each_evaluation_episode():
     assert resets == [2, 2, 2]
 
 
-@pytest.mark.parametrize("params, message", [
-    ({"planner": "random-shooting", "prior": "td3", "td3_updates": 10}, "random shooting has no prior"),
-    ({"prior": "td3"}, "set td3_updates > 0"),
-    ({"tie_break": "nearest"}, "tie_break"),
-])
+@pytest.mark.parametrize(
+    "params, message",
+    [
+        ({"planner": "random-shooting", "prior": "td3", "td3_updates": 10}, "random shooting has no prior"),
+        ({"prior": "td3"}, "set td3_updates > 0"),
+        ({"tie_break": "nearest"}, "tie_break"),
+    ],
+)
 def test_invalid_params_are_refused_naming_the_key(params, message):
     with pytest.raises(ReachbenchError, match=message) as error:
         resolve_run_config("planner-bench", params, {}, 0, {"steps": 2000}, where="suites/x.yaml: algorithms[0]")

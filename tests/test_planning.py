@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 import torch
 
-from reachbench.envs import ReachTask
 from reachbench.components.learned_env import LearnedModelEnv
 from reachbench.components.planning import RandomShooting, make_goal_cost
+from reachbench.envs import ReachTask
 
 
 def point_mass(obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
@@ -35,7 +35,10 @@ def test_random_shooting_reaches_goals_on_known_dynamics(reward, shaping, spread
 
 def test_planner_is_deterministic_given_its_seed():
     cost = make_goal_cost(ReachTask("dense"))
-    plans = [RandomShooting(point_mass, cost, 4, candidates=50, horizon=3, seed=7).plan(np.zeros((2, 10)), np.ones((2, 3))) for _ in range(2)]
+    plans = [
+        RandomShooting(point_mass, cost, 4, candidates=50, horizon=3, seed=7).plan(np.zeros((2, 10)), np.ones((2, 3)))
+        for _ in range(2)
+    ]
     np.testing.assert_array_equal(*plans)
 
 
@@ -48,15 +51,19 @@ def test_goal_costs_follow_the_task_reward():
     # The cost is the negative reward the env would give.
     for reward in ("dense", "sparse"):
         task = ReachTask(reward)
-        np.testing.assert_allclose(-make_goal_cost(task)(achieved, goal).numpy(), task.compute_reward(achieved.numpy(), goal.numpy()), rtol=1e-6)
+        np.testing.assert_allclose(
+            -make_goal_cost(task)(achieved, goal).numpy(), task.compute_reward(achieved.numpy(), goal.numpy()), rtol=1e-6
+        )
 
 
 def _learned_env(horizon=5):
-    spaces = gym.spaces.Dict({
-        "observation": gym.spaces.Box(-np.inf, np.inf, (10,)),
-        "achieved_goal": gym.spaces.Box(-np.inf, np.inf, (3,)),
-        "desired_goal": gym.spaces.Box(-np.inf, np.inf, (3,)),
-    })
+    spaces = gym.spaces.Dict(
+        {
+            "observation": gym.spaces.Box(-np.inf, np.inf, (10,)),
+            "achieved_goal": gym.spaces.Box(-np.inf, np.inf, (3,)),
+            "desired_goal": gym.spaces.Box(-np.inf, np.inf, (3,)),
+        }
+    )
     starts = np.array([np.r_[1.0, 1.0, 1.0, np.zeros(7)], np.r_[2.0, 2.0, 2.0, np.zeros(7)]])
 
     def predict(obs, action):
@@ -111,8 +118,9 @@ def test_tie_broken_weights_share_out_only_the_tied_sequences_weight():
     torch.testing.assert_close(weights[0, :3] / weights[0, :3].sum(), share)
     # Without a tie at the minimum nothing changes.
     distinct = torch.tensor([[0.0, 1.0, 2.0]])
-    torch.testing.assert_close(tie_broken_weights(distinct, torch.tensor([[0.5, 0.1, 0.0]]), temperature),
-                               torch.softmax(-distinct / temperature, dim=1))
+    torch.testing.assert_close(
+        tie_broken_weights(distinct, torch.tensor([[0.5, 0.1, 0.0]]), temperature), torch.softmax(-distinct / temperature, dim=1)
+    )
 
 
 FAR_GOAL = np.array([[0.25, -0.2, 0.1], [-0.3, 0.1, 0.0]], dtype=np.float32)  # no 3-step plan reaches it
@@ -216,7 +224,9 @@ def test_tie_break_none_computes_what_the_planners_did_before(name):
     planner = {
         "rs": lambda: RandomShooting(_nonlinear, cost, 4, candidates=64, horizon=5, seed=11, tie_break="none"),
         "mppi": lambda: MPPI(_nonlinear, cost, 4, samples=64, horizon=5, seed=11, tie_break="none"),
-        "mppi-prior": lambda: MPPI(_nonlinear, cost, 4, samples=32, horizon=4, iterations=2, prior=_toward_goal, seed=5, tie_break="none"),
+        "mppi-prior": lambda: MPPI(
+            _nonlinear, cost, 4, samples=32, horizon=4, iterations=2, prior=_toward_goal, seed=5, tie_break="none"
+        ),
     }[kind]()
     obs = np.array([[0.0] * 10, [0.02, -0.01, 0.03] + [0.0] * 7], dtype=np.float32)
     goals = np.array([[0.1, 0.05, -0.04], [0.01, -0.02, 0.02]], dtype=np.float32)

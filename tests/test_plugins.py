@@ -23,15 +23,29 @@ def pip_install(package: Path, target: Path) -> None:
     shutil.copytree(package, copy, ignore=shutil.ignore_patterns("build", "*.egg-info"))
     package = copy
     subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--disable-pip-version-check", "--target", str(target), str(package)],
-        check=True, capture_output=True,
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--no-deps",
+            "--no-build-isolation",
+            "--disable-pip-version-check",
+            "--target",
+            str(target),
+            str(package),
+        ],
+        check=True,
+        capture_output=True,
     )
 
 
 def reachbench(args, site: Path, cwd: Path | None = None):
     env = {**os.environ, "PYTHONPATH": str(site)}
-    return subprocess.run([sys.executable, "-m", "reachbench.cli.main", *map(str, args)], capture_output=True, text=True, env=env, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "reachbench.cli.main", *map(str, args)], capture_output=True, text=True, env=env, cwd=cwd
+    )
 
 
 def test_example_sac_her_plugin_runs_beside_td3_and_renders_its_figure(tmp_path):
@@ -50,9 +64,15 @@ def test_example_sac_her_plugin_runs_beside_td3_and_renders_its_figure(tmp_path)
     markdown = (report / "index.md").read_text()
     assert "SAC + HER (plugin)" in (report / "index.html").read_text()
     assert "**P1**" in markdown and "Runs: 4 of 4 done." in markdown
-    sources = {run.config["algorithm"]: json.loads(run.meta["provenance"])["algorithm_source"]
-               for run in map(read_run, results.glob("*.mcap"))}
-    assert sources["sac-her"] == {"entry_point": "reachbench_sac_her:SACHER", "distribution": "reachbench-sac-her", "version": "0.1.0"}
+    sources = {
+        run.config["algorithm"]: json.loads(run.meta["provenance"])["algorithm_source"]
+        for run in map(read_run, results.glob("*.mcap"))
+    }
+    assert sources["sac-her"] == {
+        "entry_point": "reachbench_sac_her:SACHER",
+        "distribution": "reachbench-sac-her",
+        "version": "0.1.0",
+    }
     assert sources["td3"]["distribution"] == "reachbench"
 
 
@@ -64,15 +84,26 @@ def test_generated_skeleton_passes_its_test_and_runs_in_a_suite(tmp_path):
     pip_install(package, site)
     own_test = subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(package / "tests")],
-        capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(site)}, cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(site)},
+        cwd=tmp_path,
     )
     assert own_test.returncode == 0, own_test.stdout + own_test.stderr
     assert "2 passed" in own_test.stdout
     suite = tmp_path / "suite.yaml"
-    suite.write_text(yaml.safe_dump({
-        "name": "skeleton", "algorithms": [{"name": "my-algo"}, {"name": "oracle"}], "env": {"horizon": 20},
-        "seeds": [0], "budget": {"steps": 40}, "evaluation": {"every": 0, "episodes": 2},
-    }))
+    suite.write_text(
+        yaml.safe_dump(
+            {
+                "name": "skeleton",
+                "algorithms": [{"name": "my-algo"}, {"name": "oracle"}],
+                "env": {"horizon": 20},
+                "seeds": [0],
+                "budget": {"steps": 40},
+                "evaluation": {"every": 0, "episodes": 2},
+            }
+        )
+    )
     run = reachbench(["run", suite, "--results", tmp_path / "results", "--jobs", "1"], site)
     assert run.returncode == 0 and "2 finished, 0 failed" in run.stdout, run.stdout + run.stderr
     again = reachbench(["new-algorithm", "my-algo", "--dir", tmp_path], tmp_path)
@@ -81,14 +112,20 @@ def test_generated_skeleton_passes_its_test_and_runs_in_a_suite(tmp_path):
 
 BROKEN = {
     "raises-at-import": ("broken_import", "raise RuntimeError('boom at import')\n", "Thing"),
-    "no-config": ("broken_config", textwrap.dedent('''
+    "no-config": (
+        "broken_config",
+        textwrap.dedent("""
         import numpy as np
         from reachbench.core.algorithm import Algorithm
         class Thing(Algorithm):
             def train(self, total_steps): pass
             def predict(self, observation): return np.zeros((len(observation["observation"]), 4))
-    '''), "Thing"),
-    "bad-shape": ("broken_shape", textwrap.dedent('''
+    """),
+        "Thing",
+    ),
+    "bad-shape": (
+        "broken_shape",
+        textwrap.dedent("""
         import numpy as np
         from reachbench.core.algorithm import Algorithm, AlgorithmConfig
         class ThingConfig(AlgorithmConfig):
@@ -98,7 +135,9 @@ BROKEN = {
             def train(self, total_steps):
                 self.env.reset()
             def predict(self, observation): return np.zeros((len(observation["observation"]), 2))
-    '''), "Thing"),
+    """),
+        "Thing",
+    ),
 }
 
 
@@ -129,13 +168,20 @@ def test_broken_plugins_are_named_and_do_not_hide_the_others(broken_site):
 
 def test_broken_plugins_fail_only_their_own_runs_in_a_suite(tmp_path, broken_site):
     suite = tmp_path / "suite.yaml"
-    suite.write_text(yaml.safe_dump({
-        "name": "mixed",
-        "algorithms": [{"name": n} for n in BROKEN] + [{"name": "oracle"}],
-        "env": {"horizon": 20}, "seeds": [0], "budget": {"steps": 40}, "evaluation": {"every": 0, "episodes": 2},
-        # A param no loadable algorithm has may be a broken plugin's: it must not stop the suite.
-        "profiles": {"tiny": {"params": {"only_the_broken_know": 1}}},
-    }))
+    suite.write_text(
+        yaml.safe_dump(
+            {
+                "name": "mixed",
+                "algorithms": [{"name": n} for n in BROKEN] + [{"name": "oracle"}],
+                "env": {"horizon": 20},
+                "seeds": [0],
+                "budget": {"steps": 40},
+                "evaluation": {"every": 0, "episodes": 2},
+                # A param no loadable algorithm has may be a broken plugin's: it must not stop the suite.
+                "profiles": {"tiny": {"params": {"only_the_broken_know": 1}}},
+            }
+        )
+    )
     dry = reachbench(["run", suite, "--profile", "tiny", "--dry-run", "--results", tmp_path / "dry"], broken_site)
     assert dry.returncode == 0 and "4 missing" in dry.stdout, dry.stderr
     results = tmp_path / "results"
@@ -158,9 +204,12 @@ def test_a_name_registered_by_two_distributions_is_an_error_naming_both(tmp_path
         (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}-plugin\nVersion: 0.1\n")
         (info / "entry_points.txt").write_text(f"[reachbench.algorithms]\ntwice = {dist}_plugin:Algo\n")
     listing = reachbench(["algorithms"], site)
-    assert ("twice: BROKEN: plugin 'twice': registered twice, by first-plugin (first_plugin:Algo) "
-            "and second-plugin (second_plugin:Algo)") in listing.stdout or (
-            "by second-plugin (second_plugin:Algo) and first-plugin (first_plugin:Algo)") in listing.stdout, listing.stdout
+    assert (
+        "twice: BROKEN: plugin 'twice': registered twice, by first-plugin (first_plugin:Algo) "
+        "and second-plugin (second_plugin:Algo)"
+    ) in listing.stdout or ("by second-plugin (second_plugin:Algo) and first-plugin (first_plugin:Algo)") in listing.stdout, (
+        listing.stdout
+    )
     run = reachbench(["run", "--algo", "twice", "--steps", "10", "--results", tmp_path / "r"], site)
     assert run.returncode == 2 and "registered twice" in run.stderr
 
@@ -172,8 +221,8 @@ def test_new_algorithm_refuses_a_registered_name(tmp_path):
 
 
 def test_the_examples_extending_suite_runs_only_the_sac_her_rows_beside_fig8s_logs(tmp_path):
-    from reachbench.testing.synthetic_logs import evaluation, write_suite_logs
     from reachbench.core.suite import load_suite
+    from reachbench.testing.synthetic_logs import evaluation, write_suite_logs
 
     site = tmp_path / "site"
     pip_install(REPO / "examples/plugin-sac-her", site)

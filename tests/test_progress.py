@@ -5,12 +5,12 @@ import re
 import pytest
 import yaml
 
+from reachbench.core.suite import load_suite
 from reachbench.execution.executors import LocalProcessExecutor
 from reachbench.execution.progress import StepReporter, SuiteProgress, drain
-from reachbench.runlog.reader import read_run
 from reachbench.execution.suite_runner import run_suites
+from reachbench.runlog.reader import read_run
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
 
 
 def test_total_reports_and_the_remainder_of_runs_that_end_short():
@@ -109,10 +109,18 @@ def test_drain_hands_over_every_waiting_report_without_blocking():
 
 def _suite(tmp_path, algorithms, seeds, steps):
     path = tmp_path / "p.yaml"
-    path.write_text(yaml.safe_dump({
-        "name": "p", "algorithms": algorithms, "env": {"horizon": 20}, "seeds": seeds,
-        "budget": {"steps": steps}, "evaluation": {"every": 0, "episodes": 1},
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "p",
+                "algorithms": algorithms,
+                "env": {"horizon": 20},
+                "seeds": seeds,
+                "budget": {"steps": steps},
+                "evaluation": {"every": 0, "episodes": 1},
+            }
+        )
+    )
     return load_suite(path)
 
 
@@ -141,8 +149,10 @@ def test_the_suite_bar_counts_the_real_steps_of_all_runs_as_workers_report_them(
 
 def test_a_worker_killed_mid_run_neither_hangs_the_bar_nor_leaves_it_short(tmp_path):
     suite = _suite(
-        tmp_path, [{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 10, "fail_how": "kill"}}],
-        seeds=[0], steps=3000,
+        tmp_path,
+        [{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 10, "fail_how": "kill"}}],
+        seeds=[0],
+        steps=3000,
     )
     store = ResultStore(tmp_path / "r")
     out = io.StringIO()

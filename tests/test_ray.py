@@ -31,8 +31,13 @@ RAY_ENV = {**os.environ, "RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": secrets.tok
 
 
 def reachbench(*args, timeout=600):
-    return subprocess.run([sys.executable, "-m", "reachbench.cli.main", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout, env=RAY_ENV)
+    return subprocess.run(
+        [sys.executable, "-m", "reachbench.cli.main", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=RAY_ENV,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -43,9 +48,25 @@ def ray_address():
         port = probe.getsockname()[1]
     temp = tempfile.mkdtemp(prefix="rbray", dir="/tmp")  # Ray's socket paths must stay short
     subprocess.run(
-        [RAY, "start", "--head", "--num-cpus", "2", "--port", str(port), "--node-ip-address", "127.0.0.1",
-         "--include-dashboard=false", "--disable-usage-stats", "--temp-dir", temp],
-        check=True, capture_output=True, timeout=180, env=RAY_ENV,
+        [
+            RAY,
+            "start",
+            "--head",
+            "--num-cpus",
+            "2",
+            "--port",
+            str(port),
+            "--node-ip-address",
+            "127.0.0.1",
+            "--include-dashboard=false",
+            "--disable-usage-stats",
+            "--temp-dir",
+            temp,
+        ],
+        check=True,
+        capture_output=True,
+        timeout=180,
+        env=RAY_ENV,
     )
     try:
         yield f"127.0.0.1:{port}"
@@ -69,7 +90,9 @@ def test_smoke_suite_on_ray_matches_the_local_executor(tmp_path, ray_address):
     for name in names:
         a, b = read_run(on_ray / name), read_run(local / name)
         assert a.episodes[COLUMNS].equals(b.episodes[COLUMNS])
-        assert a.evaluations[["step", "success_rate", "mean_return"]].equals(b.evaluations[["step", "success_rate", "mean_return"]])
+        assert a.evaluations[["step", "success_rate", "mean_return"]].equals(
+            b.evaluations[["step", "success_rate", "mean_return"]]
+        )
     again = reachbench("run", suite, "--profile", "quick", "--executor", "ray", "--address", ray_address, "--results", on_ray)
     assert "nothing to run" in again.stdout
 
@@ -79,8 +102,14 @@ def _digest(path):
 
 
 def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ray_address):
-    spec = {"name": "kill", "algorithms": [{"name": "random"}], "env": {"horizon": 50}, "seeds": [0],
-            "budget": {"steps": 200}, "evaluation": {"every": 0, "episodes": 2}}
+    spec = {
+        "name": "kill",
+        "algorithms": [{"name": "random"}],
+        "env": {"horizon": 50},
+        "seeds": [0],
+        "budget": {"steps": 200},
+        "evaluation": {"every": 0, "episodes": 2},
+    }
     suite = tmp_path / "kill.yaml"
     suite.write_text(yaml.safe_dump(spec))
     out = tmp_path / "results"
@@ -88,9 +117,25 @@ def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ra
     finished = {p.name: _digest(p) for p in out.glob("*.mcap")}
     spec.update(seeds=[0, 1, 2], budget={"steps": 6000})
     suite.write_text(yaml.safe_dump(spec))
-    proc = subprocess.Popen([sys.executable, "-m", "reachbench.cli.main", "run", str(suite), "--executor", "ray",
-                             "--address", ray_address, "--results", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env=RAY_ENV)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "reachbench.cli.main",
+            "run",
+            str(suite),
+            "--executor",
+            "ray",
+            "--address",
+            ray_address,
+            "--results",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=RAY_ENV,
+    )
     killed = None
     deadline = time.time() + 180
     while killed is None and time.time() < deadline and proc.poll() is None:
@@ -117,21 +162,47 @@ def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ra
 
 
 def test_a_killed_ray_task_resumes_from_the_snapshot_it_shipped_to_the_driver(tmp_path, ray_address):
-    spec = {"name": "resume", "algorithms": [{"name": "random"}], "env": {"horizon": 50}, "seeds": [0],
-            "budget": {"steps": 6000}, "evaluation": {"every": 500, "episodes": 2}}
+    spec = {
+        "name": "resume",
+        "algorithms": [{"name": "random"}],
+        "env": {"horizon": 50},
+        "seeds": [0],
+        "budget": {"steps": 6000},
+        "evaluation": {"every": 500, "episodes": 2},
+    }
     suite = tmp_path / "resume.yaml"
     suite.write_text(yaml.safe_dump(spec))
     out, local = tmp_path / "results", tmp_path / "local"
-    proc = subprocess.Popen([sys.executable, "-m", "reachbench.cli.main", "run", str(suite), "--executor", "ray", "--address",
-                             ray_address, "--results", str(out), "--checkpoint-every", "0.000001"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=RAY_ENV)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "reachbench.cli.main",
+            "run",
+            str(suite),
+            "--executor",
+            "ray",
+            "--address",
+            ray_address,
+            "--results",
+            str(out),
+            "--checkpoint-every",
+            "0.000001",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=RAY_ENV,
+    )
     killed = None
     # Generous: Ray's workers start slowly on a loaded machine; the loop ends at the first kill.
     deadline = time.time() + 480
     while killed is None and time.time() < deadline and proc.poll() is None:
         # The driver holds a copy of the task's snapshot: the node's own copy can go.
         if list(out.glob("*.snapshot")):
-            for pid in map(int, subprocess.run(["pgrep", "-f", "ray::run_on_node"], capture_output=True, text=True).stdout.split()):
+            for pid in map(
+                int, subprocess.run(["pgrep", "-f", "ray::run_on_node"], capture_output=True, text=True).stdout.split()
+            ):
                 if _title(pid).startswith("ray::run_on_node"):
                     os.kill(pid, signal.SIGKILL)
                     killed = pid

@@ -125,7 +125,9 @@ def test_a_second_save_records_only_new_logs_and_an_unchanged_one_adds_no_merge(
 
 
 @needs_git
-def test_pull_with_nothing_recorded_new_over_existing_logs_and_save_of_a_plain_directory_refuse(repo, tmp_path, monkeypatch, capsys):
+def test_pull_with_nothing_recorded_new_over_existing_logs_and_save_of_a_plain_directory_refuse(
+    repo, tmp_path, monkeypatch, capsys
+):
     code, _, err = reference(monkeypatch, capsys, repo, "pull", str(tmp_path / "logs"))
     assert code == 2 and "nothing to pull from the history" in err and err.count("\n") == 1
     reference(monkeypatch, capsys, repo, "new", str(tmp_path / "logs"))
@@ -147,8 +149,10 @@ def test_a_shallow_clone_says_in_one_line_how_to_get_the_history(repo, tmp_path,
     subprocess.run(["git", "clone", "--quiet", "--depth", "1", "--branch", "main", f"file://{repo}", str(shallow)], check=True)
     code, out, err = reference(monkeypatch, capsys, shallow, "pull", str(tmp_path / "restored"))
     assert code == 2 and out == ""
-    assert err == (f"reachbench: error: {shallow} is a shallow clone: its history lacks the reference logs; run "
-                   "`git fetch --unshallow` (or pull them with --from ARCHIVE)\n")
+    assert err == (
+        f"reachbench: error: {shallow} is a shallow clone: its history lacks the reference logs; run "
+        "`git fetch --unshallow` (or pull them with --from ARCHIVE)\n"
+    )
 
 
 @needs_git
@@ -192,8 +196,10 @@ def test_verify_reads_the_report_manifest_by_default_and_a_missing_one_is_one_li
     folder = logs["aaaa"].parent
     code, _, err = reference(monkeypatch, capsys, tmp_path, "verify", str(folder))
     assert code == 2
-    assert err == ("reachbench: error: reports/paper/data/logs.csv: no such manifest (run from the repository's root, "
-                   "or give --manifest CSV)\n")
+    assert err == (
+        "reachbench: error: reports/paper/data/logs.csv: no such manifest (run from the repository's root, "
+        "or give --manifest CSV)\n"
+    )
     (tmp_path / "reports/paper/data").mkdir(parents=True)
     write_manifest(tmp_path / "reports/paper/data/logs.csv", logs)
     assert reference(monkeypatch, capsys, tmp_path, "verify", str(folder))[0] == 0
@@ -212,8 +218,12 @@ def test_pack_writes_the_same_archive_for_the_same_logs_and_pull_lays_it_out_aga
     first = file_sha256(archive)
     assert out == f"{archive}: 3 logs (3 of them listed in {manifest}, all verified) and the manifest; sha256 {first}\n"
     with tarfile.open(archive) as bundle:
-        assert bundle.getnames() == ["reference-logs/logs.csv", "reference-logs/aaaa.mcap", "reference-logs/bbbb.mcap",
-                                     "reference-logs/cccc.mcap"]
+        assert bundle.getnames() == [
+            "reference-logs/logs.csv",
+            "reference-logs/aaaa.mcap",
+            "reference-logs/bbbb.mcap",
+            "reference-logs/cccc.mcap",
+        ]
         assert {m.mtime for m in bundle.getmembers()} == {0}
     os.utime(logs["aaaa"], (1, 1))  # another time on the file changes nothing in the archive
     assert reference(monkeypatch, capsys, tmp_path, "pack", str(folder), str(archive), "--manifest", str(manifest))[0] == 0
@@ -235,7 +245,10 @@ def test_pack_refuses_logs_that_do_not_match_the_manifest(logs, tmp_path, monkey
     archive = tmp_path / "reference-logs.tar.gz"
     code, _, err = reference(monkeypatch, capsys, tmp_path, "pack", str(folder), str(archive), "--manifest", str(manifest))
     assert code == 2
-    assert err == f"reachbench: error: {folder}: not packed: 1 of the 3 logs that {manifest} lists do not match it (mismatched: bbbb)\n"
+    assert (
+        err
+        == f"reachbench: error: {folder}: not packed: 1 of the 3 logs that {manifest} lists do not match it (mismatched: bbbb)\n"
+    )
     assert not archive.exists() and not list(tmp_path.glob(".*.partial"))
 
 
@@ -255,7 +268,10 @@ def test_pull_from_a_directory_and_from_a_zip_and_never_over_other_bytes(logs, t
         archive.writestr("aaaa.mcap", MCAP_MAGIC + b"other bytes" + MCAP_MAGIC)
     code, _, err = reference(monkeypatch, capsys, tmp_path, "pull", str(target), "--from", str(bundle))
     assert code == 2
-    assert err == f"reachbench: error: {target / 'aaaa.mcap'}: already there with other bytes; not overwritten (move it away first)\n"
+    assert (
+        err
+        == f"reachbench: error: {target / 'aaaa.mcap'}: already there with other bytes; not overwritten (move it away first)\n"
+    )
     assert logs["aaaa"].read_bytes() == (target / "aaaa.mcap").read_bytes()
     assert not (tmp_path / "escape.mcap").exists() and not (tmp_path.parent / "escape.mcap").exists()
     assert (target / "escape.mcap").exists() and not (target / "notes.txt").exists()
@@ -286,8 +302,12 @@ def test_pull_downloads_an_archive_from_the_url_it_is_given(logs, tmp_path, monk
         code, out, _ = reference(monkeypatch, capsys, tmp_path, "pull", str(target), "--from", url)
         assert code == 0 and out == f"{target}: 3 logs from {url}\n"
         assert all((target / log.name).read_bytes() == log.read_bytes() for log in logs.values())
-        code, _, err = reference(monkeypatch, capsys, tmp_path, "pull", str(target), "--from", url.replace("logs.tar", "gone.tar"))
-        assert code == 2 and err.startswith(f"reachbench: error: {url.replace('logs.tar', 'gone.tar')}: cannot download (HTTP Error 404")
+        code, _, err = reference(
+            monkeypatch, capsys, tmp_path, "pull", str(target), "--from", url.replace("logs.tar", "gone.tar")
+        )
+        assert code == 2 and err.startswith(
+            f"reachbench: error: {url.replace('logs.tar', 'gone.tar')}: cannot download (HTTP Error 404"
+        )
     finally:
         server.shutdown()
         server.server_close()
@@ -309,5 +329,7 @@ def test_a_dir_that_is_a_file_or_is_not_there_is_one_line(logs, tmp_path, monkey
     code, _, err = reference(monkeypatch, capsys, tmp_path, "pull", str(taken), "--from", str(folder))
     assert code == 2 and err == f"reachbench: error: DIR {taken}: exists and is not a directory\n"
     for command in (["verify", str(tmp_path / "nowhere")], ["pack", str(tmp_path / "nowhere"), str(tmp_path / "a.tar.gz")]):
-        code, _, err = reference(monkeypatch, capsys, tmp_path, *command, "--manifest", str(write_manifest(tmp_path / "m.csv", logs)))
+        code, _, err = reference(
+            monkeypatch, capsys, tmp_path, *command, "--manifest", str(write_manifest(tmp_path / "m.csv", logs))
+        )
         assert code == 2 and err == f"reachbench: error: DIR {tmp_path / 'nowhere'}: not a directory of run logs\n"

@@ -9,21 +9,21 @@ from pathlib import Path
 
 import pytest
 
-from reachbench.execution import machine_speed
 from reachbench.core.config import resolve_run_config
+from reachbench.core.suite import load_suite
+from reachbench.execution import machine_speed
 from reachbench.execution.estimate import CostModel, estimate, family_key
 from reachbench.execution.machine_speed import CALIBRATION_VERSION, Calibration
 from reachbench.execution.reference_rates import (
     CalibratedReference,
     ReferenceRates,
     evaluation_env_steps,
-    main as write_rates,
     rates_from_results,
     scaled_rate,
     shipped,
 )
+from reachbench.execution.reference_rates import main as write_rates
 from reachbench.testing.synthetic_logs import write_log
-from reachbench.core.suite import load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 REFERENCE = Calibration(td3_update_seconds=0.01, mujoco_step_seconds=0.001)
@@ -56,8 +56,7 @@ def reference(rates: dict, machine: Calibration) -> CalibratedReference:
 def test_an_empty_results_dir_gets_a_finite_estimate_labelled_calibrated(tmp_path):
     machine = Calibration(td3_update_seconds=0.02, mujoco_step_seconds=0.001)  # torch twice as slow
     priced, by_algorithm = oracle(every=0), oracle(every=50)
-    model = CostModel.from_results(tmp_path / "empty", reference(
-        {family_key(priced): 0.01, "oracle@mujoco": 0.004}, machine))
+    model = CostModel.from_results(tmp_path / "empty", reference({family_key(priced): 0.01, "oracle@mujoco": 0.004}, machine))
     # Family rate: 0.002 s MuJoCo + 0.008 s torch x 2; the other family takes oracle@mujoco's
     # 0.004 s, of which 0.0025 s are MuJoCo (2.5 steps a real step) and 0.0015 s torch x 2.
     expected = {priced.run_id: (0.002 + 0.016) * 100, by_algorithm.run_id: (0.0025 + 0.003) * 100}
@@ -69,13 +68,17 @@ def test_an_empty_results_dir_gets_a_finite_estimate_labelled_calibrated(tmp_pat
     factor = sum(expected.values()) / (0.01 * 100 + 0.004 * 100)
     text = result.describe()
     assert text.startswith("estimated wall time of 2 missing run(s) on 1 worker(s): 0 h 00 min (")
-    assert (f"2 run(s) calibrated from the reference's rates x machine speed {factor:.2f} (this machine's time over the "
-            "reference machine's: TD3 update 2.00, MuJoCo step 1.00), no finished log of their family here yet") in text
+    assert (
+        f"2 run(s) calibrated from the reference's rates x machine speed {factor:.2f} (this machine's time over the "
+        "reference machine's: TD3 update 2.00, MuJoCo step 1.00), no finished log of their family here yet"
+    ) in text
     assert "finished log(s)" not in text.split("(")[1].split(";")[0]  # no claim of local logs
     unknown = resolve_run_config("random", {}, {"horizon": 25}, 0, {"steps": 100}, {"every": 0, "episodes": 2})
     assert model.price(unknown) is None
     nothing = estimate([unknown], model, workers=1).describe()
-    assert nothing.startswith("no estimate yet for 1 missing run(s): no finished run of random on this machine, nor in the reference's rates")
+    assert nothing.startswith(
+        "no estimate yet for 1 missing run(s): no finished run of random on this machine, nor in the reference's rates"
+    )
 
 
 def test_this_machines_logs_supersede_the_reference_family_by_family(tmp_path):
@@ -88,8 +91,12 @@ def test_this_machines_logs_supersede_the_reference_family_by_family(tmp_path):
         calls.append(1)
         return REFERENCE
 
-    model = CostModel.from_results(results, CalibratedReference(ReferenceRates(
-        {family_key(mine): 0.01, family_key(theirs): 0.02, "oracle": 0.05}, {}, REFERENCE), machine))
+    model = CostModel.from_results(
+        results,
+        CalibratedReference(
+            ReferenceRates({family_key(mine): 0.01, family_key(theirs): 0.02, "oracle": 0.05}, {}, REFERENCE), machine
+        ),
+    )
     assert model.price(mine).seconds == pytest.approx(3.0) and not model.price(mine).calibrated
     assert not calls  # a run this machine's logs price needs no timing of the machine
     assert model.price(theirs).seconds == pytest.approx(2.0) and model.price(theirs).calibrated
@@ -126,7 +133,9 @@ def test_the_shipped_rates_price_the_paper_suites_families():
     suite = load_suite(REPO / "suites/paper/fig8.yaml", "paper")
     for label in ("mppi", "mbmf-mpc", "td3-her"):
         run = next(r for r in suite.runs if r.label == label)
-        assert family_key(run.config) in rates.seconds_per_step, f"fig8's {label} family: regenerate reachbench/data/reference_rates.json"
+        assert family_key(run.config) in rates.seconds_per_step, (
+            f"fig8's {label} family: regenerate reachbench/data/reference_rates.json"
+        )
     for algorithm in ("ddpg", "td3", "mf-td3", "mbmf-mpc", "mbmf-mppi", "oracle", "random", "planner-bench"):
         assert rates.seconds_per_step[algorithm] > 0
     # At the reference's own speed, a family's estimate is its median rate times its steps.
@@ -146,16 +155,29 @@ def test_the_rates_file_is_regenerated_from_a_results_dir_and_its_manifest(tmp_p
         for seed, seconds in enumerate((1.0, 2.0, 4.0)):
             # The manifest leaves out seed 2 and gives seed 1 another wall time: it is what counts.
             if seed < 2:
-                writer.writerow({"run_id": oracle(every=0, seed=seed).run_id, "suites": "s", "run": "oracle",
-                                 "status": "done", "wall_seconds": seconds * 3})
+                writer.writerow(
+                    {
+                        "run_id": oracle(every=0, seed=seed).run_id,
+                        "suites": "s",
+                        "run": "oracle",
+                        "status": "done",
+                        "wall_seconds": seconds * 3,
+                    }
+                )
     measured = rates_from_results(results)
     assert measured.seconds_per_step[family_key(oracle(every=0))] == pytest.approx(0.02) and measured.used == 3
     listed = rates_from_results(results, manifest)
     assert listed.seconds_per_step["oracle"] == pytest.approx(0.045) and listed.used == 2
     assert listed.rows[family_key(oracle(every=0))] == ["s: oracle"]
     out = tmp_path / "rates.json"
-    out.write_text(json.dumps({"calibration": {"td3_update_seconds": 0.01, "mujoco_step_seconds": 0.001,
-                                               "version": CALIBRATION_VERSION}, "rates": {}}))
+    out.write_text(
+        json.dumps(
+            {
+                "calibration": {"td3_update_seconds": 0.01, "mujoco_step_seconds": 0.001, "version": CALIBRATION_VERSION},
+                "rates": {},
+            }
+        )
+    )
     assert write_rates([str(results), "--manifest", str(manifest), "--out", str(out), "--keep-calibration"]) == 0
     written = ReferenceRates.from_json(out.read_text(), str(out))
     assert written is not None and written.calibration == REFERENCE

@@ -51,6 +51,6 @@ def test_the_readme_claims_table_links_resolve():
     readme = ROOT / "README.md"
     text = readme.read_text(encoding="utf-8")
     assert README_START in text and README_END in text
-    table = text[text.index(README_START):text.index(README_END)]
+    table = text[text.index(README_START) : text.index(README_END)]
     missing = [t for t in relative_targets(table) if not (ROOT / unquote(t.split("#")[0])).exists()]
     assert missing == []

@@ -28,7 +28,9 @@ def _manifest() -> dict[str, set[str]]:
 
 def test_every_reference_run_id_comes_out_of_its_suite_file():
     manifest = _manifest()
-    suite_files = {path.stem: path for path in [*sorted((ROOT / "suites" / "paper").glob("*.yaml")), ROOT / "suites" / "baselines.yaml"]}
+    suite_files = {
+        path.stem: path for path in [*sorted((ROOT / "suites" / "paper").glob("*.yaml")), ROOT / "suites" / "baselines.yaml"]
+    }
     assert set(manifest) <= set(suite_files)
     for name, ids in sorted(manifest.items()):
         expanded = {run.run_id for run in load_suite(suite_files[name], "paper").runs}

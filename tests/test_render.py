@@ -7,9 +7,9 @@ from PIL import Image, ImageSequence
 
 from reachbench.core.config import resolve_run_config
 from reachbench.core.errors import ReachbenchError
+from reachbench.execution.single_run import execute_run
 from reachbench.render import RenderFailure, render_run, render_runs
 from reachbench.render.frames import animation_steps, filmstrip_steps
-from reachbench.execution.single_run import execute_run
 from reachbench.runlog.writer import RunLogWriter
 
 WIDTH, HEIGHT, HORIZON, STRIDE, GOALS, COLUMNS = 80, 60, 10, 2, 2, 3
@@ -34,8 +34,13 @@ def test_a_short_oracle_run_renders_its_final_evaluation(sim, tmp_path):
     log = execute_run(config, tmp_path / "results")
     unevaluated = RunLogWriter(tmp_path / "old", config, {}).finish({})  # a log without evaluation paths
     rendering, missing, old = render_runs(
-        [log, tmp_path / "missing.mcap", unevaluated], tmp_path / "render",
-        episodes=GOALS, stride=STRIDE, width=WIDTH, height=HEIGHT, columns=COLUMNS,
+        [log, tmp_path / "missing.mcap", unevaluated],
+        tmp_path / "render",
+        episodes=GOALS,
+        stride=STRIDE,
+        width=WIDTH,
+        height=HEIGHT,
+        columns=COLUMNS,
     )
     assert missing == RenderFailure(tmp_path / "missing.mcap", f"{tmp_path / 'missing.mcap'}: no such run log")
     assert isinstance(old, RenderFailure) and f"{unevaluated}: has no /evaluation_episodes" in old.reason

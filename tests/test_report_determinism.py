@@ -8,15 +8,15 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from reachbench.core.suite import Suite, load_suite
 from reachbench.reports import plots
 from reachbench.reports import report as report_module
 from reachbench.reports.claims import ALPHA
 from reachbench.reports.inference import holm
 from reachbench.reports.report import build_sections
 from reachbench.reports.sections import all_claims
-from reachbench.testing.synthetic_logs import episode, evaluation, write_log
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import Suite, load_suite
+from reachbench.testing.synthetic_logs import episode, evaluation, write_log
 
 PAPER = Path(__file__).resolve().parent.parent / "suites" / "paper"
 
@@ -33,10 +33,14 @@ def write_synthetic_suite(suite: Suite, store: ResultStore) -> None:
         rng = _noise(run.run_id)
         rate = rng.uniform(0.2, 1.0)
         successes = np.clip(rate * np.linspace(0, 1, 5) + rng.normal(0, 0.05, 5), 0, 1)
-        evaluations = [evaluation(200 * i, 4 * i, float(s), mean_return=-40 * (1 - s), reached=min(1.0, s + 0.1))
-                       for i, s in enumerate(successes)]
-        episodes = [episode(i, "td3" if i % 2 else "mpc", -50 + 40 * rate * i / 16 + rng.normal(0, 2), bool(rng.random() < rate))
-                    for i in range(16)]
+        evaluations = [
+            evaluation(200 * i, 4 * i, float(s), mean_return=-40 * (1 - s), reached=min(1.0, s + 0.1))
+            for i, s in enumerate(successes)
+        ]
+        episodes = [
+            episode(i, "td3" if i % 2 else "mpc", -50 + 40 * rate * i / 16 + rng.normal(0, 2), bool(rng.random() < rate))
+            for i in range(16)
+        ]
         write_log(store.root, run.config, episodes, evaluations)
 
 
@@ -45,10 +49,18 @@ def _unadjusted(sections, suite_name):
     (compare their reprs: exact for floats, and NaN equal to NaN)."""
     section = next(s for s in sections if s.suite.name == suite_name)
     results = [c for f in section.figures for c in f.claims] + section.other_claims
-    return {c.claim.id: (c.p_holds, c.p_fails, c.missing_runs,
-                         [(k.verdict, k.reason, k.p_holds, k.p_fails, k.effect, k.spread, k.estimate, k.differences.tolist())
-                          for k in c.checks])
-            for c in results}
+    return {
+        c.claim.id: (
+            c.p_holds,
+            c.p_fails,
+            c.missing_runs,
+            [
+                (k.verdict, k.reason, k.p_holds, k.p_fails, k.effect, k.spread, k.estimate, k.differences.tolist())
+                for k in c.checks
+            ],
+        )
+        for c in results
+    }
 
 
 def _adjusted(sections, suite_name):
@@ -68,7 +80,13 @@ def _assert_holm_within_families(sections):
         fails = holm({c.claim.id: c.p_fails for c in members})
         for c in members:
             assert (c.adjusted_p_holds, c.adjusted_p_fails, c.family_size) == (holds[c.claim.id], fails[c.claim.id], len(members))
-            expected = "fails" if fails[c.claim.id] <= ALPHA else "holds" if holds[c.claim.id] <= ALPHA and not c.missing_runs else "inconclusive"
+            expected = (
+                "fails"
+                if fails[c.claim.id] <= ALPHA
+                else "holds"
+                if holds[c.claim.id] <= ALPHA and not c.missing_runs
+                else "inconclusive"
+            )
             assert c.verdict == expected
 
 

@@ -3,7 +3,19 @@
 import base64
 
 from reachbench.reports.document import (
-    BulletList, ByPage, Gallery, Heading, Image, Item, Link, Paragraph, Picture, Strong, Table, Verdict, text,
+    BulletList,
+    ByPage,
+    Gallery,
+    Heading,
+    Image,
+    Item,
+    Link,
+    Paragraph,
+    Picture,
+    Strong,
+    Table,
+    Verdict,
+    text,
 )
 from reachbench.reports.page_html import html_page
 from reachbench.reports.page_markdown import markdown, markdown_page
@@ -15,7 +27,9 @@ def test_both_pages_write_one_tree_each_in_its_own_way(tmp_path):
     plot.write_bytes(b"not really a png")
     blocks = [
         Heading(2, text("Results ", Strong("now")), anchor="results"),
-        Paragraph(text("See ", Link("the plot", plot), " and ", ByPage(html=[Link("above", "#results")], markdown=text("above")))),
+        Paragraph(
+            text("See ", Link("the plot", plot), " and ", ByPage(html=[Link("above", "#results")], markdown=text("above")))
+        ),
         Table(("claim", "status"), [[text("a | b\nc"), text("MISSING")], [text(Verdict("holds", "holds", prominent=True)), []]]),
         BulletList([Item(text("claim"), [Item(text("check"))], image=Image(plot, "differences"), missing=True)]),
     ]

@@ -7,17 +7,17 @@ import pytest
 import yaml
 
 from reachbench.core.errors import ReachbenchError
+from reachbench.core.suite import load_suite
+from reachbench.reports import plots
 from reachbench.reports.curves import aggregate, run_curve
 from reachbench.reports.data import SuiteData
 from reachbench.reports.metrics import RunData
-from reachbench.reports import plots
 from reachbench.reports.plots import RAGGED_NOTE
 from reachbench.reports.report import build_report, build_sections
 from reachbench.reports.report_spec import load_declarations
-from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
 from reachbench.reports.tables import figure_table
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
+from reachbench.testing.synthetic_logs import episode, evaluation, write_suite_logs
 
 
 def test_the_band_ends_where_fewer_than_all_seeds_remain():
@@ -56,23 +56,54 @@ def load_declarations_figure(overrides):
 
 def sweep_suite(tmp_path, figures, seeds=(0, 1, 2)):
     path = tmp_path / "sweep.yaml"
-    path.write_text(yaml.safe_dump({
-        "name": "sweep", "seeds": list(seeds), "budget": {"steps": 2000}, "evaluation": {"every": 1000, "episodes": 10},
-        "algorithms": [{"name": "oracle", "label": "planner", "axes": {"gain": [1.0, 4.0, 16.0]}},
-                       {"name": "random", "label": "floor"}],
-        "env": {"reward": ["dense", "sparse"], "horizon": 50},
-        "figures": figures,
-        "claims": [{"id": "S1", "section": "t", "text": "dense needs less gain", "figure": figures[0]["id"] if figures else None,
-                    "checks": [{"metric": {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9},
-                                "better": {"label": "planner", "env.reward": "dense"}, "worse": {"label": "planner", "env.reward": "sparse"}}]}],
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "sweep",
+                "seeds": list(seeds),
+                "budget": {"steps": 2000},
+                "evaluation": {"every": 1000, "episodes": 10},
+                "algorithms": [
+                    {"name": "oracle", "label": "planner", "axes": {"gain": [1.0, 4.0, 16.0]}},
+                    {"name": "random", "label": "floor"},
+                ],
+                "env": {"reward": ["dense", "sparse"], "horizon": 50},
+                "figures": figures,
+                "claims": [
+                    {
+                        "id": "S1",
+                        "section": "t",
+                        "text": "dense needs less gain",
+                        "figure": figures[0]["id"] if figures else None,
+                        "checks": [
+                            {
+                                "metric": {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9},
+                                "better": {"label": "planner", "env.reward": "dense"},
+                                "worse": {"label": "planner", "env.reward": "sparse"},
+                            }
+                        ],
+                    }
+                ],
+            }
+        )
+    )
     return load_suite(path)
 
 
 SWEEP = {
-    "id": "sweep", "title": "Success against gain", "x": "params.gain", "y": "final_eval_success", "xscale": "log",
-    "panels": [{"curves": [{"label": "dense", "select": {"label": "planner", "env.reward": "dense"}},
-                           {"label": "sparse", "select": {"label": "planner", "env.reward": "sparse"}}]}],
+    "id": "sweep",
+    "title": "Success against gain",
+    "x": "params.gain",
+    "y": "final_eval_success",
+    "xscale": "log",
+    "panels": [
+        {
+            "curves": [
+                {"label": "dense", "select": {"label": "planner", "env.reward": "dense"}},
+                {"label": "sparse", "select": {"label": "planner", "env.reward": "sparse"}},
+            ]
+        }
+    ],
 }
 
 
@@ -99,8 +130,13 @@ def test_a_sweep_figure_table_gives_the_mean_at_each_param_value(tmp_path):
 
 
 def test_the_report_draws_sweeps_profiles_and_difference_plots(tmp_path):
-    curves = {"id": "curves", "title": "Success", "x": "steps", "y": "eval_success",
-              "panels": [{"curves": [{"label": "floor", "select": {"label": "floor"}}]}]}
+    curves = {
+        "id": "curves",
+        "title": "Success",
+        "x": "steps",
+        "y": "eval_success",
+        "panels": [{"curves": [{"label": "floor", "select": {"label": "floor"}}]}],
+    }
     suite = sweep_suite(tmp_path, [SWEEP, curves])
     store = ResultStore(tmp_path / "results")
     write_suite_logs(suite, store.root, success_by_gain)
@@ -119,17 +155,30 @@ def test_the_report_draws_sweeps_profiles_and_difference_plots(tmp_path):
 
 @pytest.mark.parametrize(
     "figure, message",
-    [({**SWEEP, "x": "params.learning_rate"},
-      r"sweep\.yaml: figures\[0\]\.x \(panels\[0\]\.curves\[0\]\): 'params\.learning_rate' is not an axis .* \(no run has that param\)"),
-     ({**SWEEP, "panels": [{"curves": [{"label": "one gain", "select": {"label": "planner", "params.gain": 4.0}}]}]},
-      r"figures\[0\]\.x \(panels\[0\]\.curves\[0\]\): 'params\.gain' is not an axis .* \(values found: 4\.0\)"),
-     ({**SWEEP, "x": "params.fail_how", "panels": [{"curves": [{"label": "f", "select": {"label": "floor"}}]}]},
-      r"figures\[0\]\.x \(panels\[0\]\.curves\[0\]\): 'params\.fail_how' takes non-numeric values \('raise'\)"),
-     ({**SWEEP, "y": "param_to_reach"}, r"figures\[0\]: key 'y': .*param_to_reach needs param, of and level"),
-     ({**SWEEP, "y": {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9}},
-      r"figures\[0\]: .*y: param_to_reach is not a metric of one run"),
-     ({**SWEEP, "x": "episodes"}, r"figures\[0\]: key 'y': .*'final_eval_success' is not a curve quantity"),
-     ({**SWEEP, "x": "params.gain", "y": "eval_success"}, r"figures\[0\]: key 'y': .*a sweep figure's y is a per-run metric \(name: .*unknown metric 'eval_success' \(allowed: final_eval_success, ")],
+    [
+        (
+            {**SWEEP, "x": "params.learning_rate"},
+            r"sweep\.yaml: figures\[0\]\.x \(panels\[0\]\.curves\[0\]\): 'params\.learning_rate' is not an axis .* \(no run has that param\)",
+        ),
+        (
+            {**SWEEP, "panels": [{"curves": [{"label": "one gain", "select": {"label": "planner", "params.gain": 4.0}}]}]},
+            r"figures\[0\]\.x \(panels\[0\]\.curves\[0\]\): 'params\.gain' is not an axis .* \(values found: 4\.0\)",
+        ),
+        (
+            {**SWEEP, "x": "params.fail_how", "panels": [{"curves": [{"label": "f", "select": {"label": "floor"}}]}]},
+            r"figures\[0\]\.x \(panels\[0\]\.curves\[0\]\): 'params\.fail_how' takes non-numeric values \('raise'\)",
+        ),
+        ({**SWEEP, "y": "param_to_reach"}, r"figures\[0\]: key 'y': .*param_to_reach needs param, of and level"),
+        (
+            {**SWEEP, "y": {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9}},
+            r"figures\[0\]: .*y: param_to_reach is not a metric of one run",
+        ),
+        ({**SWEEP, "x": "episodes"}, r"figures\[0\]: key 'y': .*'final_eval_success' is not a curve quantity"),
+        (
+            {**SWEEP, "x": "params.gain", "y": "eval_success"},
+            r"figures\[0\]: key 'y': .*a sweep figure's y is a per-run metric \(name: .*unknown metric 'eval_success' \(allowed: final_eval_success, ",
+        ),
+    ],
 )
 def test_sweep_figures_are_validated(tmp_path, figure, message):
     suite = sweep_suite(tmp_path, [figure])
@@ -138,10 +187,23 @@ def test_sweep_figures_are_validated(tmp_path, figure, message):
 
 
 def test_a_ragged_figure_says_so_in_its_caption(tmp_path):
-    figures = [{"id": "ret", "title": "Return", "caption": "Mean over seeds.", "x": "episodes", "y": "return",
-                "panels": [{"curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "dense"}}]}]},
-               {"id": "ret-sparse", "title": "Return", "x": "episodes", "y": "return",
-                "panels": [{"curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "sparse"}}]}]}]
+    figures = [
+        {
+            "id": "ret",
+            "title": "Return",
+            "caption": "Mean over seeds.",
+            "x": "episodes",
+            "y": "return",
+            "panels": [{"curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "dense"}}]}],
+        },
+        {
+            "id": "ret-sparse",
+            "title": "Return",
+            "x": "episodes",
+            "y": "return",
+            "panels": [{"curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "sparse"}}]}],
+        },
+    ]
     suite = sweep_suite(tmp_path, figures)
     store = ResultStore(tmp_path / "results")
 
@@ -158,9 +220,16 @@ def test_a_ragged_figure_says_so_in_its_caption(tmp_path):
 
 
 def test_a_panel_without_runs_says_so_instead_of_drawing_an_empty_axis(tmp_path, monkeypatch):
-    figure = {"id": "ret", "title": "Return", "x": "episodes", "y": "return",
-              "panels": [{"title": "dense", "curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "dense"}}]},
-                         {"title": "sparse", "curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "sparse"}}]}]}
+    figure = {
+        "id": "ret",
+        "title": "Return",
+        "x": "episodes",
+        "y": "return",
+        "panels": [
+            {"title": "dense", "curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "dense"}}]},
+            {"title": "sparse", "curves": [{"label": "floor", "select": {"label": "floor", "env.reward": "sparse"}}]},
+        ],
+    }
     suite = sweep_suite(tmp_path, [figure])
     store = ResultStore(tmp_path / "results")
 

@@ -24,11 +24,11 @@ import yaml
 from PIL import Image
 
 from reachbench.cli.main import main
+from reachbench.core.suite import SuiteRun, load_suite
+from reachbench.render import Rendering
 from reachbench.reports import report as report_module
 from reachbench.reports.pictures import CurvePicture, chosen_runs
 from reachbench.testing.synthetic_logs import episode, evaluation, write_log
-from reachbench.render import Rendering
-from reachbench.core.suite import SuiteRun, load_suite
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 UPDATE = os.environ.get("REACHBENCH_UPDATE_GOLDEN") == "1"
@@ -52,30 +52,72 @@ SUITE = {
     "budget": {"steps": 100},
     "evaluation": {"every": 50, "episodes": 10},
     "figures": [
-        {"id": "succ", "title": "Success rate", "x": "steps", "y": "eval_success",
-         "caption": "Evaluation success over real steps.",
-         "panels": [{"title": "baselines", "curves": [{"label": "oracle", "select": {"label": "oracle"}},
-                                                      {"label": "random", "select": {"label": "random"}}]},
-                    {"title": "tuned", "curves": [{"label": "tuned", "select": {"label": "tuned"}}]}]},
-        {"id": "ret", "title": "Training return", "x": "episodes", "y": "return",
-         "panels": [{"curves": [{"label": "oracle", "select": {"label": "oracle"}}]}]},
+        {
+            "id": "succ",
+            "title": "Success rate",
+            "x": "steps",
+            "y": "eval_success",
+            "caption": "Evaluation success over real steps.",
+            "panels": [
+                {
+                    "title": "baselines",
+                    "curves": [
+                        {"label": "oracle", "select": {"label": "oracle"}},
+                        {"label": "random", "select": {"label": "random"}},
+                    ],
+                },
+                {"title": "tuned", "curves": [{"label": "tuned", "select": {"label": "tuned"}}]},
+            ],
+        },
+        {
+            "id": "ret",
+            "title": "Training return",
+            "x": "episodes",
+            "y": "return",
+            "panels": [{"curves": [{"label": "oracle", "select": {"label": "oracle"}}]}],
+        },
     ],
     "claims": [
-        {"id": "C1", "section": "4.1", "text": "The oracle beats random.", "figure": "succ",
-         "rationale": "Final success is what the paper's\nfigure shows at its right edge.",
-         "checks": [{"metric": "final_eval_success", "better": {"label": "oracle"}, "worse": {"label": "random"}}]},
-        {"id": "C2", "section": "4.2", "text": "Random beats the oracle.", "figure": "succ",
-         "setup_differences": ["20-step episodes, not 50"],
-         "checks": [{"metric": "final_eval_success", "better": {"label": "random"}, "worse": {"label": "oracle"}}]},
-        {"id": "P1", "section": "project", "text": "Random stays under 30%.", "caveats": ["a floor, not a baseline"],
-         "checks": [{"metric": "final_eval_success", "select": {"label": "random"}, "at_most": 0.3}]},
-        {"id": "P2", "section": "project", "text": "Tuning beats random | by a margin.", "figure": "succ",
-         "caveats": ["one tuned run is missing"],
-         "checks": [{"metric": "final_eval_success", "better": {"label": "tuned"}, "worse": {"label": "random"},
-                     "primary": True},
-                    {"metric": "eval_success_auc", "better": {"label": "tuned"}, "worse": {"label": "random"}}]},
-        {"id": "P3", "section": "project", "text": "The oracle reaches 95%.",
-         "checks": [{"metric": "final_eval_success", "select": {"label": "oracle"}, "at_least": 0.95}]},
+        {
+            "id": "C1",
+            "section": "4.1",
+            "text": "The oracle beats random.",
+            "figure": "succ",
+            "rationale": "Final success is what the paper's\nfigure shows at its right edge.",
+            "checks": [{"metric": "final_eval_success", "better": {"label": "oracle"}, "worse": {"label": "random"}}],
+        },
+        {
+            "id": "C2",
+            "section": "4.2",
+            "text": "Random beats the oracle.",
+            "figure": "succ",
+            "setup_differences": ["20-step episodes, not 50"],
+            "checks": [{"metric": "final_eval_success", "better": {"label": "random"}, "worse": {"label": "oracle"}}],
+        },
+        {
+            "id": "P1",
+            "section": "project",
+            "text": "Random stays under 30%.",
+            "caveats": ["a floor, not a baseline"],
+            "checks": [{"metric": "final_eval_success", "select": {"label": "random"}, "at_most": 0.3}],
+        },
+        {
+            "id": "P2",
+            "section": "project",
+            "text": "Tuning beats random | by a margin.",
+            "figure": "succ",
+            "caveats": ["one tuned run is missing"],
+            "checks": [
+                {"metric": "final_eval_success", "better": {"label": "tuned"}, "worse": {"label": "random"}, "primary": True},
+                {"metric": "eval_success_auc", "better": {"label": "tuned"}, "worse": {"label": "random"}},
+            ],
+        },
+        {
+            "id": "P3",
+            "section": "project",
+            "text": "The oracle reaches 95%.",
+            "checks": [{"metric": "final_eval_success", "select": {"label": "oracle"}, "at_least": 0.95}],
+        },
     ],
 }
 README = "# A project\n\nIntro.\n\n<!-- replication-table:start -->\n<!-- replication-table:end -->\n\nAfter.\n"
@@ -83,7 +125,9 @@ README = "# A project\n\nIntro.\n\n<!-- replication-table:start -->\n<!-- replic
 
 def _normalise(text: str, tmp_path: Path) -> str:
     """The page without what varies by machine, day and library version."""
-    text = re.sub(r"Made .*? at git commit \S+ \(Python [^)]*\)\.", "Made <time> at git commit <commit> (Python <version>).", text)
+    text = re.sub(
+        r"Made .*? at git commit \S+ \(Python [^)]*\)\.", "Made <time> at git commit <commit> (Python <version>).", text
+    )
     text = re.sub(r"Versions in the run logs: [^<\n]*", "Versions in the run logs: <versions>", text)
     text = re.sub(r"CPUs in the run logs: [^<\n]*", "CPUs in the run logs: <cpus>", text)
     text = re.sub(r"Run time: [^<\n]*", "Run time: <run time>", text)
@@ -112,8 +156,9 @@ def _write_logs(runs: list[SuiteRun], results: Path) -> None:
             continue
         # One tuned run from another commit: the figure notes its mixed provenance.
         commit = "4567def" if (run.label, run.config.seed) == ("tuned", 0) else "0123abc"
-        episodes = [episode(i, "policy", -20.0 + 3 * i * final + run.config.seed, i >= 3 and final > 0.5, length=20)
-                    for i in range(5)]
+        episodes = [
+            episode(i, "policy", -20.0 + 3 * i * final + run.config.seed, i >= 3 and final > 0.5, length=20) for i in range(5)
+        ]
         evaluations = [evaluation(0, 0, 0.0), evaluation(50, 2, round(final / 2, 1)), evaluation(100, 5, final)]
         provenance = {"git_commit": commit, "algorithm_source": {"distribution": "reachbench", "version": "0.1.0"}}
         write_log(results, run.config, episodes, evaluations, provenance=provenance)
@@ -141,21 +186,40 @@ def test_the_pages_and_the_readme_table_match_their_golden_files(tmp_path, monke
 
 PICTURES_SUITE = {
     "name": "pictured",
-    "algorithms": [{"name": "oracle", "label": "oracle"}, {"name": "random", "label": "random"},
-                   {"name": "oracle", "label": "tuned", "params": {"gain": 4.0}}],
+    "algorithms": [
+        {"name": "oracle", "label": "oracle"},
+        {"name": "random", "label": "random"},
+        {"name": "oracle", "label": "tuned", "params": {"gain": 4.0}},
+    ],
     "env": {"reward": "sparse", "horizon": 20},
     "seeds": [0, 1],
     "budget": {"steps": 100},
     "evaluation": {"every": 50, "episodes": 10},
     "figures": [
         # oracle is rendered, random's rendering fails, tuned has no finished run.
-        {"id": "succ", "title": "Success rate", "x": "steps", "y": "eval_success",
-         "panels": [{"curves": [{"label": "oracle", "select": {"label": "oracle"}},
-                                {"label": "random", "select": {"label": "random"}},
-                                {"label": "tuned", "select": {"label": "tuned"}}]}]},
+        {
+            "id": "succ",
+            "title": "Success rate",
+            "x": "steps",
+            "y": "eval_success",
+            "panels": [
+                {
+                    "curves": [
+                        {"label": "oracle", "select": {"label": "oracle"}},
+                        {"label": "random", "select": {"label": "random"}},
+                        {"label": "tuned", "select": {"label": "tuned"}},
+                    ]
+                }
+            ],
+        },
         # The same oracle run again: the HTML page carries its animation once and links to it here.
-        {"id": "ret", "title": "Training return", "x": "episodes", "y": "return",
-         "panels": [{"title": "again", "curves": [{"label": "oracle", "select": {"label": "oracle"}}]}]},
+        {
+            "id": "ret",
+            "title": "Training return",
+            "x": "episodes",
+            "y": "return",
+            "panels": [{"title": "again", "curves": [{"label": "oracle", "select": {"label": "oracle"}}]}],
+        },
     ],
 }
 
@@ -176,8 +240,20 @@ def _fake_render_pictures(figures, store, out_dir: Path) -> list[list[CurvePictu
                 animation, filmstrip = out_dir / f"{run.run.run_id}.gif", out_dir / f"{run.run.run_id}.filmstrip.png"
                 Image.new("RGB", (4, 3), "white").save(animation)
                 Image.new("RGB", (8, 3), "white").save(filmstrip)
-                rendering = Rendering(store.log(run.run.run_id), run.run.run_id, "mujoco", animation, filmstrip, 1, (4, 3),
-                                      (8, 3), [0, 1], [True, False], [[0], [0]], 0.0)
+                rendering = Rendering(
+                    store.log(run.run.run_id),
+                    run.run.run_id,
+                    "mujoco",
+                    animation,
+                    filmstrip,
+                    1,
+                    (4, 3),
+                    (8, 3),
+                    [0, 1],
+                    [True, False],
+                    [[0], [0]],
+                    0.0,
+                )
                 shown.append(CurvePicture(panel, curve, run, rendering))
         pictures.append(shown)
     return pictures

@@ -11,26 +11,51 @@ import yaml
 from PIL import Image
 
 from reachbench.cli.main import main
-from reachbench.reports.pictures import animation_stride
-from reachbench.testing.synthetic_logs import evaluation, write_log
-from reachbench.execution.single_run import execute_run
-from reachbench.store.results_dir import ResultStore
 from reachbench.core.suite import load_suite
+from reachbench.execution.single_run import execute_run
+from reachbench.reports.pictures import animation_stride
+from reachbench.store.results_dir import ResultStore
+from reachbench.testing.synthetic_logs import evaluation, write_log
 
 HORIZON, GOALS = 10, 2
 
 
 def test_the_report_embeds_an_animation_of_the_lowest_seed_and_says_why_others_have_none(tmp_path):
     path = tmp_path / "pictures.yaml"
-    path.write_text(yaml.safe_dump({
-        "name": "pictures", "seeds": [0, 1], "budget": {"steps": 2 * HORIZON}, "evaluation": {"every": 0, "episodes": GOALS},
-        "env": {"horizon": HORIZON}, "algorithms": [{"name": "oracle"}, {"name": "random"}],
-        "figures": [{"id": "succ", "title": "Success", "x": "steps", "y": "eval_success",
-                     "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}},
-                                            {"label": "random", "select": {"algorithm": "random"}}]}]},
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "pictures",
+                "seeds": [0, 1],
+                "budget": {"steps": 2 * HORIZON},
+                "evaluation": {"every": 0, "episodes": GOALS},
+                "env": {"horizon": HORIZON},
+                "algorithms": [{"name": "oracle"}, {"name": "random"}],
+                "figures": [
+                    {
+                        "id": "succ",
+                        "title": "Success",
+                        "x": "steps",
+                        "y": "eval_success",
+                        "panels": [
+                            {
+                                "curves": [
+                                    {"label": "oracle", "select": {"algorithm": "oracle"}},
+                                    {"label": "random", "select": {"algorithm": "random"}},
+                                ]
+                            }
+                        ],
+                    },
                     # The same oracle run again: the page carries its animation once and links to it.
-                    {"id": "ret", "title": "Return", "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}}]}]}],
-    }))
+                    {
+                        "id": "ret",
+                        "title": "Return",
+                        "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}}]}],
+                    },
+                ],
+            }
+        )
+    )
     suite = load_suite(path)
     store = ResultStore(tmp_path / "results")
     oracle = next(r for r in suite.runs if r.label == "oracle" and r.config.seed == 0)

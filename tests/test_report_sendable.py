@@ -11,39 +11,77 @@ from pathlib import Path
 import pytest
 import yaml
 
+from reachbench.core.suite import load_suite
 from reachbench.reports.data import SuiteData
 from reachbench.reports.export import CURVE_COLUMNS, write_figure_csvs
 from reachbench.reports.report import build_report
-from reachbench.reports.runs import curve_runs, mixed_provenance_note, non_default_params
 from reachbench.reports.report_spec import load_declarations
-from reachbench.testing.synthetic_logs import episode, evaluation, write_log
+from reachbench.reports.runs import curve_runs, mixed_provenance_note, non_default_params
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
+from reachbench.testing.synthetic_logs import episode, evaluation, write_log
 
 SEEDS = (0, 1, 2)
 SUCCESS = {"tuned": 0.5, "default": 0.2, "floor": 0.0}  # final success of seed 0; each seed adds 0.1
 FIGURES = [
-    {"id": "succ", "title": "Success", "x": "steps", "y": "eval_success",
-     "panels": [{"title": "all", "curves": [{"label": "tuned", "select": {"label": "tuned"}},
-                                            {"label": "default", "select": {"label": "default"}},
-                                            {"label": "floor", "select": {"label": "floor"}}]}]},
-    {"id": "ret", "title": "Return", "x": "episodes", "y": "return",
-     "panels": [{"curves": [{"label": "tuned", "select": {"label": "tuned"}}]}]},
+    {
+        "id": "succ",
+        "title": "Success",
+        "x": "steps",
+        "y": "eval_success",
+        "panels": [
+            {
+                "title": "all",
+                "curves": [
+                    {"label": "tuned", "select": {"label": "tuned"}},
+                    {"label": "default", "select": {"label": "default"}},
+                    {"label": "floor", "select": {"label": "floor"}},
+                ],
+            }
+        ],
+    },
+    {
+        "id": "ret",
+        "title": "Return",
+        "x": "episodes",
+        "y": "return",
+        "panels": [{"curves": [{"label": "tuned", "select": {"label": "tuned"}}]}],
+    },
 ]
-SEED_COLUMNS = ("figure", "panel", "curve", "run_id", "seed", "status", "final_eval_success", "final_eval_reached",
-                "eval_success_auc", "steps_to_success_0.9", "final_return_last_10", "steps_to_success_0.9_censored")
+SEED_COLUMNS = (
+    "figure",
+    "panel",
+    "curve",
+    "run_id",
+    "seed",
+    "status",
+    "final_eval_success",
+    "final_eval_reached",
+    "eval_success_auc",
+    "steps_to_success_0.9",
+    "final_return_last_10",
+    "steps_to_success_0.9_censored",
+)
 
 
 def make_suite(tmp_path: Path):
     path = tmp_path / "send.yaml"
-    path.write_text(yaml.safe_dump({
-        "name": "send", "seeds": list(SEEDS), "budget": {"steps": 100}, "evaluation": {"every": 50, "episodes": 10},
-        "env": {"reward": "sparse", "horizon": 50},
-        "algorithms": [{"name": "oracle", "label": "tuned", "params": {"gain": 4.0}},
-                       {"name": "oracle", "label": "default", "params": {"gain": 10.0}},  # the default, spelled out
-                       {"name": "random", "label": "floor", "params": {"fail_how": "raise"}}],
-        "figures": FIGURES,
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "send",
+                "seeds": list(SEEDS),
+                "budget": {"steps": 100},
+                "evaluation": {"every": 50, "episodes": 10},
+                "env": {"reward": "sparse", "horizon": 50},
+                "algorithms": [
+                    {"name": "oracle", "label": "tuned", "params": {"gain": 4.0}},
+                    {"name": "oracle", "label": "default", "params": {"gain": 10.0}},  # the default, spelled out
+                    {"name": "random", "label": "floor", "params": {"fail_how": "raise"}},
+                ],
+                "figures": FIGURES,
+            }
+        )
+    )
     return load_suite(path)
 
 
@@ -57,8 +95,10 @@ def write_logs(suite, store: ResultStore, commit_of=lambda run: "abc", version_o
             continue
         episodes = [episode(i, "policy", -40.0 + i + run.config.seed, False) for i in range(2)]
         evaluations = [evaluation(0, 0, 0.0), evaluation(50, 1, final_success(run) / 2), evaluation(100, 2, final_success(run))]
-        provenance = {"git_commit": commit_of(run),
-                      "algorithm_source": {"distribution": "reachbench", "version": version_of(run)}}
+        provenance = {
+            "git_commit": commit_of(run),
+            "algorithm_source": {"distribution": "reachbench", "version": version_of(run)},
+        }
         write_log(store.root, run.config, episodes, evaluations, provenance=provenance)
 
 
@@ -75,8 +115,9 @@ def attributes(page: str, name: str) -> list[str]:
 def report(tmp_path):
     suite = make_suite(tmp_path)
     store = ResultStore(tmp_path / "results")
-    write_logs(suite, store, commit_of=lambda run: "def" if (run.label, run.config.seed) == ("floor", 2) else "abc",
-               skip={("floor", 1)})
+    write_logs(
+        suite, store, commit_of=lambda run: "def" if (run.label, run.config.seed) == ("floor", 2) else "abc", skip={("floor", 1)}
+    )
     out = tmp_path / "reports" / "send"
     build_report([suite], store, out)
     return suite, store, out
@@ -105,9 +146,15 @@ def test_each_figure_has_a_row_per_seed_and_its_curves_in_long_format(report):
     rows = read_csv(out / "data" / "succ-seeds.csv")
     assert tuple(rows[0]) == SEED_COLUMNS
     assert [(r["curve"], r["seed"], r["status"]) for r in rows] == [
-        ("tuned", "0", "done"), ("tuned", "1", "done"), ("tuned", "2", "done"),
-        ("default", "0", "done"), ("default", "1", "done"), ("default", "2", "done"),
-        ("floor", "0", "done"), ("floor", "2", "done"), ("floor", "1", "missing"),
+        ("tuned", "0", "done"),
+        ("tuned", "1", "done"),
+        ("tuned", "2", "done"),
+        ("default", "0", "done"),
+        ("default", "1", "done"),
+        ("default", "2", "done"),
+        ("floor", "0", "done"),
+        ("floor", "2", "done"),
+        ("floor", "1", "missing"),
     ]
     by_run = {r["run_id"]: r for r in rows}
     for run in suite.runs:
@@ -179,12 +226,26 @@ def test_agreeing_runs_get_no_note_and_two_versions_of_an_algorithm_get_one(tmp_
 
 def test_a_sweep_figure_writes_the_swept_value_and_its_metric_per_run(tmp_path):
     path = tmp_path / "sweep.yaml"
-    path.write_text(yaml.safe_dump({
-        "name": "sweep", "seeds": [0, 1], "budget": {"steps": 100}, "evaluation": {"every": 100, "episodes": 10},
-        "algorithms": [{"name": "oracle", "axes": {"gain": [1.0, 4.0]}}],
-        "figures": [{"id": "sw", "title": "Success against gain", "x": "params.gain", "y": "final_eval_success",
-                     "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}}]}]}],
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "sweep",
+                "seeds": [0, 1],
+                "budget": {"steps": 100},
+                "evaluation": {"every": 100, "episodes": 10},
+                "algorithms": [{"name": "oracle", "axes": {"gain": [1.0, 4.0]}}],
+                "figures": [
+                    {
+                        "id": "sw",
+                        "title": "Success against gain",
+                        "x": "params.gain",
+                        "y": "final_eval_success",
+                        "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}}]}],
+                    }
+                ],
+            }
+        )
+    )
     suite = load_suite(path)
     store = ResultStore(tmp_path / "results")
     for run in suite.runs:  # success 0.1 * gain + 0.1 * seed
@@ -195,6 +256,10 @@ def test_a_sweep_figure_writes_the_swept_value_and_its_metric_per_run(tmp_path):
     rows = read_csv(seeds_csv)
     assert tuple(rows[0]) == ("figure", "panel", "curve", "run_id", "seed", "status", "params.gain", "final_eval_success")
     assert sorted((r["params.gain"], r["seed"], float(r["final_eval_success"])) for r in rows) == [
-        ("1.0", "0", 0.1), ("1.0", "1", pytest.approx(0.2)), ("4.0", "0", 0.4), ("4.0", "1", 0.5)]
+        ("1.0", "0", 0.1),
+        ("1.0", "1", pytest.approx(0.2)),
+        ("4.0", "0", 0.4),
+        ("4.0", "1", 0.5),
+    ]
     points = sorted((float(r["x"]), float(r["y"]), r["seed"]) for r in read_csv(curves_csv))
     assert points == [(1.0, 0.1, "0"), (1.0, pytest.approx(0.2), "1"), (4.0, 0.4, "0"), (4.0, 0.5, "1")]

@@ -9,14 +9,14 @@ import yaml
 
 from reachbench.cli.main import main
 from reachbench.core.errors import ReachbenchError
+from reachbench.core.suite import load_suite
 from reachbench.execution.executors import LocalProcessExecutor
+from reachbench.execution.suite_runner import run_suite
 from reachbench.reports.data import SuiteData
 from reachbench.reports.report_spec import load_declarations
 from reachbench.reports.tables import summarize_figure
 from reachbench.runlog.reader import read_run
-from reachbench.execution.suite_runner import run_suite
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
 
 FIGURES = [
     {
@@ -26,8 +26,13 @@ FIGURES = [
         "y": "return",
         "smooth": 2,
         "panels": [
-            {"title": "sparse", "curves": [{"label": "oracle", "select": {"algorithm": "oracle", "env.reward": "sparse"}},
-                                           {"label": "random", "select": {"algorithm": "random", "env.reward": "sparse"}}]},
+            {
+                "title": "sparse",
+                "curves": [
+                    {"label": "oracle", "select": {"algorithm": "oracle", "env.reward": "sparse"}},
+                    {"label": "random", "select": {"algorithm": "random", "env.reward": "sparse"}},
+                ],
+            },
             {"title": "dense", "curves": [{"label": "oracle", "select": {"algorithm": "oracle", "env.reward": "dense"}}]},
         ],
     },
@@ -36,19 +41,45 @@ FIGURES = [
         "title": "Success",
         "x": "steps",
         "y": "eval_success",
-        "panels": [{"curves": [{"label": "oracle", "select": {"algorithm": "oracle"}},
-                               {"label": "random", "select": {"algorithm": "random"}}]}],
+        "panels": [
+            {
+                "curves": [
+                    {"label": "oracle", "select": {"algorithm": "oracle"}},
+                    {"label": "random", "select": {"algorithm": "random"}},
+                ]
+            }
+        ],
     },
 ]
 CLAIMS = [
-    {"id": "K1", "section": "t", "text": "oracle beats random", "figure": "succ",
-     "checks": [{"metric": "eval_success_auc", "better": {"algorithm": "oracle"}, "worse": {"algorithm": "random"}}]},
-    {"id": "K2", "section": "t", "text": "random beats oracle", "figure": "succ",
-     "checks": [{"metric": "final_eval_success", "better": {"algorithm": "random"}, "worse": {"algorithm": "oracle"}}]},
-    {"id": "K3", "section": "t", "text": "random stays under 10%",
-     "checks": [{"metric": "final_eval_success", "select": {"algorithm": "random"}, "at_most": 0.1}]},
-    {"id": "K4", "section": "t", "text": "one seed only",
-     "checks": [{"metric": "final_eval_success", "select": {"algorithm": "oracle", "seed": 0, "env.reward": "dense"}, "at_least": 0.9}]},
+    {
+        "id": "K1",
+        "section": "t",
+        "text": "oracle beats random",
+        "figure": "succ",
+        "checks": [{"metric": "eval_success_auc", "better": {"algorithm": "oracle"}, "worse": {"algorithm": "random"}}],
+    },
+    {
+        "id": "K2",
+        "section": "t",
+        "text": "random beats oracle",
+        "figure": "succ",
+        "checks": [{"metric": "final_eval_success", "better": {"algorithm": "random"}, "worse": {"algorithm": "oracle"}}],
+    },
+    {
+        "id": "K3",
+        "section": "t",
+        "text": "random stays under 10%",
+        "checks": [{"metric": "final_eval_success", "select": {"algorithm": "random"}, "at_most": 0.1}],
+    },
+    {
+        "id": "K4",
+        "section": "t",
+        "text": "one seed only",
+        "checks": [
+            {"metric": "final_eval_success", "select": {"algorithm": "oracle", "seed": 0, "env.reward": "dense"}, "at_least": 0.9}
+        ],
+    },
 ]
 
 
@@ -92,7 +123,10 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
     assert "**K2** (t) — *random beats oracle* → **FAILS**" in markdown
     # K3: the six random runs all at 0, p = 1/64 by the sign-flip test, second smallest: 3 x 1/64 = 0.047.
     assert "**K3** (t) — *random stays under 10%* → **HOLDS**" in markdown
-    assert "primary endpoint (project family of 4): one-sided p 0.0156 for holds, 1 for fails; Holm-adjusted 0.0469 and 1" in markdown
+    assert (
+        "primary endpoint (project family of 4): one-sided p 0.0156 for holds, 1 for fails; Holm-adjusted 0.0469 and 1"
+        in markdown
+    )
     assert "**K4** (t) — *one seed only* → **INCONCLUSIVE**" in markdown and "needs >= 2 seeds" in markdown
     assert "Claims: The project's own claims (beyond the paper): 1 holds, 1 fails, 2 inconclusive (of 4)." in markdown
     assert f"missing runs: {dropped.run_id}" in markdown and dropped.run_id in html
@@ -113,7 +147,10 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
         assert not (out / "figures" / f"claim-{claim}-differences.png").exists()
     # The table's final return is the mean over seeds of each run's last 10 training episodes.
     assert "final return (last 10 episodes)" in markdown
-    rows = {(r.panel, r.curve): r for r in summarize_figure(load_declarations(suite).figures[0], SuiteData(suite, store), np.random.default_rng(0))}
+    rows = {
+        (r.panel, r.curve): r
+        for r in summarize_figure(load_declarations(suite).figures[0], SuiteData(suite, store), np.random.default_rng(0))
+    }
     random_sparse = [r for r in suite.runs if r.config.algorithm == "random" and r.config.env.reward == "sparse"]
     expected = np.mean([read_run(store.log(r.run_id)).episodes["return"].iloc[-10:].mean() for r in random_sparse])
     assert rows[("sparse", "random")].final_return.estimate == pytest.approx(expected)
@@ -129,18 +166,33 @@ def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
 @pytest.mark.parametrize(
     "figures, claims, message",
     [
-        ([{**FIGURES[1], "panels": [{"curves": [{"label": "x", "select": {"algorithm": "td3"}}]}]}], [],
-         r"figures\[0\]\.panels\[0\]\.curves\[0\]\.select: selection \{'algorithm': 'td3'\} matches no run"),
-        ([{**FIGURES[1], "panels": [{"curves": [{"label": "x", "select": {"colour": "red"}}]}]}], [],
-         r"unknown key\(s\) colour \(selectable: algorithm, label, seed"),
+        (
+            [{**FIGURES[1], "panels": [{"curves": [{"label": "x", "select": {"algorithm": "td3"}}]}]}],
+            [],
+            r"figures\[0\]\.panels\[0\]\.curves\[0\]\.select: selection \{'algorithm': 'td3'\} matches no run",
+        ),
+        (
+            [{**FIGURES[1], "panels": [{"curves": [{"label": "x", "select": {"colour": "red"}}]}]}],
+            [],
+            r"unknown key\(s\) colour \(selectable: algorithm, label, seed",
+        ),
         ([{**FIGURES[1], "y": "loss"}], [], r"figures\[0\]: key 'y'"),
         (FIGURES, [{**CLAIMS[0], "figure": "fig9"}], r"claims\[0\]\.figure: no figure 'fig9' \(declared: ret, succ\)"),
-        (FIGURES, [{**CLAIMS[0], "checks": [{"metric": "eval_success_auc", "better": {"algorithm": "oracle"}}]}],
-         r"claims\[0\]: key 'checks\[0\]': a comparison needs both better and worse"),
-        (FIGURES, [{**CLAIMS[0], "checks": [{"metric": "luck", "select": {"algorithm": "oracle"}, "at_least": 1}]}],
-         r"claims\[0\]: key 'checks\[0\]\.metric\.name'"),
-        (FIGURES, [{**CLAIMS[2], "checks": [{"metric": "final_eval_success", "select": {"params.gain": 3.0}, "at_most": 0.1}]}],
-         r"claims\[0\]\.checks\[0\]\.select: selection \{'params\.gain': 3\.0\} matches no run"),
+        (
+            FIGURES,
+            [{**CLAIMS[0], "checks": [{"metric": "eval_success_auc", "better": {"algorithm": "oracle"}}]}],
+            r"claims\[0\]: key 'checks\[0\]': a comparison needs both better and worse",
+        ),
+        (
+            FIGURES,
+            [{**CLAIMS[0], "checks": [{"metric": "luck", "select": {"algorithm": "oracle"}, "at_least": 1}]}],
+            r"claims\[0\]: key 'checks\[0\]\.metric\.name'",
+        ),
+        (
+            FIGURES,
+            [{**CLAIMS[2], "checks": [{"metric": "final_eval_success", "select": {"params.gain": 3.0}, "at_most": 0.1}]}],
+            r"claims\[0\]\.checks\[0\]\.select: selection \{'params\.gain': 3\.0\} matches no run",
+        ),
     ],
 )
 def test_declarations_reject_bad_selections_at_load_time(tmp_path, figures, claims, message):

@@ -3,18 +3,21 @@ import pytest
 
 from reachbench.core.algorithm import Algorithm, AlgorithmConfig
 from reachbench.core.config import resolve_run_config
-from reachbench.envs import EnvSpec
 from reachbench.core.errors import ReachbenchError
 from reachbench.core.protocol import Evaluator, RealStepRecorder, evaluation_seeds
-from reachbench.envs import make_env
+from reachbench.envs import EnvSpec, make_env
 from reachbench.execution.single_run import execute_run
 from reachbench.runlog.reader import read_run
 
 
 def _run(results_dir, algorithm, steps, params=None, env=None, seed=0, every=100, episodes=10):
     config = resolve_run_config(
-        algorithm=algorithm, params=params or {}, env=env or {}, seed=seed,
-        budget={"steps": steps}, evaluation={"every": every, "episodes": episodes},
+        algorithm=algorithm,
+        params=params or {},
+        env=env or {},
+        seed=seed,
+        budget={"steps": steps},
+        evaluation={"every": every, "episodes": episodes},
     )
     return config, read_run(execute_run(config, results_dir))
 
@@ -49,7 +52,13 @@ def test_same_config_and_seed_give_identical_metrics(results_dir, tmp_path):
     metrics = []
     for attempt in range(2):
         _, log = _run(tmp_path / f"r{attempt}", "td3", steps=300, params=params, every=150, episodes=5)
-        metrics.append((log.episodes[["return", "success", "final_distance", "length"]], log.evaluations[["step", "success_rate", "mean_return", "mean_final_distance"]], log.losses))
+        metrics.append(
+            (
+                log.episodes[["return", "success", "final_distance", "length"]],
+                log.evaluations[["step", "success_rate", "mean_return", "mean_final_distance"]],
+                log.losses,
+            )
+        )
     for a, b in zip(*metrics):
         assert not a.empty
         assert a.equals(b)
@@ -62,7 +71,7 @@ def test_evaluation_goals_depend_only_on_the_seed():
     for _ in range(2):
         evaluator = Evaluator(EnvSpec(), episodes=4, seed=3)
         seen = []
-        evaluator.evaluate(lambda obs: seen.append(obs["desired_goal"].copy()) or np.zeros((4, 4)), 0, 0)
+        evaluator.evaluate(lambda obs: seen.append(obs["desired_goal"].copy()) or np.zeros((4, 4)), 0, 0)  # noqa: B023
         goals.append(seen[0])
     np.testing.assert_array_equal(goals[0], goals[1])
     assert len({tuple(g) for g in goals[0]}) == 4
@@ -97,8 +106,8 @@ class _WrongShape(Algorithm):
 
 
 def test_wrong_action_shape_from_predict_is_reported(monkeypatch, results_dir):
-    import reachbench.execution.single_run as run_module
     import reachbench.core.config as config_module
+    import reachbench.execution.single_run as run_module
 
     monkeypatch.setattr(run_module, "load_algorithm", lambda name: _WrongShape)
     monkeypatch.setattr(config_module, "load_algorithm", lambda name: _WrongShape)

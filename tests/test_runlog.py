@@ -14,11 +14,11 @@ import pytest
 from mcap.reader import make_reader
 
 from reachbench.core.config import resolve_run_config
+from reachbench.core.contract import EvalResult
 from reachbench.core.protocol import EpisodeRecord
 from reachbench.execution.single_run import execute_run
-from reachbench.runlog.reader import load_results, read_evaluation_episodes, read_run
-from reachbench.core.contract import EvalResult
 from reachbench.runlog.files import ProgressFile, process_alive, remove_stale_partials
+from reachbench.runlog.reader import load_results, read_evaluation_episodes, read_run
 from reachbench.runlog.writer import RunLogWriter
 from reachbench.store.results_dir import ResultStore
 
@@ -52,8 +52,11 @@ def test_stock_mcap_reader_opens_the_log_without_project_code(results_dir):
     out = subprocess.run([sys.executable, "-S", "-c", script], capture_output=True, text=True, check=True, cwd="/")
     found = json.loads(out.stdout)
     assert found["schemas"] == [
-        "foxglove.SceneUpdate", "reachbench.Episode", "reachbench.Evaluation",
-        "reachbench.EvaluationEpisode", "reachbench.Record",
+        "foxglove.SceneUpdate",
+        "reachbench.Episode",
+        "reachbench.Evaluation",
+        "reachbench.EvaluationEpisode",
+        "reachbench.Record",
     ]
     assert found["counts"]["/episodes"] == 3
     assert found["counts"]["/evaluations"] == 4
@@ -97,7 +100,9 @@ def test_the_last_evaluation_records_each_goals_grip_path(results_dir):
     assert len({tuple(g) for g in episodes.goal}) == 3
     # Written when the log is finished, yet at the last evaluation's log time.
     with open(path, "rb") as stream:
-        times = {c.topic: m.log_time for _, c, m in make_reader(stream).iter_messages(topics=["/evaluations", "/evaluation_episodes"])}
+        times = {
+            c.topic: m.log_time for _, c, m in make_reader(stream).iter_messages(topics=["/evaluations", "/evaluation_episodes"])
+        }
     assert times["/evaluations"] == times["/evaluation_episodes"]
 
 
@@ -126,7 +131,10 @@ def test_a_run_in_flight_says_how_far_it_is_and_leaves_nothing_when_it_ends(resu
     (flight,) = store.in_flight(config.run_id)
     assert flight.progress["last_evaluation"] == {"step": 40, "success_rate": 2 / 3}
     started = flight.progress["started_at"]
-    assert flight.describe(now=started + 600) == f"40/60 steps, last evaluation 67% at step 40, 10 min in, pid {os.getpid()}@{socket.gethostname()}"
+    assert (
+        flight.describe(now=started + 600)
+        == f"40/60 steps, last evaluation 67% at step 40, 10 min in, pid {os.getpid()}@{socket.gethostname()}"
+    )
     assert store.status(config.run_id) == "missing"  # a second `run` would compute it too
     writer.abort()
     assert store.in_flight(config.run_id) == [] and list(results_dir.iterdir()) == []

@@ -3,8 +3,8 @@
 import torch
 
 from reachbench.algorithms.sb3_offpolicy import TD3
-from reachbench.envs import EnvSpec, make_env
 from reachbench.core.protocol import RealStepRecorder
+from reachbench.envs import EnvSpec, make_env
 from reachbench.execution.single_run import seed_everything
 
 

@@ -13,16 +13,20 @@ import reachbench.execution.single_run as run_module
 from reachbench.algorithms.sb3_offpolicy import DDPG, TD3, OffPolicyConfig
 from reachbench.core.algorithm import AlgorithmConfig
 from reachbench.core.config import resolve_run_config
-from reachbench.envs import make_env
 from reachbench.core.errors import ReachbenchError
 from reachbench.core.protocol import Evaluator, RealStepRecorder
+from reachbench.envs import make_env
 from reachbench.execution.single_run import execute_run
 from reachbench.runlog.reader import read_run
 
 REPO = Path(__file__).resolve().parents[1]
 BEFORE = json.loads((REPO / "tests/data/default_params_before_device.json").read_text())
 #: `suites/baselines.yaml`'s setting.
-BASELINES = {"env": {"reward": "sparse", "goal": "random", "horizon": 50}, "budget": {"steps": 10000}, "evaluation": {"every": 500, "episodes": 20}}
+BASELINES = {
+    "env": {"reward": "sparse", "goal": "random", "horizon": 50},
+    "budget": {"steps": 10000},
+    "evaluation": {"every": 500, "episodes": 20},
+}
 #: Run ids computed by the code before `normalize` existed.
 IDS_BEFORE = [
     ("td3", {}, 0, "03ee83c5663e1d43"),
@@ -37,23 +41,68 @@ SMALL = {"learning_starts": 100, "net_arch": [32, 32], "batch_size": 64}
 #: reference CPU: a seeded run repeats bit for bit only on the same kind of CPU).
 LOGS_BEFORE = [
     pytest.param(
-        "td3", {"her": True, **SMALL}, {"horizon": 50}, 600, {"every": 200, "episodes": 5}, "f1952c841dbd348d",
+        "td3",
+        {"her": True, **SMALL},
+        {"horizon": 50},
+        600,
+        {"every": 200, "episodes": 5},
+        "f1952c841dbd348d",
         {
             "return": [-50.0] * 12,
             "success": [False] * 12,
-            "final_distance": [0.4468824565410614, 0.35177087783813477, 0.30285972356796265, 0.40713757276535034, 0.3836733400821686, 0.7688797116279602, 0.6098947525024414, 0.7627639174461365, 0.7346739172935486, 0.7461061477661133, 0.570125162601471, 0.42218276858329773],
-            "evaluations": [[0.0, 0.2, -48.8, 0.14050762852966062], [200.0, 0.0, -50.0, 0.4244176580775475], [400.0, 0.0, -50.0, 0.728010124236706], [600.0, 0.0, -50.0, 0.3107844839820008]],
+            "final_distance": [
+                0.4468824565410614,
+                0.35177087783813477,
+                0.30285972356796265,
+                0.40713757276535034,
+                0.3836733400821686,
+                0.7688797116279602,
+                0.6098947525024414,
+                0.7627639174461365,
+                0.7346739172935486,
+                0.7461061477661133,
+                0.570125162601471,
+                0.42218276858329773,
+            ],
+            "evaluations": [
+                [0.0, 0.2, -48.8, 0.14050762852966062],
+                [200.0, 0.0, -50.0, 0.4244176580775475],
+                [400.0, 0.0, -50.0, 0.728010124236706],
+                [600.0, 0.0, -50.0, 0.3107844839820008],
+            ],
             "last_losses": {"critic_loss": 0.3588622808456421, "actor_loss": 6.877078056335449},
         },
         id="td3-her",
     ),
     pytest.param(
-        "ddpg", SMALL, {"horizon": 25}, 300, {"every": 150, "episodes": 5}, "c0513cb91161f98a",
+        "ddpg",
+        SMALL,
+        {"horizon": 25},
+        300,
+        {"every": 150, "episodes": 5},
+        "c0513cb91161f98a",
         {
             "return": [-25.0, -25.0, -20.0, -25.0, -25.0, -25.0, -25.0, -25.0, -25.0, -25.0, -23.0, -25.0],
             "success": [False] * 12,
-            "final_distance": [0.3824363350868225, 0.25723105669021606, 0.09912770986557007, 0.1807502657175064, 0.24882039427757263, 0.5401716232299805, 0.7251811623573303, 0.5409374833106995, 0.5273256301879883, 0.47447293996810913, 0.14680834114551544, 0.22281131148338318],
-            "evaluations": [[0.0, 0.0, -25.0, 0.12472848059639419], [150.0, 0.0, -24.8, 0.5913660498863711], [300.0, 0.0, -25.0, 0.3708087233532963]],
+            "final_distance": [
+                0.3824363350868225,
+                0.25723105669021606,
+                0.09912770986557007,
+                0.1807502657175064,
+                0.24882039427757263,
+                0.5401716232299805,
+                0.7251811623573303,
+                0.5409374833106995,
+                0.5273256301879883,
+                0.47447293996810913,
+                0.14680834114551544,
+                0.22281131148338318,
+            ],
+            "evaluations": [
+                [0.0, 0.0, -25.0, 0.12472848059639419],
+                [150.0, 0.0, -24.8, 0.5913660498863711],
+                [300.0, 0.0, -25.0, 0.3708087233532963],
+            ],
             "last_losses": {"actor_loss": 6.6779561042785645, "critic_loss": 0.030280277132987976},
         },
         id="ddpg",
@@ -102,7 +151,11 @@ def test_added_fields_are_collected_from_every_base_and_checked():
     assert TD3.Config.omitted_at_default() == {"device": "cpu", "normalize": False}
     assert AlgorithmConfig.omitted_at_default() == {}
     with pytest.raises(TypeError, match=r"Broken.added_fields: 'nope' is not a field with a default"):
-        type("Broken", (AlgorithmConfig,), {"added_fields": ("nope",), "__annotations__": {"added_fields": ClassVar[tuple[str, ...]]}})
+        type(
+            "Broken",
+            (AlgorithmConfig,),
+            {"added_fields": ("nope",), "__annotations__": {"added_fields": ClassVar[tuple[str, ...]]}},
+        )
 
     class Later(OffPolicyConfig):
         added_fields: ClassVar[tuple[str, ...]] = ("clip",)
@@ -163,7 +216,11 @@ def test_a_saved_policy_evaluates_as_the_run_did(normalized_run):
     fresh = _fresh(config)
     fresh.load(saved)
     result = Evaluator(config.env, config.evaluation.episodes, config.seed).evaluate(fresh.predict, STEPS, 0)
-    assert (result.success_rate, result.mean_return, result.mean_final_distance) == (last.success_rate, last.mean_return, last.mean_final_distance)
+    assert (result.success_rate, result.mean_return, result.mean_final_distance) == (
+        last.success_rate,
+        last.mean_return,
+        last.mean_final_distance,
+    )
     # The statistics are what makes it so: the same networks on fresh statistics act otherwise.
     untrained_stats = _fresh(config)
     untrained_stats.model.set_parameters(str(saved / "model.zip"))

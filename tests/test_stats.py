@@ -81,7 +81,9 @@ def test_stratified_bootstrap_keeps_every_task_in_every_resample():
     scores = np.array([[0.0, 10.0], [0.0, 10.0], [0.0, 10.0]])
     interval = stratified_bootstrap_ci(scores, lambda s: float(np.mean(s)), np.random.default_rng(0))
     assert (interval.estimate, interval.low, interval.high) == (5.0, 5.0, 5.0)
-    varied = stratified_bootstrap_ci(np.array([[0.0, 10.0], [2.0, 10.0], [4.0, 10.0]]), lambda s: float(np.mean(s)), np.random.default_rng(0))
+    varied = stratified_bootstrap_ci(
+        np.array([[0.0, 10.0], [2.0, 10.0], [4.0, 10.0]]), lambda s: float(np.mean(s)), np.random.default_rng(0)
+    )
     assert varied.estimate == 6.0 and 5.0 <= varied.low < 6.0 < varied.high <= 7.0
 
 

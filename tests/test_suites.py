@@ -11,8 +11,8 @@ import yaml
 
 from reachbench.cli.main import main
 from reachbench.core.errors import ReachbenchError
-from reachbench.runlog.reader import read_run
 from reachbench.core.suite import load_suite
+from reachbench.runlog.reader import read_run
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -44,7 +44,7 @@ def test_grid_expansion_with_axes_exclude_include_and_profiles(tmp_path):
     labels = sorted((r.label, r.config.env.reward, r.config.seed) for r in suite.runs)
     assert len(suite.runs) == 2 * 2 * 2 + 2 + 1
     assert ("oracle", "dense", 1) in labels and {r.title for r in suite.runs} >= {"oracle gain=5.0", "oracle gain=10.0"}
-    assert [l for l in labels if l[0] == "rnd"] == [("rnd", "dense", 7), ("rnd", "sparse", 0), ("rnd", "sparse", 1)]
+    assert [label for label in labels if label[0] == "rnd"] == [("rnd", "dense", 7), ("rnd", "sparse", 0), ("rnd", "sparse", 1)]
     assert all(r.config.env.horizon == 20 for r in suite.runs)
     quick = load_suite(path, "quick")
     assert {r.config.seed for r in quick.runs} == {0, 7} and quick.runs[0].config.budget.steps == 20
@@ -56,18 +56,32 @@ def test_grid_expansion_with_axes_exclude_include_and_profiles(tmp_path):
     [
         ({"colour": "red"}, r"s\.yaml: unknown key 'colour' \(allowed: name, description, algorithms"),
         ({"algorithms": [{"name": "sac"}]}, r"s\.yaml: algorithms\[0\]: unknown algorithm 'sac' \(available: "),
-        ({"algorithms": [{"name": "oracle", "params": {"gain": "high"}}]}, r"algorithms\[0\]: algorithm 'oracle' params: key 'gain'"),
+        (
+            {"algorithms": [{"name": "oracle", "params": {"gain": "high"}}]},
+            r"algorithms\[0\]: algorithm 'oracle' params: key 'gain'",
+        ),
         ({"seeds": "zero"}, r"s\.yaml: key 'seeds': .*list"),
         ({"seeds": []}, r"s\.yaml: key 'seeds'"),
         ({"env": {"reward": []}}, r"s\.yaml: key 'env': axis 'reward' is empty"),
         ({"env": {"reward": "shaped"}}, r"s\.yaml: env: key 'reward'"),
         ({"budget": {"stepz": 5}}, r"unknown key 'budget\.stepz' \(allowed: steps, episodes\)"),
-        ({"algorithms": [{"name": "oracle", "params": {"gain": 1.0}, "axes": {"gain": []}}]}, r"key 'algorithms\[0\]\.axes': axis 'gain' is empty"),
+        (
+            {"algorithms": [{"name": "oracle", "params": {"gain": 1.0}, "axes": {"gain": []}}]},
+            r"key 'algorithms\[0\]\.axes': axis 'gain' is empty",
+        ),
         ({"profiles": {"quick": {"env": {"reward": []}}}}, r"key 'profiles\.quick\.env': axis 'reward' is empty"),
-        ({"exclude": [{"env.rewrad": "dense"}]}, r"exclude\[0\]: unknown key\(s\) env\.rewrad in \{'env\.rewrad': 'dense'\} \(selectable: "),
-        ({"exclude": [{"label": "random", "seed": 7}]}, r"exclude\[0\]: \{'label': 'random', 'seed': 7\} matches no run of the grid$"),
-        ({"algorithms": [{"name": "oracle", "label": "a"}, {"name": "oracle", "label": "b", "params": {"gain": 10.0}}]},
-         r"algorithms\[1\] \(label 'b'\) defines the same run as the entry labelled 'a'"),
+        (
+            {"exclude": [{"env.rewrad": "dense"}]},
+            r"exclude\[0\]: unknown key\(s\) env\.rewrad in \{'env\.rewrad': 'dense'\} \(selectable: ",
+        ),
+        (
+            {"exclude": [{"label": "random", "seed": 7}]},
+            r"exclude\[0\]: \{'label': 'random', 'seed': 7\} matches no run of the grid$",
+        ),
+        (
+            {"algorithms": [{"name": "oracle", "label": "a"}, {"name": "oracle", "label": "b", "params": {"gain": 10.0}}]},
+            r"algorithms\[1\] \(label 'b'\) defines the same run as the entry labelled 'a'",
+        ),
     ],
 )
 def test_malformed_suites_fail_before_any_run(tmp_path, overrides, message):
@@ -85,8 +99,13 @@ def test_an_exclude_may_address_runs_a_profile_leaves_out(tmp_path):
 def test_a_profile_exclude_drops_rows_for_that_profile_only(tmp_path):
     from reachbench.reports.report_spec import load_declarations
 
-    figure = {"id": "f", "title": "t", "x": "steps", "y": "eval_success",
-              "panels": [{"curves": [{"label": "r", "select": {"label": "random"}}]}]}
+    figure = {
+        "id": "f",
+        "title": "t",
+        "x": "steps",
+        "y": "eval_success",
+        "panels": [{"curves": [{"label": "r", "select": {"label": "random"}}]}],
+    }
     profiles = {"confirm": {"seeds": [5], "exclude": [{"label": "random"}]}}
     path = write_suite(tmp_path, profiles=profiles, figures=[figure])
     assert {r.label for r in load_suite(path).runs} == {"oracle", "random"}
@@ -151,11 +170,12 @@ def test_a_failing_run_is_isolated_and_retried_alone(tmp_path, capsys):
     assert "1 to run" in capsys.readouterr().out
 
 
-
 def test_a_run_that_calls_sys_exit_fails_alone(tmp_path, capsys):
     path = write_suite(
-        tmp_path, algorithms=[{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 10, "fail_how": "exit"}}],
-        env={"horizon": 20}, seeds=[0],
+        tmp_path,
+        algorithms=[{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 10, "fail_how": "exit"}}],
+        env={"horizon": 20},
+        seeds=[0],
     )
     out = tmp_path / "r"
     assert main(["run", str(path), "--results", str(out), "--jobs", "2"]) == 1
@@ -167,7 +187,9 @@ def test_a_run_that_kills_its_worker_fails_alone_and_the_runs_beside_it_finish(t
     path = write_suite(
         tmp_path,
         algorithms=[{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 10, "fail_how": "kill"}}],
-        env={"horizon": 20}, seeds=[0], budget={"steps": 3000},
+        env={"horizon": 20},
+        seeds=[0],
+        budget={"steps": 3000},
     )
     out = tmp_path / "r"
     # Both runs are in flight together when the random run kills its worker.
@@ -201,14 +223,19 @@ def test_a_damaged_log_is_set_aside_and_its_run_redone(tmp_path, capsys):
     assert (out / f"{logs[0].stem}.mcap.corrupt").read_bytes() == damaged
     assert read_run(logs[0]).summary["real_steps"] == 40 and logs[1].read_bytes() == intact
 
+
 def _digests(directory):
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in directory.glob("*.mcap")}
 
 
 def test_sigkill_mid_run_keeps_finished_logs_and_resume_completes(tmp_path):
     path = write_suite(
-        tmp_path, algorithms=[{"name": "random"}], env={"horizon": 50}, seeds=[0, 1, 2],
-        budget={"steps": 3000}, evaluation={"every": 1000, "episodes": 2},
+        tmp_path,
+        algorithms=[{"name": "random"}],
+        env={"horizon": 50},
+        seeds=[0, 1, 2],
+        budget={"steps": 3000},
+        evaluation={"every": 1000, "episodes": 2},
     )
     out = tmp_path / "r"
     command = [sys.executable, "-m", "reachbench.cli.main", "run", str(path), "--results", str(out), "--jobs", "1"]
@@ -235,14 +262,22 @@ def test_sigkill_mid_run_keeps_finished_logs_and_resume_completes(tmp_path):
 
 def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
     path = write_suite(
-        tmp_path, algorithms=[{"name": "random"}], env={"horizon": 50}, seeds=[0, 1],
-        budget={"steps": 20000}, evaluation={"every": 5000, "episodes": 2},
+        tmp_path,
+        algorithms=[{"name": "random"}],
+        env={"horizon": 50},
+        seeds=[0, 1],
+        budget={"steps": 20000},
+        evaluation={"every": 5000, "episodes": 2},
     )
     out = tmp_path / "r"
     command = [sys.executable, "-m", "reachbench.cli.main", "run", str(path), "--results", str(out), "--jobs", "2"]
     # Ctrl-C in a terminal sends SIGINT to the whole foreground process group.
     proc = subprocess.Popen(
-        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.time() + 120
@@ -254,8 +289,9 @@ def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
     assert proc.returncode == 130
     assert "interrupted" in err and "Traceback" not in err
     assert list(out.glob("*.mcap*")) == []
-    status = subprocess.run([sys.executable, "-m", "reachbench.cli.main", "status", str(path), "--results", str(out)],
-                            capture_output=True, text=True)
+    status = subprocess.run(
+        [sys.executable, "-m", "reachbench.cli.main", "status", str(path), "--results", str(out)], capture_output=True, text=True
+    )
     assert "0 done, 2 missing, 0 failed" in status.stdout
 
 

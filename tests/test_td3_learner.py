@@ -8,15 +8,17 @@ import pytest
 import torch
 from torch import nn
 
-from reachbench.components.td3_learner import TD3Learner, TD3LearnerConfig
 from reachbench.components.models.batched import BatchedMLP
 from reachbench.components.models.dynamics import mlp
+from reachbench.components.td3_learner import TD3Learner, TD3LearnerConfig
 
 
 def _batch(rng: np.random.Generator, n: int = 64) -> dict[str, np.ndarray]:
     return {
-        "obs": rng.standard_normal((n, 10)).astype(np.float32), "goal": rng.standard_normal((n, 3)).astype(np.float32),
-        "action": rng.uniform(-1, 1, (n, 4)).astype(np.float32), "reward": -(rng.random(n) < 0.7).astype(np.float32),
+        "obs": rng.standard_normal((n, 10)).astype(np.float32),
+        "goal": rng.standard_normal((n, 3)).astype(np.float32),
+        "action": rng.uniform(-1, 1, (n, 4)).astype(np.float32),
+        "reward": -(rng.random(n) < 0.7).astype(np.float32),
         "next_obs": rng.standard_normal((n, 10)).astype(np.float32),
     }
 
@@ -47,7 +49,9 @@ class _PlainTD3:
         with torch.no_grad():
             noise = (torch.randn_like(t["action"]) * c.target_policy_noise).clamp(-c.target_noise_clip, c.target_noise_clip)
             next_action = (self.actor_target(x_next) + noise).clamp(-1, 1)
-            target = (t["reward"] + c.gamma * torch.min(*(q(n, x_next, next_action) for n in self.critics_target))).clamp(*self.learner.q_range)
+            target = (t["reward"] + c.gamma * torch.min(*(q(n, x_next, next_action) for n in self.critics_target))).clamp(
+                *self.learner.q_range
+            )
         critic_loss = sum(((q(n, x, t["action"]) - target) ** 2).mean() for n in self.critics)
         self.critic_opt.zero_grad()
         critic_loss.backward()

@@ -3,13 +3,15 @@ import yaml
 
 from reachbench.cli.main import TIME_LIMIT_EXIT, main
 from reachbench.core.errors import ReachbenchError
-from reachbench.execution.estimate import CostModel, write_probe
-from reachbench.store.results_dir import ResultStore
 from reachbench.core.suite import load_suite
+from reachbench.execution.estimate import CostModel, write_probe
 from reachbench.execution.time_limit import TimeLimit, parse_duration
+from reachbench.store.results_dir import ResultStore
 
 
-@pytest.mark.parametrize(("text", "seconds"), [("5400", 5400), ("2h30m", 9000), ("90m", 5400), ("1.5h", 5400), ("45s", 45), ("1h2m3s", 3723)])
+@pytest.mark.parametrize(
+    ("text", "seconds"), [("5400", 5400), ("2h30m", 9000), ("90m", 5400), ("1.5h", 5400), ("45s", 45), ("1h2m3s", 3723)]
+)
 def test_durations_in_seconds_or_hms_parts(text, seconds):
     assert parse_duration(text) == seconds
 
@@ -57,10 +59,18 @@ def test_the_guess_is_the_runs_steps_at_the_slowest_rate_known(tmp_path):
 
 def _suite(tmp_path, steps: int):
     path = tmp_path / "limit.yaml"
-    path.write_text(yaml.safe_dump({
-        "name": "limit", "algorithms": [{"name": "random"}, {"name": "oracle"}], "env": {"horizon": 20},
-        "seeds": [0, 1], "budget": {"steps": steps}, "evaluation": {"every": 0, "episodes": 1},
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "limit",
+                "algorithms": [{"name": "random"}, {"name": "oracle"}],
+                "env": {"horizon": 20},
+                "seeds": [0, 1],
+                "budget": {"steps": steps},
+                "evaluation": {"every": 0, "episodes": 1},
+            }
+        )
+    )
     return path
 
 
@@ -136,11 +146,18 @@ def test_a_run_whose_guess_does_not_fit_stays_missing(tmp_path, capsys):
 
 def test_runs_held_back_make_the_exit_75_even_when_a_run_failed(tmp_path, capsys):
     path = tmp_path / "mixed.yaml"
-    path.write_text(yaml.safe_dump({
-        "name": "mixed", "env": {"horizon": 20}, "seeds": [0], "budget": {"steps": 40},
-        "evaluation": {"every": 0, "episodes": 1},
-        "algorithms": [{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 5}}],
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "mixed",
+                "env": {"horizon": 20},
+                "seeds": [0],
+                "budget": {"steps": 40},
+                "evaluation": {"every": 0, "episodes": 1},
+                "algorithms": [{"name": "oracle"}, {"name": "random", "params": {"fail_after_steps": 5}}],
+            }
+        )
+    )
     results = tmp_path / "r"
     oracle, failing = load_suite(path).runs
     write_probe(results, oracle.config, {"real_steps": 40, "wall_seconds": 4000.0})  # held back

@@ -11,16 +11,15 @@ from pathlib import Path
 
 import optuna
 import pytest
+import sqlalchemy.exc
 import yaml
 from optuna.trial import TrialState
 
 from reachbench.core.errors import ReachbenchError
-import sqlalchemy.exc
-
+from reachbench.core.suite import load_suite
+from reachbench.reports.report_spec import load_declarations
 from reachbench.tuning import optimize
 from reachbench.tuning.optimize import default_storage, open_storage, open_study, tune
-from reachbench.reports.report_spec import load_declarations
-from reachbench.core.suite import load_suite
 from reachbench.tuning.report import write_tune_report
 from reachbench.tuning.study_spec import load_study
 
@@ -110,8 +109,9 @@ def test_an_interrupted_trial_is_failed_and_retried_on_restart(tmp_path):
 @pytest.mark.parametrize("choices, entries", [([2.0, 5.0], 2), ([10.0], 1)])
 def test_tune_report_writes_plots_and_a_suite_that_loads(tmp_path, choices, entries):
     # choices [10.0]: the "tuned" gain is the default one, so the suite holds the base entry once.
-    study = load_study(write_study(tmp_path, search={"gain": {"type": "categorical", "choices": choices}},
-                                   enqueue=[], pruner={"type": "none"}))
+    study = load_study(
+        write_study(tmp_path, search={"gain": {"type": "categorical", "choices": choices}}, enqueue=[], pruner={"type": "none"})
+    )
     results = tmp_path / "results"
     storage = default_storage(study, results)
     tuned = tune(study, storage, results, total_trials=2, workers=1)
@@ -135,9 +135,11 @@ def test_tune_report_writes_plots_and_a_suite_that_loads(tmp_path, choices, entr
 
 def test_failed_trial_is_recorded_and_the_study_goes_on(tmp_path):
     path = write_study(
-        tmp_path, base={**STUDY["base"], "algorithm": "random"},
+        tmp_path,
+        base={**STUDY["base"], "algorithm": "random"},
         search={"fail_after_steps": {"type": "int", "low": 5, "high": 1000}},
-        enqueue=[{"fail_after_steps": 5}], pruner={"type": "none"},
+        enqueue=[{"fail_after_steps": 5}],
+        pruner={"type": "none"},
     )
     study = load_study(path)
     result = tune(study, default_storage(study, tmp_path / "r"), tmp_path / "r", total_trials=2, workers=1)
@@ -148,21 +150,48 @@ def test_failed_trial_is_recorded_and_the_study_goes_on(tmp_path):
 @pytest.mark.parametrize(
     "overrides, message",
     [
-        ({"search": {"gane": {"type": "float", "low": 1, "high": 2}}}, r"search\.gane: 'gane' is not a param of algorithm 'oracle' \(allowed: gain\)"),
-        ({"search": {"gain": {"type": "float", "low": 2, "high": 2}}}, r"key 'search\.gain': empty range: low \(2\) must be below high \(2\)"),
-        ({"search": {"gain": {"type": "float", "low": 0, "high": 2, "log": True}}}, r"key 'search\.gain': log scale needs a positive low bound"),
+        (
+            {"search": {"gane": {"type": "float", "low": 1, "high": 2}}},
+            r"search\.gane: 'gane' is not a param of algorithm 'oracle' \(allowed: gain\)",
+        ),
+        (
+            {"search": {"gain": {"type": "float", "low": 2, "high": 2}}},
+            r"key 'search\.gain': empty range: low \(2\) must be below high \(2\)",
+        ),
+        (
+            {"search": {"gain": {"type": "float", "low": 0, "high": 2, "log": True}}},
+            r"key 'search\.gain': log scale needs a positive low bound",
+        ),
         ({"search": {"gain": {"type": "categorical", "choices": []}}}, r"key 'search\.gain': categorical needs a non-empty list"),
         ({"objective": "luck"}, r"key 'objective\.name'"),
-        ({"objective": {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9}}, r"objective param_to_reach needs a sweep of runs"),
+        (
+            {"objective": {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9}},
+            r"objective param_to_reach needs a sweep of runs",
+        ),
         ({"base": {"algorithm": "sac", "budget": {"steps": 5}}}, r"base\.algorithm: unknown algorithm 'sac'"),
         ({"seeds": []}, r"key 'seeds'"),
         ({"enqueue": [{"gian": 1}]}, r"enqueue\[0\]: gian not in search"),
         ({"enqueue": [{"gain": -3}]}, r"study\.yaml: enqueue\[0\]: algorithm 'oracle' params: key 'gain'"),
-        ({"search": {"gain": {"type": "categorical", "choices": [1.0, -2.0]}}}, r"search\.gain: value -2\.0: algorithm 'oracle' params: key 'gain'"),
-        ({"base": {"algorithm": "td3", "budget": {"steps": 5}}, "search": {"gamma": {"type": "float", "low": 0.9, "high": 1.5}}, "enqueue": []},
-         r"search\.gamma: value 1\.5: algorithm 'td3' params: key 'gamma'"),
-        ({"base": {"algorithm": "random", "budget": {"steps": 5}}, "search": {"fail_after_steps": {"type": "int", "low": 1, "high": 9, "step": 0.5}}, "enqueue": []},
-         r"key 'search\.fail_after_steps': int needs whole numbers; step is 0\.5"),
+        (
+            {"search": {"gain": {"type": "categorical", "choices": [1.0, -2.0]}}},
+            r"search\.gain: value -2\.0: algorithm 'oracle' params: key 'gain'",
+        ),
+        (
+            {
+                "base": {"algorithm": "td3", "budget": {"steps": 5}},
+                "search": {"gamma": {"type": "float", "low": 0.9, "high": 1.5}},
+                "enqueue": [],
+            },
+            r"search\.gamma: value 1\.5: algorithm 'td3' params: key 'gamma'",
+        ),
+        (
+            {
+                "base": {"algorithm": "random", "budget": {"steps": 5}},
+                "search": {"fail_after_steps": {"type": "int", "low": 1, "high": 9, "step": 0.5}},
+                "enqueue": [],
+            },
+            r"key 'search\.fail_after_steps': int needs whole numbers; step is 0\.5",
+        ),
     ],
 )
 def test_bad_study_files_fail_before_any_trial(tmp_path, overrides, message):
@@ -196,10 +225,17 @@ def postgres_url(tmp_path):
         port = probe.getsockname()[1]
     subprocess.run([*as_postgres, initdb, "-D", str(data), "-A", "trust", "-U", "postgres"], check=True, capture_output=True)
     options = f"-h 127.0.0.1 -p {port} -k {data}"
-    subprocess.run([*as_postgres, pg_ctl, "-D", str(data), "-o", options, "-l", str(data / "log"), "-w", "start"], check=True, capture_output=True)
+    subprocess.run(
+        [*as_postgres, pg_ctl, "-D", str(data), "-o", options, "-l", str(data / "log"), "-w", "start"],
+        check=True,
+        capture_output=True,
+    )
     try:
-        subprocess.run([*as_postgres, _postgres_bin("createdb") or "createdb", "-h", "127.0.0.1", "-p", str(port), "-U", "postgres", "tune"],
-                       check=True, capture_output=True)
+        subprocess.run(
+            [*as_postgres, _postgres_bin("createdb") or "createdb", "-h", "127.0.0.1", "-p", str(port), "-U", "postgres", "tune"],
+            check=True,
+            capture_output=True,
+        )
         yield f"postgresql+psycopg2://postgres@127.0.0.1:{port}/tune"
     finally:
         subprocess.run([*as_postgres, pg_ctl, "-D", str(data), "-m", "fast", "-w", "stop"], capture_output=True)
@@ -221,11 +257,16 @@ def _wrapped_in_optuna(error: Exception) -> Exception:
         return wrapped
 
 
-@pytest.mark.parametrize("race", [
-    _lost_race(sqlalchemy.exc.ProgrammingError, 'relation "studies" already exists'),  # what CI once hit
-    _lost_race(sqlalchemy.exc.IntegrityError, 'duplicate key value violates unique constraint "pg_type_typname_nsp_index"'),
-    _wrapped_in_optuna(_lost_race(sqlalchemy.exc.IntegrityError, 'duplicate key value violates unique constraint "version_info_pkey"')),
-])
+@pytest.mark.parametrize(
+    "race",
+    [
+        _lost_race(sqlalchemy.exc.ProgrammingError, 'relation "studies" already exists'),  # what CI once hit
+        _lost_race(sqlalchemy.exc.IntegrityError, 'duplicate key value violates unique constraint "pg_type_typname_nsp_index"'),
+        _wrapped_in_optuna(
+            _lost_race(sqlalchemy.exc.IntegrityError, 'duplicate key value violates unique constraint "version_info_pkey"')
+        ),
+    ],
+)
 def test_a_worker_that_loses_the_table_creation_race_retries(monkeypatch, race):
     attempts = []
 
@@ -249,7 +290,9 @@ def test_a_storage_that_cannot_be_reached_fails_at_once_naming_the_url(monkeypat
         raise sqlalchemy.exc.OperationalError("connect", {}, _DriverError("connection refused"))
 
     monkeypatch.setattr(optimize.optuna.storages, "RDBStorage", storage)
-    with pytest.raises(ReachbenchError, match=r"--storage postgresql://db/tune: cannot open \(OperationalError.*connection refused"):
+    with pytest.raises(
+        ReachbenchError, match=r"--storage postgresql://db/tune: cannot open \(OperationalError.*connection refused"
+    ):
         open_storage("postgresql://db/tune")
     assert len(attempts) == 1
 
@@ -257,7 +300,19 @@ def test_a_storage_that_cannot_be_reached_fails_at_once_naming_the_url(monkeypat
 def test_two_tune_processes_share_one_postgres_study_without_duplicates(tmp_path, postgres_url):
     path = write_study(tmp_path, enqueue=[], pruner={"type": "none"})
     results = tmp_path / "results"
-    command = [sys.executable, "-m", "reachbench.cli.main", "tune", str(path), "--trials", "6", "--storage", postgres_url, "--results", str(results)]
+    command = [
+        sys.executable,
+        "-m",
+        "reachbench.cli.main",
+        "tune",
+        str(path),
+        "--trials",
+        "6",
+        "--storage",
+        postgres_url,
+        "--results",
+        str(results),
+    ]
     workers = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
     outputs = [w.communicate(timeout=300) for w in workers]
     assert all(w.returncode == 0 for w in workers), outputs
@@ -282,9 +337,15 @@ def test_shipped_study_files_load():
 def test_a_stepped_range_is_checked_at_its_last_reachable_value(tmp_path):
     # 0.9 and 1.0 are reachable, 1.05 (beyond td3's gamma <= 1) is not.
     base = {"algorithm": "td3", "budget": {"steps": 5}}
-    load_study(write_study(tmp_path, base=base, enqueue=[], search={"gamma": {"type": "float", "low": 0.9, "high": 1.05, "step": 0.1}}))
+    load_study(
+        write_study(tmp_path, base=base, enqueue=[], search={"gamma": {"type": "float", "low": 0.9, "high": 1.05, "step": 0.1}})
+    )
     with pytest.raises(ReachbenchError, match=r"search\.gamma: value 1\.1"):
-        load_study(write_study(tmp_path, base=base, enqueue=[], search={"gamma": {"type": "float", "low": 0.9, "high": 1.15, "step": 0.1}}))
+        load_study(
+            write_study(
+                tmp_path, base=base, enqueue=[], search={"gamma": {"type": "float", "low": 0.9, "high": 1.15, "step": 0.1}}
+            )
+        )
 
 
 def test_a_database_study_retries_a_trial_whose_worker_stopped_beating(tmp_path, monkeypatch):

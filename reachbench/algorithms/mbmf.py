@@ -23,17 +23,17 @@ import numpy as np
 from pydantic import Field
 
 from reachbench.components.env_info import episode_limit
+from reachbench.components.learned_env import LearnedModelEnv
+from reachbench.components.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, TransitionData
+from reachbench.components.models.training import FitResult
+from reachbench.components.planning import Planner, RandomShooting, make_goal_cost
+from reachbench.components.planning.ties import TieBreak
 from reachbench.components.replay import ReplayBuffer
 from reachbench.components.td3_agent import GoalTD3Agent, TD3AgentConfig, explore_episode
 from reachbench.components.td3_learner import TD3Learner
 from reachbench.core.algorithm import Algorithm, AlgorithmConfig, Observation
 from reachbench.core.devices import DeviceConfig, resolve
-from reachbench.components.learned_env import LearnedModelEnv
 from reachbench.envs.task import ReachTask
-from reachbench.components.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, TransitionData
-from reachbench.components.models.training import FitResult
-from reachbench.components.planning import Planner, RandomShooting, make_goal_cost
-from reachbench.components.planning.ties import TieBreak
 
 TaskSetting = Literal["reach-break", "reach-stop", "reach-next"]
 Obs = dict[str, np.ndarray]
@@ -57,8 +57,14 @@ class DynamicsModelFields(DeviceConfig):
 class ModelBasedConfig(DynamicsModelFields):
     """T_phi, the random-shooting MPC actor and the MPC episodes' task setting."""
 
-    model_patience: int = Field(default=2, ge=0, description="a refit stops after this many validation checks (every 50 steps) in a row without a 1% improvement, keeping the best weights; 0: always model_steps")
-    gate_threshold: float = Field(default=0.1, gt=0, description="'T_phi accurate' when its validation MSE is below this fraction of predicting 'no change'")
+    model_patience: int = Field(
+        default=2,
+        ge=0,
+        description="a refit stops after this many validation checks (every 50 steps) in a row without a 1% improvement, keeping the best weights; 0: always model_steps",
+    )
+    gate_threshold: float = Field(
+        default=0.1, gt=0, description="'T_phi accurate' when its validation MSE is below this fraction of predicting 'no change'"
+    )
     candidates: int = Field(default=1000, gt=0, description="random shooting: N action sequences")
     plan_horizon: int = Field(default=10, gt=0, description="random shooting: H steps")
     tie_break: TieBreak = Field(
@@ -67,7 +73,10 @@ class ModelBasedConfig(DynamicsModelFields):
     )
     cost_shaping: float = Field(default=0.0, ge=0, description="sparse reward: weight of the distance added to the planning cost")
     warmup_steps: int = Field(default=200, gt=0, description="random-action real steps before T_phi is first fit")
-    task: TaskSetting = Field(default="reach-next", description="what an MPC episode does on reaching the goal (section 4.3.1; reach-next was the paper's best)")
+    task: TaskSetting = Field(
+        default="reach-next",
+        description="what an MPC episode does on reaching the goal (section 4.3.1; reach-next was the paper's best)",
+    )
 
 
 class _ModelBased(Algorithm):
@@ -92,12 +101,24 @@ class _ModelBased(Algorithm):
         self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble, device=self.device)
         self.trainer = ModelTrainer(
             self.model,
-            ModelTrainingConfig(learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps, patience=c.model_patience, gate_threshold=c.gate_threshold),
+            ModelTrainingConfig(
+                learning_rate=c.model_learning_rate,
+                batch_size=c.model_batch_size,
+                steps=c.model_steps,
+                patience=c.model_patience,
+                gate_threshold=c.gate_threshold,
+            ),
             seed=self.seed,
         )
         self.planner: Planner = RandomShooting(
-            self.model, make_goal_cost(self.task, c.cost_shaping), self.act_dim,
-            candidates=c.candidates, horizon=c.plan_horizon, goal_slice=GOAL_SLICE, seed=self.seed, device=self.device,
+            self.model,
+            make_goal_cost(self.task, c.cost_shaping),
+            self.act_dim,
+            candidates=c.candidates,
+            horizon=c.plan_horizon,
+            goal_slice=GOAL_SLICE,
+            seed=self.seed,
+            device=self.device,
             tie_break=c.tie_break,
         )
         self.model_accurate = False
@@ -107,9 +128,14 @@ class _ModelBased(Algorithm):
     # ---- snapshots: taken at the start of an episode of `train` (its `safe_point`) ----
     def state_dict(self) -> dict[str, Any]:
         return {
-            "rng": self.rng.bit_generator.state, "data": self.data.state_dict(), "model": self.model.full_state_dict(),
-            "trainer": self.trainer.state_dict(), "planner": self.planner.state_dict(),
-            "model_accurate": self.model_accurate, "fits": self.fits, "reset_states": list(self._reset_states),
+            "rng": self.rng.bit_generator.state,
+            "data": self.data.state_dict(),
+            "model": self.model.full_state_dict(),
+            "trainer": self.trainer.state_dict(),
+            "planner": self.planner.state_dict(),
+            "model_accurate": self.model_accurate,
+            "fits": self.fits,
+            "reset_states": list(self._reset_states),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -262,8 +288,15 @@ class _WithTD3(_ModelBased):
 class MBMFConfig(TD3PartsConfig):
     """Alg. 2: which actors' real transitions TD3 learns from, its virtual updates, and when T_phi is refit."""
 
-    experience: Literal["mpc", "td3", "both"] = Field(default="both", description="actors whose real transitions feed TD3 (section 4.3.2); T_phi learns from every real transition either way")
-    virtual_updates: int = Field(default=0, ge=0, description="P: extra TD3 updates on model-predicted transitions per real update, while T_phi is accurate")
+    experience: Literal["mpc", "td3", "both"] = Field(
+        default="both",
+        description="actors whose real transitions feed TD3 (section 4.3.2); T_phi learns from every real transition either way",
+    )
+    virtual_updates: int = Field(
+        default=0,
+        ge=0,
+        description="P: extra TD3 updates on model-predicted transitions per real update, while T_phi is accurate",
+    )
     virtual_action: Literal["literal", "real", "actor", "random"] = Field(
         default="literal",
         description=(
@@ -390,8 +423,14 @@ class Virtual(_WithTD3):
         super().__init__(*args, **kwargs)
         starts = self.reset_states if self.config.virtual_start == "reset" else self.data.observations
         self.learned_env = LearnedModelEnv(
-            self.model.predict, self.task, self.env.observation_space, self.env.action_space,
-            start_states=starts, initial_grip=self.initial_grip, horizon=self.horizon, goal_slice=GOAL_SLICE,
+            self.model.predict,
+            self.task,
+            self.env.observation_space,
+            self.env.action_space,
+            start_states=starts,
+            initial_grip=self.initial_grip,
+            horizon=self.horizon,
+            goal_slice=GOAL_SLICE,
         )
         self.learned_env.np_random, _ = gym.utils.seeding.np_random(self.seed)
 

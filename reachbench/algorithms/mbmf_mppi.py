@@ -15,7 +15,7 @@ from typing import Any, Literal
 import torch
 from pydantic import Field
 
-from reachbench.algorithms.mbmf import GOAL_SLICE, MBMFConfig, MBMFMPC
+from reachbench.algorithms.mbmf import GOAL_SLICE, MBMFMPC, MBMFConfig
 from reachbench.components.planning import make_goal_cost
 from reachbench.components.planning.mppi import MPPI
 
@@ -38,10 +38,18 @@ class MBMFMPPI(MBMFMPC):
         super().__init__(*args, **kwargs)
         c = self.config
         self.planner = MPPI(
-            self.model, make_goal_cost(self.task, c.cost_shaping), self.act_dim,
-            samples=c.samples, horizon=c.plan_horizon, temperature=c.temperature, noise_std=c.noise_std,
-            iterations=c.iterations, prior=self._td3_prior if c.prior == "td3" else None,
-            goal_slice=GOAL_SLICE, seed=self.seed, device=self.device,
+            self.model,
+            make_goal_cost(self.task, c.cost_shaping),
+            self.act_dim,
+            samples=c.samples,
+            horizon=c.plan_horizon,
+            temperature=c.temperature,
+            noise_std=c.noise_std,
+            iterations=c.iterations,
+            prior=self._td3_prior if c.prior == "td3" else None,
+            goal_slice=GOAL_SLICE,
+            seed=self.seed,
+            device=self.device,
         )
 
     def _td3_prior(self, states: torch.Tensor, goals: torch.Tensor) -> torch.Tensor:

@@ -38,8 +38,13 @@ class ModelFreeTD3(Algorithm):
         space = self.env.observation_space
         self.horizon = episode_limit(self.env)
         self.agent = GoalTD3Agent(
-            space["observation"].shape[0], space["desired_goal"].shape[0], self.env.action_space.shape[0],
-            task, self.config, np.random.default_rng(self.seed), device=resolve(self.config.device),
+            space["observation"].shape[0],
+            space["desired_goal"].shape[0],
+            self.env.action_space.shape[0],
+            task,
+            self.config,
+            np.random.default_rng(self.seed),
+            device=resolve(self.config.device),
         )
 
     def _learn_from(self, obs: Obs, action: np.ndarray, next_obs: Obs) -> None:

@@ -17,16 +17,16 @@ import numpy as np
 import torch
 from pydantic import Field, model_validator
 
-from reachbench.components.env_info import episode_limit
 from reachbench.algorithms.mbmf import DynamicsModelFields
+from reachbench.components.env_info import episode_limit
+from reachbench.components.models import DynamicsModel, FitResult, ModelTrainer, ModelTrainingConfig, TransitionData
+from reachbench.components.planning import Planner, RandomShooting, TieBreak, make_goal_cost
+from reachbench.components.planning.mppi import MPPI
 from reachbench.components.replay import HindsightRelabeler, ReplayBuffer
 from reachbench.components.td3_learner import TD3Learner, TD3UpdateRule
 from reachbench.core.algorithm import Algorithm, AlgorithmConfig, Observation
 from reachbench.core.devices import resolve
 from reachbench.core.errors import ReachbenchError
-from reachbench.components.models import DynamicsModel, FitResult, ModelTrainer, ModelTrainingConfig, TransitionData
-from reachbench.components.planning import Planner, RandomShooting, TieBreak, make_goal_cost
-from reachbench.components.planning.mppi import MPPI
 
 # FetchReach's achieved goal is the grip position, the observation's first three entries.
 GOAL_SLICE = slice(0, 3)
@@ -43,24 +43,35 @@ class PlannerBenchConfig(DynamicsModelFields, TD3UpdateRule):
     """Planner, its samples and prior, the real data, T_phi and the offline TD3 prior."""
 
     planner: Literal["mppi", "random-shooting"] = Field(default="mppi", description="the planner benchmarked")
-    samples: int = Field(default=256, gt=0, description="MPPI's K perturbed sequences or random shooting's N candidates, per step")
-    prior: Literal["zero", "td3"] = Field(default="zero", description="MPPI only: what seeds and extends the nominal sequence (td3: the offline TD3 actor)")
-    tie_break: TieBreak = Field(default="distance", description="sparse-cost ties: the summed predicted distance decides among sequences tied at the lowest cost (none: off)")
+    samples: int = Field(
+        default=256, gt=0, description="MPPI's K perturbed sequences or random shooting's N candidates, per step"
+    )
+    prior: Literal["zero", "td3"] = Field(
+        default="zero", description="MPPI only: what seeds and extends the nominal sequence (td3: the offline TD3 actor)"
+    )
+    tie_break: TieBreak = Field(
+        default="distance",
+        description="sparse-cost ties: the summed predicted distance decides among sequences tied at the lowest cost (none: off)",
+    )
     plan_horizon: int = Field(default=10, gt=0, description="H, planning horizon")
     temperature: float = Field(default=0.1, gt=0, description="MPPI: lambda of exp(-(S - min S) / lambda)")
     noise_std: float = Field(default=0.5, gt=0, description="MPPI: sigma of the perturbations")
     iterations: int = Field(default=1, gt=0, description="MPPI: weighted updates per real step")
     cost_shaping: float = Field(default=0.0, ge=0, description="sparse reward: weight of the distance added to the planning cost")
-    data_steps: int = Field(default=2000, gt=0, description="real random-action steps collected before T_phi is fit (set budget.steps to this)")
+    data_steps: int = Field(
+        default=2000, gt=0, description="real random-action steps collected before T_phi is fit (set budget.steps to this)"
+    )
     model_steps: int = Field(default=2000, gt=0, description="gradient steps of T_phi's single fit")
     td3_updates: int = Field(default=0, ge=0, description="offline TD3 + HER updates on the real data (prior: td3 needs some)")
     batch_size: int = Field(default=256, gt=0, description="TD3 minibatch")
     n_sampled_goal: int = Field(default=4, gt=0, description="HER: relabelled goals per transition")
 
     @model_validator(mode="after")
-    def _prior_fits_planner(self) -> "PlannerBenchConfig":
+    def _prior_fits_planner(self) -> PlannerBenchConfig:
         if self.prior == "td3" and self.planner != "mppi":
-            raise ValueError("prior 'td3' seeds MPPI's nominal sequence; random shooting has no prior (use prior: zero or planner: mppi)")
+            raise ValueError(
+                "prior 'td3' seeds MPPI's nominal sequence; random shooting has no prior (use prior: zero or planner: mppi)"
+            )
         if self.prior == "td3" and self.td3_updates == 0:
             raise ValueError("prior 'td3' needs a trained actor: set td3_updates > 0")
         return self
@@ -91,7 +102,9 @@ class PlannerBench(Algorithm):
             self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble, device=self.device)
         self.trainer = ModelTrainer(
             self.model,
-            ModelTrainingConfig(learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps, patience=0),
+            ModelTrainingConfig(
+                learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps, patience=0
+            ),
             seed=_stream_seed(self.seed, _MODEL_STREAM),
         )
         self.fit_result: FitResult | None = None
@@ -105,7 +118,11 @@ class PlannerBench(Algorithm):
     def state_dict(self) -> dict[str, Any]:
         # Safe points come only before T_phi is fit: the fit, the offline TD3 and the planner
         # are built afresh from what is saved here.
-        return {"data": self.data.state_dict(), "replay": self.replay.state_dict(), "data_rng": self._data_rng.bit_generator.state}
+        return {
+            "data": self.data.state_dict(),
+            "replay": self.replay.state_dict(),
+            "data_rng": self._data_rng.bit_generator.state,
+        }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.data.load_state_dict(state["data"])
@@ -138,7 +155,14 @@ class PlannerBench(Algorithm):
                 action = rng.uniform(-1.0, 1.0, size=self.act_dim).astype(np.float32)
                 next_obs, _, terminated, truncated, _ = self.env.step(action)
                 self.data.add(obs["observation"], action, next_obs["observation"])
-                self.replay.add(obs["observation"], action, next_obs["observation"], obs["desired_goal"], obs["achieved_goal"], next_obs["achieved_goal"])
+                self.replay.add(
+                    obs["observation"],
+                    action,
+                    next_obs["observation"],
+                    obs["desired_goal"],
+                    obs["achieved_goal"],
+                    next_obs["achieved_goal"],
+                )
                 obs = next_obs
                 if terminated or truncated or len(self.data) >= self.config.data_steps:
                     break
@@ -158,7 +182,9 @@ class PlannerBench(Algorithm):
         with torch.random.fork_rng():
             torch.manual_seed(_stream_seed(self.seed, _TD3_STREAM))
             low = -1.0 if self.task.reward == "sparse" else -2.0
-            td3 = TD3Learner(self.obs_dim, self.goal_dim, self.act_dim, c.update_rule(), reward_range=(low, 0.0), device=self.device)
+            td3 = TD3Learner(
+                self.obs_dim, self.goal_dim, self.act_dim, c.update_rule(), reward_range=(low, 0.0), device=self.device
+            )
             everything = self.replay.gather(np.arange(len(self.replay)))
             td3.fit_normalizer(everything["obs"], everything["goal"])
             relabel = HindsightRelabeler(c.n_sampled_goal)
@@ -184,13 +210,30 @@ class PlannerBench(Algorithm):
         seed = _stream_seed(self.seed, _PLANNER_STREAM)
         if c.planner == "random-shooting":
             return RandomShooting(
-                self.model, cost, self.act_dim, candidates=c.samples, horizon=c.plan_horizon,
-                goal_slice=GOAL_SLICE, seed=seed, tie_break=c.tie_break, device=self.device,
+                self.model,
+                cost,
+                self.act_dim,
+                candidates=c.samples,
+                horizon=c.plan_horizon,
+                goal_slice=GOAL_SLICE,
+                seed=seed,
+                tie_break=c.tie_break,
+                device=self.device,
             )
         return MPPI(
-            self.model, cost, self.act_dim, samples=c.samples, horizon=c.plan_horizon, temperature=c.temperature,
-            noise_std=c.noise_std, iterations=c.iterations, prior=self._td3_prior if c.prior == "td3" else None,
-            goal_slice=GOAL_SLICE, seed=seed, tie_break=c.tie_break, device=self.device,
+            self.model,
+            cost,
+            self.act_dim,
+            samples=c.samples,
+            horizon=c.plan_horizon,
+            temperature=c.temperature,
+            noise_std=c.noise_std,
+            iterations=c.iterations,
+            prior=self._td3_prior if c.prior == "td3" else None,
+            goal_slice=GOAL_SLICE,
+            seed=seed,
+            tie_break=c.tie_break,
+            device=self.device,
         )
 
     # ---- predict: the planner on the frozen model ---------------------------------------

@@ -52,7 +52,8 @@ class Oracle(_NonLearning):
 
 class RandomConfig(AlgorithmConfig):
     fail_after_steps: int | None = Field(
-        default=None, ge=0,
+        default=None,
+        ge=0,
         description="fault injection: fail after this many real steps (tests failure isolation)",
     )
     fail_how: Literal["raise", "exit", "kill"] = Field(

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import copy
 import io
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable, ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import gymnasium as gym
 import numpy as np
@@ -73,8 +74,16 @@ class TD3Config(OffPolicyConfig):
 
 # The learn loop's position, which `save` holds beside the (unchanging) hyperparameters.
 _LOOP_ATTRIBUTES = (
-    "num_timesteps", "_episode_num", "_n_updates", "_last_obs", "_last_original_obs", "_last_episode_starts",
-    "_current_progress_remaining", "ep_info_buffer", "ep_success_buffer", "action_noise",
+    "num_timesteps",
+    "_episode_num",
+    "_n_updates",
+    "_last_obs",
+    "_last_original_obs",
+    "_last_episode_starts",
+    "_current_progress_remaining",
+    "ep_info_buffer",
+    "ep_success_buffer",
+    "action_noise",
 )
 # What `learn(reset_num_timesteps=False)` recomputes at its start and a resumed run puts back.
 _PROGRESS_ATTRIBUTES = ("_num_timesteps_at_start", "_total_timesteps", "start_time")
@@ -187,7 +196,8 @@ class SB3OffPolicyAlgorithm(Algorithm):
         # Resumed: SB3 counts the remaining steps on from num_timesteps and keeps `_last_obs`.
         self.model.learn(
             total_timesteps=total_steps - (self.model.num_timesteps if restore else 0),
-            callback=_LossRecorder(self.log.losses, self.safe_point, restore), log_interval=None,
+            callback=_LossRecorder(self.log.losses, self.safe_point, restore),
+            log_interval=None,
             reset_num_timesteps=restore is None,
         )
 
@@ -216,9 +226,9 @@ class SB3OffPolicyAlgorithm(Algorithm):
             "spaces": [space.np_random.bit_generator.state for space in (self.model.action_space, self.model.observation_space)],
             "monitor": {name: copy.deepcopy(getattr(self._monitor(), name)) for name in _MONITOR_ATTRIBUTES},
             "logger": (dict(self.model.logger.name_to_value), dict(self.model.logger.name_to_count)),
-            "vec_normalize": None if vec_normalize is None else {
-                name: copy.deepcopy(getattr(vec_normalize, name)) for name in _VEC_NORMALIZE_ATTRIBUTES
-            },
+            "vec_normalize": None
+            if vec_normalize is None
+            else {name: copy.deepcopy(getattr(vec_normalize, name)) for name in _VEC_NORMALIZE_ATTRIBUTES},
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:

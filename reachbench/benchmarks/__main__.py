@@ -9,7 +9,16 @@ import warnings
 from reachbench.benchmarks.common import Row, format_table
 
 # Each module has `run() -> list[Row]`; later issues add theirs here.
-BENCHMARKS = ["algorithms", "estimate_accuracy", "harness_overhead", "suite_parallelism", "sim_speed", "planning", "mppi", "ray_vs_local"]
+BENCHMARKS = [
+    "algorithms",
+    "estimate_accuracy",
+    "harness_overhead",
+    "suite_parallelism",
+    "sim_speed",
+    "planning",
+    "mppi",
+    "ray_vs_local",
+]
 
 
 def main(argv: list[str]) -> int:

@@ -29,8 +29,20 @@ ROWS: list[tuple[str, str, dict, dict, int]] = [
     ("SB3 DDPG+HER (fig2)", "ddpg", {"her": True}, {"reward": "sparse", "horizon": 100}, 2000),
     ("SB3 TD3 (fig2, fig3)", "td3", {}, {"reward": "dense", "horizon": 100}, 2000),
     ("mf-td3+HER (fig8, beyond)", "mf-td3", {"her": True}, {"reward": "sparse", "horizon": 50}, 2000),
-    ("mbmf-mpc paper mode, HER (fig8)", "mbmf-mpc", {"task": "reach-next", "virtual_updates": 2, "her": True}, {"reward": "sparse", "horizon": 50}, 1000),
-    ("mbmf-mpc paper mode, dense (fig4-6)", "mbmf-mpc", {"task": "reach-next", "virtual_updates": 2, "experience": "both"}, {"reward": "dense", "horizon": 100}, 1000),
+    (
+        "mbmf-mpc paper mode, HER (fig8)",
+        "mbmf-mpc",
+        {"task": "reach-next", "virtual_updates": 2, "her": True},
+        {"reward": "sparse", "horizon": 50},
+        1000,
+    ),
+    (
+        "mbmf-mpc paper mode, dense (fig4-6)",
+        "mbmf-mpc",
+        {"task": "reach-next", "virtual_updates": 2, "experience": "both"},
+        {"reward": "dense", "horizon": 100},
+        1000,
+    ),
     ("mbmf-mppi (fig8)", "mbmf-mppi", {"task": "reach-next", "virtual_updates": 2}, {"reward": "sparse", "horizon": 50}, 1000),
     ("virtual (fig7)", "virtual", {"task": "reach-next", "virtual_start": "reset"}, {"reward": "dense", "horizon": 100}, 1000),
     ("mpc (fig7)", "mpc", {"task": "reach-next"}, {"reward": "dense", "horizon": 100}, 1000),
@@ -53,11 +65,24 @@ def run() -> list[Row]:
                 continue
             budget = max(100, int(steps * scale))
             config = resolve_run_config(
-                algorithm, params, {"goal": "random", **env}, 0, {"steps": budget},
-                {"every": budget // 2, "episodes": 10}, where="reachbench.benchmarks.algorithms",
+                algorithm,
+                params,
+                {"goal": "random", **env},
+                0,
+                {"steps": budget},
+                {"every": budget // 2, "episodes": 10},
+                where="reachbench.benchmarks.algorithms",
             )
             summary = _summary(execute_run(config, Path(results)))
-            rows.append(Row("algorithms", name, float(summary["real_steps_per_second"]), "real steps/s", f"{budget} steps, seed 0, 1 thread"))
+            rows.append(
+                Row(
+                    "algorithms",
+                    name,
+                    float(summary["real_steps_per_second"]),
+                    "real steps/s",
+                    f"{budget} steps, seed 0, 1 thread",
+                )
+            )
             if summary.get("second_half_steps"):
                 steady = summary["second_half_steps"] / summary["second_half_seconds"]
                 rows.append(Row("algorithms", f"{name}, second half", steady, "real steps/s", "its steady rate"))

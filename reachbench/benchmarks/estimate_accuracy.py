@@ -14,11 +14,11 @@ import time
 from pathlib import Path
 
 from reachbench.benchmarks.common import Row
+from reachbench.core.suite import load_suite
 from reachbench.execution.estimate import CostModel, estimate
 from reachbench.execution.executors import LocalProcessExecutor
 from reachbench.execution.suite_runner import plan_suite, run_suites
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
 
 SUITE = """
 name: estimate-accuracy
@@ -55,7 +55,13 @@ def run() -> list[Row]:
         run_suites([later], store, executor, out=io.StringIO(), progress=False)
         actual = time.perf_counter() - started
     return [
-        Row("estimate_accuracy", "estimated wall, seeds 2-3", predicted, "s", f"{len(missing)} runs on {workers} workers, calibrated on seeds 0-1"),
+        Row(
+            "estimate_accuracy",
+            "estimated wall, seeds 2-3",
+            predicted,
+            "s",
+            f"{len(missing)} runs on {workers} workers, calibrated on seeds 0-1",
+        ),
         Row("estimate_accuracy", "measured wall, seeds 2-3", actual, "s", "run_suites, the same executor"),
         Row("estimate_accuracy", "ratio estimated/measured", predicted / actual, "x", "target within 0.7-1.3"),
     ]

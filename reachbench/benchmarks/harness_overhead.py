@@ -43,9 +43,7 @@ def _harness_steps_per_second(config) -> float:
 
 def run() -> list[Row]:
     torch.set_num_threads(1)
-    config = resolve_run_config(
-        "td3", PARAMS, {"reward": "sparse"}, 0, {"steps": STEPS}, {"every": 0, "episodes": 1}
-    )
+    config = resolve_run_config("td3", PARAMS, {"reward": "sparse"}, 0, {"steps": STEPS}, {"every": 0, "episodes": 1})
     bare = _bare_sb3_steps_per_second(config)
     harness = _harness_steps_per_second(config)
     return [

@@ -40,9 +40,29 @@ EVAL_EVERY = 500
 
 def _command(results: Path, steps: int, checkpoint_every: str) -> list[str]:
     return [
-        sys.executable, "-m", "reachbench.cli.main", "run", "--algo", "mbmf-mpc", "--set", PARAMS, "--env", ENV,
-        "--seed", "0", "--steps", str(steps), "--eval-every", str(EVAL_EVERY), "--eval-episodes", "20",
-        "--results", str(results), "--quiet", "--checkpoint-every", checkpoint_every,
+        sys.executable,
+        "-m",
+        "reachbench.cli.main",
+        "run",
+        "--algo",
+        "mbmf-mpc",
+        "--set",
+        PARAMS,
+        "--env",
+        ENV,
+        "--seed",
+        "0",
+        "--steps",
+        str(steps),
+        "--eval-every",
+        str(EVAL_EVERY),
+        "--eval-episodes",
+        "20",
+        "--results",
+        str(results),
+        "--quiet",
+        "--checkpoint-every",
+        checkpoint_every,
     ]
 
 
@@ -90,12 +110,22 @@ def run_battery(steps: int, kills: int, seed: int, scratch: Path) -> dict:
     startup = uninterrupted - b.summary["wall_seconds"]
     bound = uninterrupted + kills * (period + startup)
     return {
-        "steps": steps, "kills": kills, "uninterrupted_s": round(uninterrupted, 1), "interrupted_total_s": round(total, 1),
-        "checkpoint_period_s": round(period, 1), "startup_s": round(startup, 1), "bound_s": round(bound, 1),
-        "within_bound": total <= bound, "same_evaluations": same_evaluations, "same_episodes": same_episodes,
-        "resumed_from_steps": resumed_from, "attempts": attempts,
+        "steps": steps,
+        "kills": kills,
+        "uninterrupted_s": round(uninterrupted, 1),
+        "interrupted_total_s": round(total, 1),
+        "checkpoint_period_s": round(period, 1),
+        "startup_s": round(startup, 1),
+        "bound_s": round(bound, 1),
+        "within_bound": total <= bound,
+        "same_evaluations": same_evaluations,
+        "same_episodes": same_episodes,
+        "resumed_from_steps": resumed_from,
+        "attempts": attempts,
         "final_success_rate": [a.summary["final_success_rate"], b.summary["final_success_rate"]],
-        "evaluations": pd.concat([a.evaluations[["step", "success_rate"]], b.evaluations[["success_rate"]].add_suffix("_uninterrupted")], axis=1).to_dict("list"),
+        "evaluations": pd.concat(
+            [a.evaluations[["step", "success_rate"]], b.evaluations[["success_rate"]].add_suffix("_uninterrupted")], axis=1
+        ).to_dict("list"),
     }
 
 

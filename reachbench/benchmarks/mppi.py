@@ -10,10 +10,10 @@ import numpy as np
 import torch
 
 from reachbench.benchmarks.common import Row
-from reachbench.envs import ReachTask
 from reachbench.components.models import DynamicsModel
 from reachbench.components.planning import Planner, RandomShooting, make_goal_cost
 from reachbench.components.planning.mppi import MPPI
+from reachbench.envs import ReachTask
 
 SAMPLES, HORIZON, PLANS = 512, 10, 200
 
@@ -39,15 +39,28 @@ def run() -> list[Row]:
     shooting = _ms_per_plan(RandomShooting(model, cost, 4, candidates=SAMPLES, horizon=HORIZON))
     sparse = make_goal_cost(ReachTask("sparse"))
     # Alternated and the fastest of each kept: a loaded machine's noise is larger than the difference.
-    untied, tied = (min(times) for times in zip(*(
-        (_ms_per_plan(MPPI(model, sparse, 4, samples=SAMPLES, horizon=HORIZON)),
-         _ms_per_plan(MPPI(model, sparse, 4, samples=SAMPLES, horizon=HORIZON, tie_break="distance")))
-        for _ in range(3)
-    )))
+    untied, tied = (
+        min(times)
+        for times in zip(
+            *(
+                (
+                    _ms_per_plan(MPPI(model, sparse, 4, samples=SAMPLES, horizon=HORIZON)),
+                    _ms_per_plan(MPPI(model, sparse, 4, samples=SAMPLES, horizon=HORIZON, tie_break="distance")),
+                )
+                for _ in range(3)
+            )
+        )
+    )
     note = f"K=N={SAMPLES}, H={HORIZON}, 1 thread"
     return [
         Row("mppi", "MPPI, 1 iteration", mppi, "ms/plan", note + " (prior: zeros)"),
         Row("mppi", "random shooting, equal K", shooting, "ms/plan", note),
         Row("mppi", "ratio MPPI / random shooting", mppi / shooting, "x", "MPPI adds the final-state rollout"),
-        Row("mppi", "ratio tie_break distance / none", tied / untied, "x", note + ", sparse cost: the summed distance and the tied weights"),
+        Row(
+            "mppi",
+            "ratio tie_break distance / none",
+            tied / untied,
+            "x",
+            note + ", sparse cost: the summed distance and the tied weights",
+        ),
     ]

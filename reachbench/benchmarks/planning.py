@@ -12,9 +12,9 @@ import numpy as np
 import torch
 
 from reachbench.benchmarks.common import Row
-from reachbench.envs import ReachTask
 from reachbench.components.models import DynamicsModel
 from reachbench.components.planning import RandomShooting, make_goal_cost
+from reachbench.envs import ReachTask
 
 CANDIDATES, HORIZON, PLANS = 1000, 10, 200
 

@@ -18,10 +18,10 @@ import yaml
 
 from reachbench.benchmarks.common import Row
 from reachbench.benchmarks.suite_parallelism import SUITE
+from reachbench.core.suite import load_suite
 from reachbench.execution.executors import Executor, LocalProcessExecutor
 from reachbench.execution.suite_runner import run_suite
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
 
 
 def _wall_seconds(executor: Executor) -> float:
@@ -43,8 +43,25 @@ def run() -> list[Row]:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     temp = tempfile.mkdtemp(prefix="rbray", dir="/tmp")
-    subprocess.run([ray, "start", "--head", "--num-cpus", "2", "--port", str(port), "--node-ip-address", "127.0.0.1",
-                    "--include-dashboard=false", "--disable-usage-stats", "--temp-dir", temp], check=True, capture_output=True)
+    subprocess.run(
+        [
+            ray,
+            "start",
+            "--head",
+            "--num-cpus",
+            "2",
+            "--port",
+            str(port),
+            "--node-ip-address",
+            "127.0.0.1",
+            "--include-dashboard=false",
+            "--disable-usage-stats",
+            "--temp-dir",
+            temp,
+        ],
+        check=True,
+        capture_output=True,
+    )
     try:
         on_ray = _wall_seconds(RayExecutor(f"127.0.0.1:{port}"))
     finally:

@@ -16,16 +16,17 @@ from __future__ import annotations
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from reachbench.benchmarks.common import Row, format_table
-from reachbench.execution.checkpoint import DEFAULT_CHECKPOINT_EVERY, global_rng_state
-from reachbench.envs import EnvSpec, make_env
-from reachbench.core.protocol import Evaluator, RealStepRecorder
 from reachbench.core.algorithm_registry import load_algorithm
+from reachbench.core.protocol import Evaluator, RealStepRecorder
+from reachbench.envs import EnvSpec, make_env
+from reachbench.execution.checkpoint import DEFAULT_CHECKPOINT_EVERY, global_rng_state
 from reachbench.store.snapshot import write_snapshot
 
 HORIZON = 100
@@ -41,7 +42,7 @@ class _Log:
 def _fill_replay(replay: Any, steps: int) -> None:
     rng = np.random.default_rng(0)
     n = min(steps, replay.capacity)
-    for name, values in replay._data.items():
+    for values in replay._data.values():
         values[:n] = rng.standard_normal((n, values.shape[1]))
     replay._episode[:n] = np.arange(n) // HORIZON
     replay._t[:n] = np.arange(n) % HORIZON
@@ -52,12 +53,16 @@ def _fill_replay(replay: Any, steps: int) -> None:
 def _fill_data(data: Any, steps: int) -> None:
     rng = np.random.default_rng(1)
     state = data.state_dict()
-    data.load_state_dict({
-        "obs": rng.standard_normal((steps, data.obs_dim)).astype(np.float32),
-        "act": rng.standard_normal((steps, data.act_dim)).astype(np.float32),
-        "next": rng.standard_normal((steps, data.obs_dim)).astype(np.float32),
-        "val": rng.random(steps) < 0.1, "capacity": 1 << int(np.ceil(np.log2(max(steps, 1024)))), "rng": state["rng"],
-    })
+    data.load_state_dict(
+        {
+            "obs": rng.standard_normal((steps, data.obs_dim)).astype(np.float32),
+            "act": rng.standard_normal((steps, data.act_dim)).astype(np.float32),
+            "next": rng.standard_normal((steps, data.obs_dim)).astype(np.float32),
+            "val": rng.random(steps) < 0.1,
+            "capacity": 1 << int(np.ceil(np.log2(max(steps, 1024)))),
+            "rng": state["rng"],
+        }
+    )
 
 
 def _fill_sb3(algo: Any, steps: int) -> None:
@@ -86,18 +91,38 @@ def _model_based(algo: Any, steps: int, virtual: int = 0) -> None:
 ROWS: list[tuple[str, str, dict[str, Any], int, int, Callable[[Any, int], None]]] = [
     ("td3 + HER (fig2/3: 300 episodes)", "td3", {"her": True}, 30_000, 300, _fill_sb3),
     ("mf-td3 + HER (400 episodes)", "mf-td3", {"her": True}, 40_000, 400, lambda a, s: _fill_replay(a.agent.replay, s)),
-    ("mbmf-mpc, Alg. 2 (fig5: 400 episodes)", "mbmf-mpc", {"task": "reach-next", "virtual_updates": 2}, 40_000, 400, _model_based),
+    (
+        "mbmf-mpc, Alg. 2 (fig5: 400 episodes)",
+        "mbmf-mpc",
+        {"task": "reach-next", "virtual_updates": 2},
+        40_000,
+        400,
+        _model_based,
+    ),
     ("mbmf-mppi, Alg. 3 (400 episodes)", "mbmf-mppi", {}, 40_000, 400, _model_based),
-    ("virtual (fig7: 400 MPC episodes, 4 virtual each)", "virtual", {"task": "reach-next"}, 40_000, 400,
-     lambda a, s: _model_based(a, s, virtual=4 * s)),
+    (
+        "virtual (fig7: 400 MPC episodes, 4 virtual each)",
+        "virtual",
+        {"task": "reach-next"},
+        40_000,
+        400,
+        lambda a, s: _model_based(a, s, virtual=4 * s),
+    ),
     ("mpc (fig7: 400 episodes)", "mpc", {"task": "reach-next"}, 40_000, 400, _model_based),
-    ("planner-bench (fig8: 2,000 data steps)", "planner-bench", {}, 2_000, 20,
-     lambda a, s: (_fill_data(a.data, s), _fill_replay(a.replay, s))),
+    (
+        "planner-bench (fig8: 2,000 data steps)",
+        "planner-bench",
+        {},
+        2_000,
+        20,
+        lambda a, s: (_fill_data(a.data, s), _fill_replay(a.replay, s)),
+    ),
 ]
 
 
-def measure(row: str, name: str, params: dict[str, Any], steps: int, episodes: int, fill: Callable[[Any, int], None],
-            scratch: Path) -> dict[str, Any]:
+def measure(
+    row: str, name: str, params: dict[str, Any], steps: int, episodes: int, fill: Callable[[Any, int], None], scratch: Path
+) -> dict[str, Any]:
     spec = EnvSpec(reward="dense", horizon=HORIZON)
     cls = load_algorithm(name)
     recorder = RealStepRecorder(make_env(spec), steps, lambda _: None, actor=cls.default_actor)
@@ -109,8 +134,11 @@ def measure(row: str, name: str, params: dict[str, Any], steps: int, episodes: i
     for _ in range(REPEATS):
         started = time.perf_counter()
         state = {
-            "algorithm": algo.state_dict(), "recorder": recorder.state_dict(), "evaluator": evaluator.state_dict(),
-            "writer": {"messages": [("/episodes", 0, EPISODE_MESSAGE)] * episodes}, "rng": global_rng_state(),
+            "algorithm": algo.state_dict(),
+            "recorder": recorder.state_dict(),
+            "evaluator": evaluator.state_dict(),
+            "writer": {"messages": [("/episodes", 0, EPISODE_MESSAGE)] * episodes},
+            "rng": global_rng_state(),
         }
         size = write_snapshot(scratch / f"{name}.snapshot", {"run_id": name}, state)
         seconds.append(time.perf_counter() - started)

@@ -10,10 +10,10 @@ from pathlib import Path
 import yaml
 
 from reachbench.benchmarks.common import Row
+from reachbench.core.suite import load_suite
 from reachbench.execution.executors import LocalProcessExecutor
 from reachbench.execution.suite_runner import run_suite
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import load_suite
 
 SUITE = {
     "name": "bench-parallel",

@@ -12,8 +12,6 @@ import yaml
 from reachbench.core.errors import ReachbenchError
 from reachbench.execution.checkpoint import parse_checkpoint_every
 
-
-
 #: `run`'s exit status when a time limit held runs back (EX_TEMPFAIL: call again to go on).
 TIME_LIMIT_EXIT = 75
 
@@ -58,8 +56,8 @@ def merge_assignments(values: list[str] | None, flag: str) -> dict[str, Any]:
 
 def load_suites(args: argparse.Namespace) -> list:
     """Load and validate suites, their figure and claim declarations included."""
-    from reachbench.reports.report_spec import load_declarations
     from reachbench.core.suite import load_suite
+    from reachbench.reports.report_spec import load_declarations
 
     suites = [load_suite(path, args.profile) for path in args.suites]
     for suite in suites:

@@ -11,10 +11,10 @@ from typing import Any
 from pydantic import BaseModel
 from pydantic.json_schema import models_json_schema
 
-from reachbench.reports.metrics import metric_names
-from reachbench.reports.report_spec import ClaimSpec, FigureExtension, FigureSpec
 from reachbench.core.suite_extends import ExtendingSuiteFile
 from reachbench.core.suite_grid import SuiteFile
+from reachbench.reports.metrics import metric_names
+from reachbench.reports.report_spec import ClaimSpec, FigureExtension, FigureSpec
 from reachbench.tuning.study_spec import StudyFile
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
@@ -56,7 +56,10 @@ def suite_schema() -> dict[str, Any]:
     extending = defs["ExtendingSuiteFile"]["properties"]
     extending["figures"]["items"] = {"anyOf": [_ref("FigureSpec"), _ref("FigureExtension")]}
     extending["claims"]["items"] = _ref("ClaimSpec")
-    extending["extends"] = {"anyOf": [{"type": "string"}, extending["extends"]], "description": extending["extends"].get("description", "")}
+    extending["extends"] = {
+        "anyOf": [{"type": "string"}, extending["extends"]],
+        "description": extending["extends"].get("description", ""),
+    }
     _metric_by_name(defs)
     return {
         "$schema": DRAFT,
@@ -130,7 +133,9 @@ def reference_markdown() -> str:
             lines += ["| key | type | default | description |", "|---|---|---|---|"]
             for key, field in properties.items():
                 default = "required" if key in required else (f"`{json.dumps(field['default'])}`" if "default" in field else "")
-                lines.append(f"| `{key}` | {_cell(_type_text(field))} | {_cell(default)} | {_cell(field.get('description', ''))} |")
+                lines.append(
+                    f"| `{key}` | {_cell(_type_text(field))} | {_cell(default)} | {_cell(field.get('description', ''))} |"
+                )
             lines.append("")
     return "\n".join(lines)
 

@@ -7,16 +7,24 @@ import argparse
 import os
 import sys
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
-from reachbench.cli import plugin_command, reference_command, report_command, run_command, schema_command, status_command, tune_command
+from reachbench.cli import (
+    plugin_command,
+    reference_command,
+    report_command,
+    run_command,
+    schema_command,
+    status_command,
+    tune_command,
+)
 from reachbench.cli.common import DIRECTORY_FLAGS, TIME_LIMIT_EXIT, parse_assignments
 from reachbench.core.errors import ReachbenchError
 from reachbench.core.validation import check_directory_path
 
 __all__ = ["TIME_LIMIT_EXIT", "build_parser", "main", "parse_assignments", "version_text"]
-
 
 
 def version_text() -> str:

@@ -6,7 +6,6 @@ import argparse
 from pathlib import Path
 
 
-
 def cmd_algorithms(args: argparse.Namespace) -> int:
     from reachbench.core.algorithm_registry import load_all
 
@@ -35,7 +34,8 @@ def cmd_new_algorithm(args: argparse.Namespace) -> int:
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     """The `new-algorithm` subcommand."""
     new = sub.add_parser(
-        "new-algorithm", help="write a ready-to-install plugin package skeleton for a new algorithm",
+        "new-algorithm",
+        help="write a ready-to-install plugin package skeleton for a new algorithm",
         description="Write a plugin package for algorithm NAME: a pyproject with the reachbench.algorithms "
         "entry point, the algorithm class with a typed config, and a test (see docs/plugins.md).",
     )
@@ -47,7 +47,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 def add_listing_parser(sub: argparse._SubParsersAction) -> None:
     """The `algorithms` subcommand."""
     algos = sub.add_parser(
-        "algorithms", help="list registered algorithms with their config fields and defaults",
+        "algorithms",
+        help="list registered algorithms with their config fields and defaults",
         description="List every algorithm registered through the reachbench.algorithms entry points, with "
         "each config field's type and default; a plugin that fails to load is listed as BROKEN with the reason.",
     )

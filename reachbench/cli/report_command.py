@@ -8,15 +8,18 @@ from pathlib import Path
 from reachbench.cli.common import add_results_flag, load_suites
 
 
-
 def cmd_report(args: argparse.Namespace) -> int:
     from reachbench.reports.report import build_report
     from reachbench.store.results_dir import ResultStore
 
     suites = load_suites(args)
     index = build_report(
-        suites, ResultStore(Path(args.results)), Path(args.out), pictures=not args.no_pictures,
-        link_logs=not args.no_log_links, readme=Path(args.readme) if args.readme else None,
+        suites,
+        ResultStore(Path(args.results)),
+        Path(args.out),
+        pictures=not args.no_pictures,
+        link_logs=not args.no_log_links,
+        readme=Path(args.readme) if args.readme else None,
     )
     print(f"report: {index.resolve()}")
     print(f"        {index.with_suffix('.md').resolve()}")
@@ -35,7 +38,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     """The `report` and `compare` subcommands."""
     report = sub.add_parser(
-        "report", help="render every declared figure, table and claim verdict of the suites from their run logs",
+        "report",
+        help="render every declared figure, table and claim verdict of the suites from their run logs",
         description="Read the suites' run logs and write index.html and index.md with every declared figure, "
         "its table and the verdict of each claim; missing runs are counted and named, never dropped.",
     )
@@ -44,22 +48,26 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     add_results_flag(report)
     report.add_argument("--out", default="reports/latest", help="output directory (default: reports/latest)")
     report.add_argument(
-        "--no-pictures", action="store_true",
+        "--no-pictures",
+        action="store_true",
         help="leave out the rendered pictures of each curve's final policy (rendering takes seconds per curve)",
     )
     report.add_argument(
-        "--no-log-links", action="store_true",
+        "--no-log-links",
+        action="store_true",
         help="name each run's MCAP log by its id instead of linking it (for a report kept without its logs, "
         "such as one committed to a repository; data/logs.csv gives every log's sha256 either way)",
     )
     report.add_argument(
-        "--readme", metavar="README.md",
-        help="also write the claims table (\"Does it replicate?\") into this file, between the lines "
+        "--readme",
+        metavar="README.md",
+        help='also write the claims table ("Does it replicate?") into this file, between the lines '
         "<!-- replication-table:start --> and <!-- replication-table:end -->, its links relative to the file",
     )
     report.set_defaults(handler=cmd_report)
     compare_parser = sub.add_parser(
-        "compare", help="compare two results directories over the same suites (a rerun against the reference)",
+        "compare",
+        help="compare two results directories over the same suites (a rerun against the reference)",
         description="Compare the run logs of results directory B with those of A (the reference) over the same "
         "suites. A seeded run repeats bit for bit only on the same kind of CPU, so per run family (the same config "
         "but the seed) with logs in both, each per-run metric of the figures' tables and the claims' primary "
@@ -69,11 +77,15 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         "inconsistent metric, changed verdict or log that records another config than its name's.",
     )
     compare_parser.add_argument("a", metavar="A", help="the reference results directory")
-    compare_parser.add_argument("b", metavar="B", help="the results directory to compare with it (e.g. a rerun of some of its runs)")
+    compare_parser.add_argument(
+        "b", metavar="B", help="the results directory to compare with it (e.g. a rerun of some of its runs)"
+    )
     compare_parser.add_argument("suites", nargs="+", metavar="SUITE.yaml")
     compare_parser.add_argument("--profile", help="suite profile the runs were made with")
     compare_parser.add_argument(
-        "--margin", action="append", metavar="METRIC=VALUE",
+        "--margin",
+        action="append",
+        metavar="METRIC=VALUE",
         help="equivalence margin of a metric, e.g. final_eval_success=0.1: in the metric's units for success-type "
         "metrics (default 0.15), a fraction of |mean of A| for the others, returns and real steps (default 0.2)",
     )

@@ -8,27 +8,36 @@ import sys
 from pathlib import Path
 
 from reachbench.cli.common import (
-    TIME_LIMIT_EXIT, add_results_flag, checkpoint_every_flag, load_suites, merge_assignments,
+    TIME_LIMIT_EXIT,
+    add_results_flag,
+    checkpoint_every_flag,
+    load_suites,
+    merge_assignments,
 )
 from reachbench.cli.status_command import print_status
 from reachbench.core.errors import ReachbenchError
 from reachbench.execution.checkpoint import DEFAULT_CHECKPOINT_EVERY
 from reachbench.execution.time_limit import parse_duration
 
-
-
 # Flags of one mode that the other would silently ignore: (flag, whether it was given).
 _SINGLE_RUN_FLAGS = {
-    "--algo": lambda a: a.algo is not None, "--set": lambda a: bool(a.set), "--env": lambda a: bool(a.env),
-    "--seed": lambda a: a.seed is not None, "--steps": lambda a: a.steps is not None,
-    "--eval-every": lambda a: a.eval_every is not None, "--eval-episodes": lambda a: a.eval_episodes is not None,
+    "--algo": lambda a: a.algo is not None,
+    "--set": lambda a: bool(a.set),
+    "--env": lambda a: bool(a.env),
+    "--seed": lambda a: a.seed is not None,
+    "--steps": lambda a: a.steps is not None,
+    "--eval-every": lambda a: a.eval_every is not None,
+    "--eval-episodes": lambda a: a.eval_episodes is not None,
 }
 
 
 _SUITE_FLAGS = {
-    "--profile": lambda a: a.profile is not None, "--jobs": lambda a: a.jobs is not None,
-    "--retry-failed": lambda a: a.retry_failed, "--executor": lambda a: a.executor != "local",
-    "--address": lambda a: a.address is not None, "--ray-gpus-per-run": lambda a: a.ray_gpus_per_run != 0.0,
+    "--profile": lambda a: a.profile is not None,
+    "--jobs": lambda a: a.jobs is not None,
+    "--retry-failed": lambda a: a.retry_failed,
+    "--executor": lambda a: a.executor != "local",
+    "--address": lambda a: a.address is not None,
+    "--ray-gpus-per-run": lambda a: a.ray_gpus_per_run != 0.0,
 }
 
 
@@ -39,10 +48,14 @@ def _given(flags: dict, args: argparse.Namespace) -> list[str]:
 def cmd_run(args: argparse.Namespace) -> int:
     if args.suites:
         if misplaced := _given(_SINGLE_RUN_FLAGS, args):
-            raise ReachbenchError(f"run: {', '.join(misplaced)} describe a single run; give either suite files or those flags, not both")
+            raise ReachbenchError(
+                f"run: {', '.join(misplaced)} describe a single run; give either suite files or those flags, not both"
+            )
         return _run_suites(args)
     if misplaced := _given(_SUITE_FLAGS, args):
-        raise ReachbenchError(f"run: {', '.join(misplaced)} apply to suite files only (a single run with --algo runs here, in this process)")
+        raise ReachbenchError(
+            f"run: {', '.join(misplaced)} apply to suite files only (a single run with --algo runs here, in this process)"
+        )
     return _run_single(args)
 
 
@@ -87,13 +100,21 @@ def _run_suites(args: argparse.Namespace) -> int:
         executor = LocalProcessExecutor(args.jobs)
     try:
         report = run_suites(
-            suites, store, executor, retry_failed=args.retry_failed, progress=not args.quiet, time_limit=time_limit,
+            suites,
+            store,
+            executor,
+            retry_failed=args.retry_failed,
+            progress=not args.quiet,
+            time_limit=time_limit,
             checkpoint_every=args.checkpoint_every,
         )
         failed = [(o.run_id, o.label) for o in report.failed] + [(r.run_id, r.title) for r in report.skipped_failed]
     except KeyboardInterrupt:
-        print("reachbench: interrupted; finished logs and snapshots are kept, the next `run` resumes the unfinished runs "
-              "from their snapshots (or starts them again)", file=sys.stderr)
+        print(
+            "reachbench: interrupted; finished logs and snapshots are kept, the next `run` resumes the unfinished runs "
+            "from their snapshots (or starts them again)",
+            file=sys.stderr,
+        )
         return 130
     if failed:
         print(f"{len(failed)} run(s) failed (details in {store.root}/<run_id>.failed.json; rerun them with --retry-failed):")
@@ -121,8 +142,10 @@ def _run_single(args: argparse.Namespace) -> int:
         env=merge_assignments(args.env, "--env"),
         seed=0 if args.seed is None else args.seed,
         budget={"steps": args.steps},
-        evaluation={"every": 500 if args.eval_every is None else args.eval_every,
-                    "episodes": 20 if args.eval_episodes is None else args.eval_episodes},
+        evaluation={
+            "every": 500 if args.eval_every is None else args.eval_every,
+            "episodes": 20 if args.eval_episodes is None else args.eval_episodes,
+        },
         where="run",
     )
     store = ResultStore(Path(args.results))
@@ -160,18 +183,27 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--jobs", type=int, help="parallel worker processes (default: number of cores)")
     run.add_argument("--dry-run", action="store_true", help="print the expanded runs and their status; run nothing")
     run.add_argument(
-        "--probe", action="store_true",
+        "--probe",
+        action="store_true",
         help="with --dry-run: first run a short probe (up to 2000 real steps) of each run family that no finished log prices, to calibrate the estimate",
     )
     run.add_argument("--retry-failed", action="store_true", help="rerun only the runs that failed before")
-    run.add_argument("--executor", choices=["local", "ray"], default="local",
-                     help="where suite runs execute: a local process pool (default) or a Ray cluster")
+    run.add_argument(
+        "--executor",
+        choices=["local", "ray"],
+        default="local",
+        help="where suite runs execute: a local process pool (default) or a Ray cluster",
+    )
     run.add_argument("--address", help="Ray cluster address: auto, HOST:PORT or ray://HOST:PORT (default: a new local Ray)")
     run.add_argument("--ray-gpus-per-run", type=float, default=0.0, help="GPUs (or a fraction) per run on Ray (default 0)")
     run.add_argument("--algo", help="algorithm name (see `reachbench algorithms`)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE[,...]", help="algorithm params, e.g. her=true")
-    run.add_argument("--env", action="append", metavar="KEY=VALUE[,...]",
-                     help="env spec: sim=mujoco|pybullet, reward=sparse|dense, goal=random|fixed, horizon=N")
+    run.add_argument(
+        "--env",
+        action="append",
+        metavar="KEY=VALUE[,...]",
+        help="env spec: sim=mujoco|pybullet, reward=sparse|dense, goal=random|fixed, horizon=N",
+    )
     run.add_argument("--seed", type=int, help="run seed (default 0)")
     run.add_argument("--steps", type=int, help="budget in real env steps")
     run.add_argument("--eval-every", type=int, help="real steps between evaluations (default 500; 0: start and end only)")
@@ -179,7 +211,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     add_results_flag(run, deprecated_out=True)
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
-        "--checkpoint-every", metavar="DURATION", type=checkpoint_every_flag, default=DEFAULT_CHECKPOINT_EVERY,
+        "--checkpoint-every",
+        metavar="DURATION",
+        type=checkpoint_every_flag,
+        default=DEFAULT_CHECKPOINT_EVERY,
         help="while a run trains it writes a snapshot beside its partial log (<results>/<run_id>.snapshot: networks, "
         "optimisers, replay buffers, generators, the log so far) at the first evaluation mark DURATION after the "
         "last one (seconds or e.g. 5m, 1h; default 5m; 0: no snapshots). `run` resumes every unfinished run "
@@ -188,7 +223,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         "from zero. A finished run's snapshot is deleted",
     )
     run.add_argument(
-        "--time-limit", metavar="DURATION",
+        "--time-limit",
+        metavar="DURATION",
         help="start a run only if the cost model expects it to end within DURATION from now (e.g. 2h30m, 90m, "
         f"5400); the others stay missing for the next call, and the exit status is then {TIME_LIMIT_EXIT} (even "
         "if some run failed: the last call, with nothing held back, reports failures with 1)",

@@ -9,12 +9,12 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from reachbench.core.errors import ReachbenchError
 from reachbench.core.algorithm_registry import available_names
+from reachbench.core.errors import ReachbenchError
 
 NAME_PATTERN = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
 
-_PYPROJECT = '''[build-system]
+_PYPROJECT = """[build-system]
 requires = ["setuptools>=68"]
 build-backend = "setuptools.build_meta"
 
@@ -30,7 +30,7 @@ dependencies = ["reachbench"]
 
 [tool.setuptools.packages.find]
 include = ["{module}*"]
-'''
+"""
 
 _ALGORITHM = '''"""The {name} algorithm for reachbench.
 
@@ -82,7 +82,7 @@ class {cls}(Algorithm):
         return actions
 '''
 
-_TEST = '''from reachbench.testing import check_algorithm, smoke_run
+_TEST = """from reachbench.testing import check_algorithm, smoke_run
 
 from {module}.algorithm import {cls}
 
@@ -97,9 +97,9 @@ def test_runs_through_the_harness(tmp_path):
     assert log.episodes["length"].tolist() == [20, 20, 20]
     assert set(log.episodes["actor"]) == {{"{name}"}}
     assert log.evaluations["success_rate"].iloc[-1] >= 0.9
-'''
+"""
 
-_README = '''# reachbench-{name}
+_README = """# reachbench-{name}
 
 A reachbench algorithm plugin. Install it next to reachbench and it is listed by
 `reachbench algorithms` and usable in suites as `{{name: {name}}}`:
@@ -109,7 +109,7 @@ pip install -e .
 reachbench algorithms
 pytest tests
 ```
-'''
+"""
 
 
 def write_plugin_skeleton(name: str, parent: Path) -> Path:
@@ -119,7 +119,9 @@ def write_plugin_skeleton(name: str, parent: Path) -> Path:
             f"new-algorithm: invalid name {name!r} (lowercase letters and digits, words joined by '-', e.g. my-algo)"
         )
     if name in available_names():
-        raise ReachbenchError(f"new-algorithm: an algorithm named '{name}' is already registered (see `reachbench algorithms`); choose another name")
+        raise ReachbenchError(
+            f"new-algorithm: an algorithm named '{name}' is already registered (see `reachbench algorithms`); choose another name"
+        )
     module = "reachbench_" + name.replace("-", "_")
     cls = "".join(part.capitalize() for part in name.split("-"))
     root = Path(parent) / f"reachbench-{name}"

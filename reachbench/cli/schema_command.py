@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 
 
-
 def cmd_schema(args: argparse.Namespace) -> int:
     from reachbench.cli.file_schemas import schema_text  # the report's models: imported only when asked for
 
@@ -16,7 +15,8 @@ def cmd_schema(args: argparse.Namespace) -> int:
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     """The `schema` subcommand."""
     schema = sub.add_parser(
-        "schema", help="print the JSON Schema of suite files or study files (for editors)",
+        "schema",
+        help="print the JSON Schema of suite files or study files (for editors)",
         description="Print the JSON Schema of suite files (plain or extending) or of study files, generated from "
         "the models that validate them. The repository keeps them as schemas/suite.schema.json and "
         "schemas/study.schema.json, for editors with a YAML language server (docs/suites.md says how).",

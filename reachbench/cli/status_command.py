@@ -10,7 +10,6 @@ from typing import Any
 from reachbench.cli.common import add_results_flag, load_suites
 
 
-
 def print_status(plan, store: Any) -> None:
     """A line per run; a missing run with a live partial log shows as `running` and how far it is."""
     suite = plan.suite
@@ -26,8 +25,12 @@ def print_status(plan, store: Any) -> None:
         detail = "".join(f"  [{f.describe()}]" for f in in_flight)
         snapshot = store.snapshot(run.run_id) if status == "missing" and not in_flight else None
         if snapshot is not None:
-            detail += f"  [snapshot at step {snapshot.get('real_steps')}, episode {snapshot.get('episodes')}: `run` resumes from it]"
-        print(f"  {shown[run.run_id]:<8} {run.run_id}  {run.title:<24} {config.env.label():<28} seed={config.seed:<3} {amount}{detail}")
+            detail += (
+                f"  [snapshot at step {snapshot.get('real_steps')}, episode {snapshot.get('episodes')}: `run` resumes from it]"
+            )
+        print(
+            f"  {shown[run.run_id]:<8} {run.run_id}  {run.title:<24} {config.env.label():<28} seed={config.seed:<3} {amount}{detail}"
+        )
     counts = {s: sum(1 for v in shown.values() if v == s) for s in ("done", "running", "missing", "failed", "corrupt")}
     print("  " + ", ".join(f"{n} {s}" for s, n in counts.items() if n or s not in ("corrupt", "running")))
 
@@ -48,7 +51,8 @@ def cmd_status(args: argparse.Namespace) -> int:
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     """The `status` subcommand."""
     status = sub.add_parser(
-        "status", help="show per run of the suites: done / running / missing / failed / corrupt; runs nothing",
+        "status",
+        help="show per run of the suites: done / running / missing / failed / corrupt; runs nothing",
         description="Expand the suites and show each run's status in the results directory: done (a finished "
         "log), running (a partial log whose process is alive, or on another host: how far it is, from the "
         "progress file beside it), missing, failed (a failure record) or corrupt (a log that is not a whole MCAP "

@@ -7,7 +7,8 @@ from real data and get goals from the task's own goal distribution.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -68,7 +69,9 @@ class LearnedModelEnv(gym.Env):
             "desired_goal": self.goal.copy(),
         }
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         super().reset(seed=seed)
         states = self._start_states() if callable(self._start_states) else self._start_states
         if len(states) == 0:

@@ -7,8 +7,9 @@ are treated alike.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -30,7 +31,14 @@ class ReplayBuffer:
 
     def __init__(self, obs_dim: int, act_dim: int, goal_dim: int, capacity: int = 1_000_000) -> None:
         self.capacity = capacity
-        dims = {"obs": obs_dim, "action": act_dim, "next_obs": obs_dim, "goal": goal_dim, "achieved": goal_dim, "next_achieved": goal_dim}
+        dims = {
+            "obs": obs_dim,
+            "action": act_dim,
+            "next_obs": obs_dim,
+            "goal": goal_dim,
+            "achieved": goal_dim,
+            "next_achieved": goal_dim,
+        }
         self._data = {name: np.zeros((capacity, dim), dtype=np.float32) for name, dim in dims.items()}
         self._episode = np.full(capacity, -1, dtype=np.int64)
         self._t = np.zeros(capacity, dtype=np.int64)
@@ -50,7 +58,15 @@ class ReplayBuffer:
         """Transitions added from now on belong to a new episode."""
         self._open = False
 
-    def add(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray, goal: np.ndarray, achieved: np.ndarray, next_achieved: np.ndarray) -> None:
+    def add(
+        self,
+        obs: np.ndarray,
+        action: np.ndarray,
+        next_obs: np.ndarray,
+        goal: np.ndarray,
+        achieved: np.ndarray,
+        next_achieved: np.ndarray,
+    ) -> None:
         if not self._open:
             self._lengths.append(0)
             self._open = True
@@ -68,8 +84,12 @@ class ReplayBuffer:
         n = self.size
         return {
             "data": {name: values[:n] for name, values in self._data.items()},
-            "episode": self._episode[:n], "t": self._t[:n], "lengths": np.asarray(self._lengths, dtype=np.int64),
-            "next": self._next, "size": n, "open": self._open,
+            "episode": self._episode[:n],
+            "t": self._t[:n],
+            "lengths": np.asarray(self._lengths, dtype=np.int64),
+            "next": self._next,
+            "size": n,
+            "open": self._open,
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -96,7 +116,9 @@ class ReplayBuffer:
         same = self._episode[future] == self._episode[index]
         return np.where(same, future, index)
 
-    def sample(self, n: int, rng: np.random.Generator, compute_reward: ComputeReward, relabel: "HindsightRelabeler | None" = None) -> Batch:
+    def sample(
+        self, n: int, rng: np.random.Generator, compute_reward: ComputeReward, relabel: HindsightRelabeler | None = None
+    ) -> Batch:
         """A batch of `n` transitions with rewards; relabelled first if `relabel` is given."""
         index = self.indices(n, rng)
         batch = self.gather(index)

@@ -8,7 +8,8 @@ experience comes from, never in the TD3 implementation.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -28,7 +29,9 @@ class TD3AgentConfig(TD3UpdateRule):
     batch_size: int = Field(default=256, gt=0)
     buffer_size: int = Field(default=1_000_000, gt=0)
     action_noise: float = Field(default=0.2, ge=0, description="std of the TD3 actor's Gaussian exploration noise")
-    updates_per_step: int = Field(default=2, ge=0, description="TD3 updates on real (or, for virtual, model) transitions per step")
+    updates_per_step: int = Field(
+        default=2, ge=0, description="TD3 updates on real (or, for virtual, model) transitions per step"
+    )
     learning_starts: int = Field(default=256, ge=0, description="transitions in TD3's replay before it updates")
     her: bool = Field(default=False, description="hindsight relabelling (future strategy) of replayed transitions")
     n_sampled_goal: int = Field(default=4, gt=0, description="HER: relabelled goals per transition")
@@ -48,8 +51,14 @@ class GoalTD3Agent:
     """
 
     def __init__(
-        self, obs_dim: int, goal_dim: int, act_dim: int, task: ReachTask, config: TD3AgentConfig,
-        rng: np.random.Generator, device: torch.device | str = "cpu",
+        self,
+        obs_dim: int,
+        goal_dim: int,
+        act_dim: int,
+        task: ReachTask,
+        config: TD3AgentConfig,
+        rng: np.random.Generator,
+        device: torch.device | str = "cpu",
     ) -> None:
         self.config = config
         self.task = task
@@ -62,7 +71,12 @@ class GoalTD3Agent:
         self._losses: list[dict[str, float]] = []
 
     def state_dict(self) -> dict[str, Any]:
-        return {"td3": self.td3.state_dict(), "replay": self.replay.state_dict(), "rng": self.rng.bit_generator.state, "losses": list(self._losses)}
+        return {
+            "td3": self.td3.state_dict(),
+            "replay": self.replay.state_dict(),
+            "rng": self.rng.bit_generator.state,
+            "losses": list(self._losses),
+        }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.td3.load_state_dict(state["td3"])
@@ -82,7 +96,14 @@ class GoalTD3Agent:
         return np.clip(action, -1.0, 1.0).astype(np.float32)
 
     def store(self, obs: Obs, action: np.ndarray, next_obs: Obs) -> None:
-        self.replay.add(obs["observation"], action, next_obs["observation"], obs["desired_goal"], obs["achieved_goal"], next_obs["achieved_goal"])
+        self.replay.add(
+            obs["observation"],
+            action,
+            next_obs["observation"],
+            obs["desired_goal"],
+            obs["achieved_goal"],
+            next_obs["achieved_goal"],
+        )
 
     def start_episode(self) -> None:
         """Transitions stored from now on belong to a new episode (for hindsight goals)."""
@@ -110,12 +131,18 @@ class GoalTD3Agent:
         """Write the mean of the losses since the last flush (one record per episode)."""
         if self._losses:
             keys = {k for losses in self._losses for k in losses}
-            write(**{k: float(np.mean([l[k] for l in self._losses if k in l])) for k in keys}, updates=float(self.td3.updates))
+            write(
+                **{k: float(np.mean([record[k] for record in self._losses if k in record])) for k in keys},
+                updates=float(self.td3.updates),
+            )
             self._losses = []
 
 
 def explore_episode(
-    env: gym.Env, agent: GoalTD3Agent, horizon: int, on_transition: Callable[[Obs, np.ndarray, Obs], None],
+    env: gym.Env,
+    agent: GoalTD3Agent,
+    horizon: int,
+    on_transition: Callable[[Obs, np.ndarray, Obs], None],
 ) -> None:
     """One episode of the TD3 actor with exploration noise in `env`, for its full length;
     `on_transition(obs, action, next_obs)` runs after every step (store, update)."""

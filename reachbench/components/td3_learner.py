@@ -69,8 +69,13 @@ class TD3Learner:
     """
 
     def __init__(
-        self, obs_dim: int, goal_dim: int, act_dim: int, config: TD3LearnerConfig,
-        reward_range: tuple[float, float] = (-1.0, 0.0), device: torch.device | str = "cpu",
+        self,
+        obs_dim: int,
+        goal_dim: int,
+        act_dim: int,
+        config: TD3LearnerConfig,
+        reward_range: tuple[float, float] = (-1.0, 0.0),
+        device: torch.device | str = "cpu",
     ) -> None:
         self.config = config
         self.act_dim = act_dim

@@ -8,11 +8,11 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from reachbench.core.devices import DeviceConfig, check_device
-from reachbench.envs import EnvSpec
-from reachbench.core.errors import ReachbenchError
 from reachbench.core.algorithm_registry import load_algorithm
+from reachbench.core.devices import DeviceConfig, check_device
+from reachbench.core.errors import ReachbenchError
 from reachbench.core.validation import validate
+from reachbench.envs import EnvSpec
 
 # Bumped when the protocol changes what a run measures, so old logs are not reused.
 PROTOCOL_VERSION = 1
@@ -28,7 +28,7 @@ class Budget(BaseModel):
     episodes: int | None = Field(default=None, gt=0, description="real episodes (the paper's x axis)")
 
     @model_validator(mode="after")
-    def _at_least_one(self) -> "Budget":
+    def _at_least_one(self) -> Budget:
         if self.steps is None and self.episodes is None:
             raise ValueError("give steps, episodes or both")
         return self

@@ -27,9 +27,7 @@ DEFAULT_DEVICE: Device = "cpu"
 
 
 def unavailable(key: str) -> ReachbenchError:
-    return ReachbenchError(
-        f"{key}: 'cuda' asked for but torch.cuda.is_available() is False (allowed: {', '.join(DEVICES)})"
-    )
+    return ReachbenchError(f"{key}: 'cuda' asked for but torch.cuda.is_available() is False (allowed: {', '.join(DEVICES)})")
 
 
 def check_device(device: str, key: str = "params.device") -> None:
@@ -43,7 +41,7 @@ def check_device(device: str, key: str = "params.device") -> None:
             raise unavailable(key)
 
 
-def resolve(device: str, key: str = "params.device") -> "torch.device":
+def resolve(device: str, key: str = "params.device") -> torch.device:
     """The torch device for `device`: `auto` is cuda where available, else cpu."""
     import torch
 
@@ -63,4 +61,3 @@ class DeviceConfig(AlgorithmConfig):
         default=DEFAULT_DEVICE,
         description="where the networks, models and planners run: cpu, cuda, or auto (cuda if available); cpu keeps the run ids of before",
     )
-

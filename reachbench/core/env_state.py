@@ -44,7 +44,9 @@ def capture_env(env: gym.Env) -> dict[str, Any]:
         joints = base._client.getJointStates(base._robot, base._joints)
         state["bullet_joints"] = np.array([[joint[0], joint[1]] for joint in joints], dtype=np.float64)
     else:
-        raise ReachbenchError(f"{type(base).__name__}: no known way to snapshot this simulator's state (MuJoCo and PyBullet envs only)")
+        raise ReachbenchError(
+            f"{type(base).__name__}: no known way to snapshot this simulator's state (MuJoCo and PyBullet envs only)"
+        )
     return state
 
 

@@ -9,8 +9,9 @@ runs with the same seed.
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, SupportsFloat
+from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
@@ -19,8 +20,8 @@ import numpy as np
 # have always imported them.
 from reachbench.core.contract import EpisodeRecord, EvalEpisode, EvalResult, Observation, RealEnv
 from reachbench.core.env_state import capture_env, restore_env
-from reachbench.envs import EnvSpec, goal_distance, make_env
 from reachbench.core.errors import BudgetExhausted, ReachbenchError
+from reachbench.envs import EnvSpec, goal_distance, make_env
 
 __all__ = [
     "EpisodeRecord",
@@ -105,17 +106,13 @@ class RealStepRecorder(RealEnv):
         self._append(obs)
         return obs, info
 
-    def step(
-        self, action: np.ndarray
-    ) -> tuple[dict[str, np.ndarray], SupportsFloat, bool, bool, dict[str, Any]]:
+    def step(self, action: np.ndarray) -> tuple[dict[str, np.ndarray], SupportsFloat, bool, bool, dict[str, Any]]:
         if self.real_steps >= self.budget_steps:
             raise BudgetExhausted(f"budget of {self.budget_steps} real steps is spent")
         if self.budget_episodes is not None and self.episodes >= self.budget_episodes:
             raise BudgetExhausted(f"budget of {self.budget_episodes} episodes is spent")
         if np.shape(action) != self.action_space.shape:
-            raise ReachbenchError(
-                f"action of shape {np.shape(action)} given to the env; expected {self.action_space.shape}"
-            )
+            raise ReachbenchError(f"action of shape {np.shape(action)} given to the env; expected {self.action_space.shape}")
         if self._trajectory is None:
             raise ReachbenchError("env.step() called before env.reset()")
         obs, reward, terminated, truncated, info = self.env.step(action)
@@ -136,8 +133,12 @@ class RealStepRecorder(RealEnv):
     def state_dict(self) -> dict[str, Any]:
         """The counters, the episode in progress and the env's state (for a snapshot)."""
         return {
-            "real_steps": self.real_steps, "virtual_steps": self.virtual_steps, "episodes": self.episodes,
-            "actor": self.actor, "trajectory": copy.deepcopy(self._trajectory), "env": capture_env(self.env),
+            "real_steps": self.real_steps,
+            "virtual_steps": self.virtual_steps,
+            "episodes": self.episodes,
+            "actor": self.actor,
+            "trajectory": copy.deepcopy(self._trajectory),
+            "env": capture_env(self.env),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -221,8 +222,13 @@ class Evaluator:
         distances = [float(goal_distance(o["achieved_goal"], o["desired_goal"])) for o in observations]
         trajectories = [
             EvalEpisode(
-                goal_index=i, ret=float(returns[i]), success=bool(successes[i]), reached=bool(reached[i]),
-                final_distance=distances[i], grip=grips[:, i].copy(), goal=goals[i],
+                goal_index=i,
+                ret=float(returns[i]),
+                success=bool(successes[i]),
+                reached=bool(reached[i]),
+                final_distance=distances[i],
+                grip=grips[:, i].copy(),
+                goal=goals[i],
             )
             for i in range(len(self.envs))
         ]

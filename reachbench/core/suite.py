@@ -24,8 +24,19 @@ from reachbench.core.suite_grid import (
 from reachbench.core.validation import validate
 
 __all__ = [
-    "SELECTABLE", "AlgorithmEntry", "IncludeEntry", "Profile", "Suite", "SuiteFile", "SuiteRun", "check_utf8_text",
-    "expand_suite", "load_suite", "matches", "read_suite_data", "read_suite_file",
+    "SELECTABLE",
+    "AlgorithmEntry",
+    "IncludeEntry",
+    "Profile",
+    "Suite",
+    "SuiteFile",
+    "SuiteRun",
+    "check_utf8_text",
+    "expand_suite",
+    "load_suite",
+    "matches",
+    "read_suite_data",
+    "read_suite_file",
 ]
 
 

@@ -61,9 +61,7 @@ class ExtendingSuiteFile(BaseModel):
         return [value] if isinstance(value, str) else value
 
 
-def load_extending_suite(
-    path: Path, data: dict[str, Any], profile: str | None = None, chain: tuple[Path, ...] = ()
-) -> Suite:
+def load_extending_suite(path: Path, data: dict[str, Any], profile: str | None = None, chain: tuple[Path, ...] = ()) -> Suite:
     """Expand the extending suite file at `path` (its parsed YAML `data`) under `profile`.
     `chain` holds the files that extend this one, to refuse a cycle."""
     for key in PROTOCOL_KEYS:
@@ -114,7 +112,10 @@ def _protocol(suite_file: SuiteFile) -> dict[str, Any]:
     """What the rows of several extended suites would all run under; each suite's own
     `exclude` lists name its own rows, so they are merged rather than compared."""
     return {
-        "env": suite_file.env, "seeds": suite_file.seeds, "budget": suite_file.budget, "evaluation": suite_file.evaluation,
+        "env": suite_file.env,
+        "seeds": suite_file.seeds,
+        "budget": suite_file.budget,
+        "evaluation": suite_file.evaluation,
         "profiles": {name: p.model_dump(exclude={"exclude"}) for name, p in suite_file.profiles.items()},
     }
 
@@ -191,10 +192,18 @@ def _merged_file(path: Path, extending: ExtendingSuiteFile, bases: list[Suite]) 
                 offset += 1
     first = bases[0].file
     merged = SuiteFile(
-        name=extending.name, description=extending.description,
-        algorithms=gather("algorithms", extending.algorithms), env=first.env, seeds=first.seeds, budget=first.budget,
-        evaluation=first.evaluation, exclude=gather("exclude", extending.exclude), include=gather("include", []),
-        profiles=profiles, figures=extending.figures, claims=_own_claims(path, extending.claims),
+        name=extending.name,
+        description=extending.description,
+        algorithms=gather("algorithms", extending.algorithms),
+        env=first.env,
+        seeds=first.seeds,
+        budget=first.budget,
+        evaluation=first.evaluation,
+        exclude=gather("exclude", extending.exclude),
+        include=gather("include", []),
+        profiles=profiles,
+        figures=extending.figures,
+        claims=_own_claims(path, extending.claims),
     )
     return merged, origins
 

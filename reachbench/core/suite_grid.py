@@ -9,17 +9,18 @@ reads these and the suite files that extend others (`reachbench.core.suite_exten
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from reachbench.core.config import Budget, EvalProtocol, RunConfig, resolve_run_config
-from reachbench.envs import EnvSpec
-from reachbench.core.errors import ReachbenchError
 from reachbench.core.algorithm_registry import PluginError
+from reachbench.core.config import Budget, EvalProtocol, RunConfig, resolve_run_config
+from reachbench.core.errors import ReachbenchError
 from reachbench.core.validation import read_yaml, validate
+from reachbench.envs import EnvSpec
 
 Scalar = str | int | float | bool
 SELECTABLE = "algorithm, label, seed, env.<field>, params.<param>"
@@ -149,7 +150,7 @@ class Suite(BaseModel):
     excluded: list[SuiteRun] = []
     #: The suites this one extends (`reachbench.core.suite_extends`), each expanded on its own under
     #: the same profile; their figures and claims are this suite's too.
-    extends: list["Suite"] = []
+    extends: list[Suite] = []
     #: Where an entry of `file` was written, by key (`algorithms[3]`: `fig8.yaml: algorithms[3]`),
     #: for the entries an extending suite takes from other files; the others are `path`'s own.
     origins: dict[str, str] = {}
@@ -290,9 +291,7 @@ def expand_suite(
     excluded: list[SuiteRun] = []
     profile_exclude = suite_file.profiles[profile].exclude if profile is not None else []
 
-    def add(
-        entry: AlgorithmEntry, located: str, env: dict[str, Any], seed: int, axis_params: dict[str, Any], grid: bool
-    ) -> None:
+    def add(entry: AlgorithmEntry, located: str, env: dict[str, Any], seed: int, axis_params: dict[str, Any], grid: bool) -> None:
         params = {**entry.params, **_params_it_has(entry.name, profile_params), **axis_params}
         env_spec = validate(EnvSpec, env, f"{path}: env")
         broken = None
@@ -328,7 +327,14 @@ def expand_suite(
     fixed_env = {k: v for k, v in env_axes.items() if not isinstance(v, list)}
     for index, extra in enumerate(suite_file.include):
         for axis_params in _axes_product(extra.algorithm.axes):
-            add(extra.algorithm, where(f"include[{index}]") + ".algorithm", {**fixed_env, **extra.env}, extra.seed, axis_params, grid=False)
+            add(
+                extra.algorithm,
+                where(f"include[{index}]") + ".algorithm",
+                {**fixed_env, **extra.env},
+                extra.seed,
+                axis_params,
+                grid=False,
+            )
     for index, pattern in enumerate(suite_file.exclude):
         if any(matches(selectors, pattern) for selectors in grid_selectors):
             continue
@@ -337,7 +343,9 @@ def expand_suite(
         # addresses; so under a profile only unknown keys are errors, the file's own grid
         # is where an exclude must match.
         if unknown:
-            raise ReachbenchError(f"{where(f'exclude[{index}]')}: unknown key(s) {', '.join(unknown)} in {dict(pattern)} (selectable: {SELECTABLE})")
+            raise ReachbenchError(
+                f"{where(f'exclude[{index}]')}: unknown key(s) {', '.join(unknown)} in {dict(pattern)} (selectable: {SELECTABLE})"
+            )
         if profile is None:
             raise ReachbenchError(f"{where(f'exclude[{index}]')}: {dict(pattern)} matches no run of the grid")
     for index, pattern in enumerate(profile_exclude):

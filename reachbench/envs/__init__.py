@@ -13,8 +13,8 @@ import gymnasium as gym
 with contextlib.redirect_stderr(io.StringIO()):
     import gymnasium_robotics  # noqa: F401
 
-from reachbench.envs.registry import SIMULATORS, UPSTREAM_ENV_IDS
 from reachbench.envs.env_spec import EnvSpec
+from reachbench.envs.registry import SIMULATORS, UPSTREAM_ENV_IDS
 from reachbench.envs.task import ReachTask, goal_distance
 
 __all__ = ["EnvSpec", "ReachTask", "goal_distance", "make_env", "upstream_env_id"]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from reachbench.envs.task import GoalMode, ReachTask, RewardType
@@ -33,5 +32,3 @@ class EnvSpec(BaseModel):
 
     def label(self) -> str:
         return f"{self.sim}/{self.reward}/{self.goal}/h{self.horizon}"
-
-

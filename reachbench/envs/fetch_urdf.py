@@ -20,10 +20,9 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
+import gymnasium_robotics
 import mujoco
 import numpy as np
-
-import gymnasium_robotics
 
 ASSETS_DIR = Path(gymnasium_robotics.__file__).parent / "envs" / "assets"
 REACH_XML = ASSETS_DIR / "fetch" / "reach.xml"
@@ -181,7 +180,9 @@ def _add_grip_site(robot: ET.Element, model: mujoco.MjModel) -> str:
 def _inertial_massless() -> ET.Element:
     inertial = ET.Element("inertial")
     ET.SubElement(inertial, "mass", value=f"{MIN_MASS:g}")
-    ET.SubElement(inertial, "inertia", ixx=f"{MIN_INERTIA:g}", iyy=f"{MIN_INERTIA:g}", izz=f"{MIN_INERTIA:g}", ixy="0", ixz="0", iyz="0")
+    ET.SubElement(
+        inertial, "inertia", ixx=f"{MIN_INERTIA:g}", iyy=f"{MIN_INERTIA:g}", izz=f"{MIN_INERTIA:g}", ixy="0", ixz="0", iyz="0"
+    )
     return inertial
 
 

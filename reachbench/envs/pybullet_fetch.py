@@ -47,8 +47,9 @@ import ctypes
 import os
 import sys
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -80,8 +81,8 @@ with _c_output_silenced():
     import pybullet
     from pybullet_utils.bullet_client import BulletClient
 
-from reachbench.envs.fetch_urdf import FetchKinematics, write_fetch_urdf
-from reachbench.envs.task import ReachTask
+from reachbench.envs.fetch_urdf import FetchKinematics, write_fetch_urdf  # noqa: E402  (after pybullet's silenced banner)
+from reachbench.envs.task import ReachTask  # noqa: E402
 
 SPARSE_ID = "reachbench/FetchReachBullet-v0"
 DENSE_ID = "reachbench/FetchReachBulletDense-v0"
@@ -129,7 +130,7 @@ class BulletFetchReachEnv(GoalEnv):
 
     metadata = {"render_modes": [], "render_fps": 25}
 
-    def __init__(self, task: ReachTask = ReachTask(), render_mode: str | None = None) -> None:
+    def __init__(self, task: ReachTask = ReachTask(), render_mode: str | None = None) -> None:  # noqa: B008  (frozen)
         if render_mode is not None:
             raise ValueError(f"render_mode {render_mode!r} is not supported: the PyBullet port is headless")
         self.task = task
@@ -142,10 +143,7 @@ class BulletFetchReachEnv(GoalEnv):
         observation = self._get_obs()
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
         self.observation_space = gym.spaces.Dict(
-            {
-                key: gym.spaces.Box(-np.inf, np.inf, shape=value.shape, dtype=np.float64)
-                for key, value in observation.items()
-            }
+            {key: gym.spaces.Box(-np.inf, np.inf, shape=value.shape, dtype=np.float64) for key, value in observation.items()}
         )
 
     # Building and resetting the world
@@ -172,7 +170,9 @@ class BulletFetchReachEnv(GoalEnv):
         # Resetting restores this snapshot: no URDF reload, no re-settling.
         self._initial_state = client.saveState()
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         super().reset(seed=seed)
         self._client.restoreState(self._initial_state)
         self.goal = self.task.sample_goal(self.np_random, self.initial_gripper_xpos)
@@ -200,11 +200,15 @@ class BulletFetchReachEnv(GoalEnv):
         # PyBullet's IK targets a link's inertial frame: the massless grip link's is its
         # link frame, the grip site itself.
         solution = self._client.calculateInverseKinematics(
-            self._robot, self._grip_link, np.asarray(grip_target, dtype=np.float64).tolist(),
-            GRIPPER_ORIENTATION, maxNumIterations=IK_ITERATIONS, residualThreshold=IK_TOLERANCE,
+            self._robot,
+            self._grip_link,
+            np.asarray(grip_target, dtype=np.float64).tolist(),
+            GRIPPER_ORIENTATION,
+            maxNumIterations=IK_ITERATIONS,
+            residualThreshold=IK_TOLERANCE,
         )
         positions = np.array(solution)
-        positions[len(self._arm):] = 0.0  # blocked fingers
+        positions[len(self._arm) :] = 0.0  # blocked fingers
         return positions
 
     def _move_grip(self, grip_target: np.ndarray) -> None:
@@ -251,9 +255,7 @@ class BulletFetchReachEnv(GoalEnv):
         """The grip site relative to gripper_link once the gripper has its target orientation."""
         gripper = self._client.getLinkState(self._robot, self._gripper_link, computeForwardKinematics=1)
         grip = self._client.getLinkState(self._robot, self._grip_link, computeForwardKinematics=1)
-        local, _ = self._client.multiplyTransforms(
-            *self._client.invertTransform(gripper[4], gripper[5]), grip[4], grip[5]
-        )
+        local, _ = self._client.multiplyTransforms(*self._client.invertTransform(gripper[4], gripper[5]), grip[4], grip[5])
         rotation = np.array(self._client.getMatrixFromQuaternion(GRIPPER_ORIENTATION)).reshape(3, 3)
         return rotation @ np.array(local)
 

@@ -51,9 +51,7 @@ class ReachTask:
         initial_grip = np.asarray(initial_grip, dtype=np.float64)[:3]
         return initial_grip - self.target_range, initial_grip + self.target_range
 
-    def compute_reward(
-        self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any = None
-    ) -> np.ndarray:
+    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any = None) -> np.ndarray:
         """Vectorised reward: HER calls it on batches of relabelled goals."""
         distance = goal_distance(achieved_goal, desired_goal)
         if self.reward == "sparse":
@@ -61,6 +59,4 @@ class ReachTask:
         return -distance.astype(np.float32)
 
     def is_success(self, achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
-        return (goal_distance(achieved_goal, desired_goal) < self.distance_threshold).astype(
-            np.float32
-        )
+        return (goal_distance(achieved_goal, desired_goal) < self.distance_threshold).astype(np.float32)

@@ -12,12 +12,13 @@ from __future__ import annotations
 import random
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from reachbench.core.errors import ReachbenchError
-from reachbench.store.snapshot import write_snapshot
 from reachbench.execution.time_limit import parse_duration
+from reachbench.store.snapshot import write_snapshot
 
 #: `--checkpoint-every`'s default: at most one snapshot per 5 minutes of a run.
 DEFAULT_CHECKPOINT_EVERY = 300.0
@@ -70,8 +71,14 @@ class Checkpointer:
     """
 
     def __init__(
-        self, path: Path, header: dict[str, Any], period: float | None, capture: Callable[[], dict[str, Any] | None],
-        progress: Callable[[], dict[str, Any]], on_snapshot: SnapshotHook | None = None, marks: bool = True,
+        self,
+        path: Path,
+        header: dict[str, Any],
+        period: float | None,
+        capture: Callable[[], dict[str, Any] | None],
+        progress: Callable[[], dict[str, Any]],
+        on_snapshot: SnapshotHook | None = None,
+        marks: bool = True,
     ) -> None:
         self.path = path
         self.header = header

@@ -23,15 +23,16 @@ import hashlib
 import heapq
 import json
 import statistics
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Mapping, Protocol
+from typing import Protocol
 
 from mcap.reader import make_reader
 
 from reachbench.core.config import Budget, RunConfig
-from reachbench.runlog.schema import RUN_METADATA, SUMMARY_METADATA
 from reachbench.runlog.files import FINISHED_SUFFIX
+from reachbench.runlog.schema import RUN_METADATA, SUMMARY_METADATA
 
 
 def cost_keys(config: dict) -> tuple[str, str, str]:
@@ -103,7 +104,7 @@ class CostModel:
     reference: ReferencePrices | None = None
 
     @classmethod
-    def from_results(cls, root: Path, reference: ReferencePrices | None = None) -> "CostModel":
+    def from_results(cls, root: Path, reference: ReferencePrices | None = None) -> CostModel:
         rates: dict[str, list[float]] = {}
         counted = 0
         for path in sorted(Path(root).glob(f"*{FINISHED_SUFFIX}")):
@@ -212,15 +213,15 @@ class Estimate:
         if self.calibrated is None or self.calibration_logs or self.probes:
             sources.append(f"from {self.calibration_logs} finished log(s){probes} on this machine")
         if self.calibrated is not None:
-            sources.append(f"{self.calibrated.runs} run(s) {self.calibrated.describe()}, no finished log of their family here yet")
+            sources.append(
+                f"{self.calibrated.runs} run(s) {self.calibrated.describe()}, no finished log of their family here yet"
+            )
         if self.without_data:
             sources.append(f"no finished run yet of {', '.join(self.without_data)}, not counted")
         return text + " (" + "; ".join(sources) + ")"
 
 
-def estimate(
-    configs: Iterable[RunConfig], model: CostModel, workers: int, done: Mapping[str, float] | None = None
-) -> Estimate:
+def estimate(configs: Iterable[RunConfig], model: CostModel, workers: int, done: Mapping[str, float] | None = None) -> Estimate:
     """The wall time of the given (missing) runs; algorithms without calibration are named.
     `done` gives, by run id, the part (0-1) of a run in flight that is done: only the rest counts."""
     configs = list(configs)

@@ -19,12 +19,13 @@ import signal
 import sys
 import time
 import traceback
+from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from multiprocessing.managers import SyncManager
 from pathlib import Path
-from typing import Any, Callable, Iterable, Protocol
+from typing import Any, Protocol
 
 from reachbench.execution.checkpoint import DEFAULT_CHECKPOINT_EVERY, SnapshotHook
 from reachbench.execution.progress import StepReporter, drain
@@ -74,7 +75,11 @@ def execute_task(task: RunTask, results_dir: str, reports: Any = None, on_snapsh
     try:
         config = RunConfig.model_validate_json(task.config_json)
         path = execute_run(
-            config, Path(results_dir), on_steps=reporter, checkpoint_every=task.checkpoint_every, on_snapshot=on_snapshot,
+            config,
+            Path(results_dir),
+            on_steps=reporter,
+            checkpoint_every=task.checkpoint_every,
+            on_snapshot=on_snapshot,
         )
     except (Exception, SystemExit):  # a plugin calling sys.exit() fails its own run, not the suite
         return RunOutcome(task.run_id, task.label, False, time.perf_counter() - started, error=traceback.format_exc())
@@ -106,8 +111,12 @@ class Executor(Protocol):
     all tasks at once cannot ask and refuses it)."""
 
     def run(
-        self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
-        on_steps: StepsHook | None = None, admit: AdmitHook | None = None,
+        self,
+        tasks: Iterable[RunTask],
+        results_dir: Path,
+        on_outcome: Callable[[RunOutcome], None],
+        on_steps: StepsHook | None = None,
+        admit: AdmitHook | None = None,
     ) -> None: ...
 
 
@@ -173,8 +182,12 @@ class LocalProcessExecutor:
         )
 
     def run(
-        self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
-        on_steps: StepsHook | None = None, admit: AdmitHook | None = None,
+        self,
+        tasks: Iterable[RunTask],
+        results_dir: Path,
+        on_outcome: Callable[[RunOutcome], None],
+        on_steps: StepsHook | None = None,
+        admit: AdmitHook | None = None,
     ) -> None:
         if on_steps is None:
             self._run(list(tasks), results_dir, on_outcome, None, None, admit)
@@ -191,8 +204,13 @@ class LocalProcessExecutor:
             manager.shutdown()
 
     def _run(
-        self, queue: list[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
-        reports: Any, on_steps: StepsHook | None, admit: AdmitHook | None = None,
+        self,
+        queue: list[RunTask],
+        results_dir: Path,
+        on_outcome: Callable[[RunOutcome], None],
+        reports: Any,
+        on_steps: StepsHook | None,
+        admit: AdmitHook | None = None,
     ) -> None:
         os.environ.setdefault("OMP_NUM_THREADS", "1")
         # Runs that were in flight beside others when a worker died: which one killed it is
@@ -206,14 +224,15 @@ class LocalProcessExecutor:
             pending: dict[Future[RunOutcome], RunTask] = {}
             workers: list[multiprocessing.process.BaseProcess] = []
 
+            # Called only within this iteration of the loop, so it sees this iteration's pool.
             def submit(task: RunTask, put_back: list[RunTask]) -> None:
                 if admit is not None and not admit(task):
                     return
                 try:
-                    pending[pool.submit(execute_task, task, str(results_dir), reports)] = task
+                    pending[pool.submit(execute_task, task, str(results_dir), reports)] = task  # noqa: B023
                 except BrokenProcessPool:  # a worker died since the last wait
                     put_back.insert(0, task)
-                    raise _WorkerDied(list(pending.values())) from None
+                    raise _WorkerDied(list(pending.values())) from None  # noqa: B023
 
             try:
                 while queue or suspects or pending:

@@ -15,9 +15,9 @@ import os
 import platform
 import socket
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Callable
 
 #: Bumped when what is timed changes, so that cached numbers of the old timing are not reused.
 CALIBRATION_VERSION = 1
@@ -57,8 +57,10 @@ def _td3_update_seconds() -> float:
 
     rng = np.random.default_rng(0)
     batch = {
-        "obs": rng.standard_normal((256, 10), dtype=np.float32), "goal": rng.standard_normal((256, 3), dtype=np.float32),
-        "action": rng.uniform(-1, 1, (256, 4)).astype(np.float32), "reward": -np.ones(256, dtype=np.float32),
+        "obs": rng.standard_normal((256, 10), dtype=np.float32),
+        "goal": rng.standard_normal((256, 3), dtype=np.float32),
+        "action": rng.uniform(-1, 1, (256, 4)).astype(np.float32),
+        "reward": -np.ones(256, dtype=np.float32),
         "next_obs": rng.standard_normal((256, 10), dtype=np.float32),
     }
     threads = torch.get_num_threads()

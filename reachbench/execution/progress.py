@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import queue
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 from reachbench.execution.estimate import pack_onto_workers
 
@@ -96,9 +97,7 @@ class SuiteProgress:
         """The cost model's wall time of the steps still to do, packed onto the workers, and
         whether it covers every open run; None without workers or any calibrated open run."""
         open_runs = [run for run in self._runs.values() if not run.ended]
-        costs = [
-            run.seconds_per_step * (run.max_steps - run.credited) for run in open_runs if run.seconds_per_step is not None
-        ]
+        costs = [run.seconds_per_step * (run.max_steps - run.credited) for run in open_runs if run.seconds_per_step is not None]
         if self.workers is None or not costs:
             return None
         return pack_onto_workers(costs, self.workers), len(costs) == len(open_runs)

@@ -18,8 +18,9 @@ last attempt's snapshot was taken, and a later `run` resumes from the driver's c
 from __future__ import annotations
 
 import tempfile
+from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any
 
 from reachbench.core.errors import ReachbenchError
 from reachbench.execution.executors import AdmitHook, RunOutcome, RunTask, StepsHook, execute_task
@@ -96,26 +97,37 @@ class RayExecutor:
 
     def _connect(self) -> None:
         try:
-            self.ray.init(address=self.address, ignore_reinit_error=True, log_to_driver=False,
-                          include_dashboard=False, logging_level="ERROR")
+            self.ray.init(
+                address=self.address,
+                ignore_reinit_error=True,
+                log_to_driver=False,
+                include_dashboard=False,
+                logging_level="ERROR",
+            )
         except (ConnectionError, RuntimeError, ValueError) as error:
             raise ReachbenchError(f"--address {self.address}: cannot connect to a Ray cluster ({error})") from None
 
     def run(
-        self, tasks: Iterable[RunTask], results_dir: Path, on_outcome: Callable[[RunOutcome], None],
-        on_steps: StepsHook | None = None, admit: AdmitHook | None = None,
+        self,
+        tasks: Iterable[RunTask],
+        results_dir: Path,
+        on_outcome: Callable[[RunOutcome], None],
+        on_steps: StepsHook | None = None,
+        admit: AdmitHook | None = None,
     ) -> None:
         """`on_steps` is not called: runs on remote nodes do not report their steps as they
         go, so a suite's progress bar advances by a run's steps when it ends. Every task is
         handed to the cluster at once, so there is no turn at which to ask `admit`."""
         if admit is not None:
-            raise ReachbenchError("the Ray executor hands every run to the cluster at once: it cannot hold runs back (--time-limit)")
+            raise ReachbenchError(
+                "the Ray executor hands every run to the cluster at once: it cannot hold runs back (--time-limit)"
+            )
         ray = self.ray
         self._connect()
         results_dir = Path(results_dir)
-        remote = ray.remote(
-            num_cpus=1, num_gpus=self.gpus_per_run, max_retries=self.max_retries, retry_exceptions=False
-        )(run_on_node)
+        remote = ray.remote(num_cpus=1, num_gpus=self.gpus_per_run, max_retries=self.max_retries, retry_exceptions=False)(
+            run_on_node
+        )
         tasks = list(tasks)
         relay = ray.remote(num_cpus=0)(SnapshotRelay).remote()
         for task in tasks:

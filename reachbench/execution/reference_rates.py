@@ -21,10 +21,10 @@ import csv
 import json
 import statistics
 import sys
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from importlib.resources import files
 from pathlib import Path
-from typing import Any, Callable, Sequence
 
 from reachbench.core.config import RunConfig
 from reachbench.core.errors import ReachbenchError
@@ -66,7 +66,7 @@ class ReferenceRates:
     calibration: Calibration
 
     @classmethod
-    def from_json(cls, text: str, where: str) -> "ReferenceRates | None":
+    def from_json(cls, text: str, where: str) -> ReferenceRates | None:
         """The rates of a rates file; None when its calibration was timed another way (an
         older `CALIBRATION_VERSION`), which this machine's timing cannot be compared with."""
         try:
@@ -75,27 +75,45 @@ class ReferenceRates:
                 return None
             rates = {str(k): float(v["seconds_per_step"]) for k, v in data["rates"].items()}
             logs = {str(k): int(v["logs"]) for k, v in data["rates"].items()}
-            calibration = Calibration(float(data["calibration"]["td3_update_seconds"]), float(data["calibration"]["mujoco_step_seconds"]))
+            calibration = Calibration(
+                float(data["calibration"]["td3_update_seconds"]), float(data["calibration"]["mujoco_step_seconds"])
+            )
         except (ValueError, KeyError, TypeError) as error:
             raise ReachbenchError(f"{where}: not a reference rates file ({type(error).__name__}: {error})") from None
         return cls(rates, logs, calibration)
 
 
-def rates_file(measured: "MeasuredRates", calibration: Calibration) -> str:
+def rates_file(measured: MeasuredRates, calibration: Calibration) -> str:
     """The text of a rates file."""
     from reachbench.core.provenance import cpu_model
 
-    return json.dumps({
-        "about": "median seconds per real step of the reference replication's finished logs by cost key "
-                 "(reachbench.execution.estimate.cost_keys), and the calibration (reachbench.execution.machine_speed) of the machine that ran "
-                 "them; regenerate with `python -m reachbench.execution.reference_rates`",
-        "finished_logs": measured.used,
-        "calibration": {**asdict(calibration), "version": CALIBRATION_VERSION, "cpu": cpu_model(), "timer": "process_time"},
-        "rates": {
-            key: {"seconds_per_step": round(rate, 6), "logs": measured.logs[key], **({"rows": measured.rows[key]} if key in measured.rows else {})}
-            for key, rate in sorted(measured.seconds_per_step.items())
-        },
-    }, indent=1, sort_keys=True) + "\n"
+    return (
+        json.dumps(
+            {
+                "about": "median seconds per real step of the reference replication's finished logs by cost key "
+                "(reachbench.execution.estimate.cost_keys), and the calibration (reachbench.execution.machine_speed) of the machine that ran "
+                "them; regenerate with `python -m reachbench.execution.reference_rates`",
+                "finished_logs": measured.used,
+                "calibration": {
+                    **asdict(calibration),
+                    "version": CALIBRATION_VERSION,
+                    "cpu": cpu_model(),
+                    "timer": "process_time",
+                },
+                "rates": {
+                    key: {
+                        "seconds_per_step": round(rate, 6),
+                        "logs": measured.logs[key],
+                        **({"rows": measured.rows[key]} if key in measured.rows else {}),
+                    }
+                    for key, rate in sorted(measured.seconds_per_step.items())
+                },
+            },
+            indent=1,
+            sort_keys=True,
+        )
+        + "\n"
+    )
 
 
 def shipped() -> ReferenceRates | None:
@@ -161,7 +179,8 @@ def _manifest_runs(manifest: Path) -> dict[str, tuple[float, str]]:
         raise ReachbenchError(f"--manifest {manifest}: needs the columns {', '.join(sorted(needed))} (a report's data/logs.csv)")
     return {
         row["run_id"]: (float(row["wall_seconds"]), f"{row['suites']}: {row['run']}")
-        for row in rows if row["status"] == "done" and row["wall_seconds"]
+        for row in rows
+        if row["status"] == "done" and row["wall_seconds"]
     }
 
 
@@ -198,8 +217,10 @@ def rates_from_results(root: Path, manifest: Path | None = None) -> MeasuredRate
         for key in keys:
             by_key.setdefault(key, []).append(rate)
     return MeasuredRates(
-        {k: statistics.median(v) for k, v in by_key.items()}, {k: len(v) for k, v in by_key.items()},
-        {k: sorted(v) for k, v in rows.items()}, used,
+        {k: statistics.median(v) for k, v in by_key.items()},
+        {k: len(v) for k, v in by_key.items()},
+        {k: sorted(v) for k, v in rows.items()},
+        used,
     )
 
 
@@ -211,9 +232,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("results", help="results directory holding the reference's run logs")
     parser.add_argument("--manifest", help="a report's data/logs.csv: only its finished runs, at its wall seconds")
-    parser.add_argument("--out", default=str(Path(__file__).parent / DATA_FILE), help="where to write (default: the packaged file)")
-    parser.add_argument("--keep-calibration", action="store_true",
-                        help="keep the calibration of the file at --out instead of timing this machine")
+    parser.add_argument(
+        "--out", default=str(Path(__file__).parent / DATA_FILE), help="where to write (default: the packaged file)"
+    )
+    parser.add_argument(
+        "--keep-calibration", action="store_true", help="keep the calibration of the file at --out instead of timing this machine"
+    )
     args = parser.parse_args(argv)
     out = Path(args.out)
     try:
@@ -233,7 +257,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"reference_rates: error: {error}", file=sys.stderr)
         return 2
     out.write_text(rates_file(measured, calibration), encoding="utf-8")
-    print(f"wrote {out}: {len(measured.seconds_per_step)} cost keys from {measured.used} finished logs; calibration {calibration}")
+    print(
+        f"wrote {out}: {len(measured.seconds_per_step)} cost keys from {measured.used} finished logs; calibration {calibration}"
+    )
     return 0
 
 

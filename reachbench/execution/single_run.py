@@ -6,21 +6,27 @@ import random
 import resource
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
-from reachbench.execution.checkpoint import DEFAULT_CHECKPOINT_EVERY, Checkpointer, SnapshotHook, global_rng_state, set_global_rng_state
+from reachbench.core.algorithm_registry import algorithm_source, load_algorithm
 from reachbench.core.config import RunConfig
 from reachbench.core.devices import DeviceConfig, resolve
-from reachbench.envs import make_env, upstream_env_id
 from reachbench.core.errors import BudgetExhausted, ReachbenchError
-from reachbench.core.protocol import Evaluator, EvalResult, RealStepRecorder
+from reachbench.core.protocol import EvalResult, Evaluator, RealStepRecorder
 from reachbench.core.provenance import provenance
-from reachbench.core.algorithm_registry import algorithm_source, load_algorithm
+from reachbench.envs import make_env, upstream_env_id
+from reachbench.execution.checkpoint import (
+    DEFAULT_CHECKPOINT_EVERY,
+    Checkpointer,
+    SnapshotHook,
+    global_rng_state,
+    set_global_rng_state,
+)
 from reachbench.runlog.writer import RunLogWriter, TrainingLog
 from reachbench.store.snapshot import Snapshot, SnapshotRefused, identity, load_snapshot, remove_snapshot, snapshot_path
 
@@ -92,8 +98,13 @@ def execute_run(
 
 
 def _execute(
-    config: RunConfig, results_dir: Path, progress: bool, on_evaluation: EvaluationHook | None,
-    on_steps: Callable[[int], None] | None, checkpoint_every: float | None, on_snapshot: SnapshotHook | None,
+    config: RunConfig,
+    results_dir: Path,
+    progress: bool,
+    on_evaluation: EvaluationHook | None,
+    on_steps: Callable[[int], None] | None,
+    checkpoint_every: float | None,
+    on_snapshot: SnapshotHook | None,
     resume: bool,
 ) -> Path:
     # One torch thread per training process: the cores go to parallel runs.
@@ -124,8 +135,11 @@ def _execute(
     stopped_by_caller = False
     try:
         recorder = RealStepRecorder(
-            make_env(config.env), max_steps, writer.episode,
-            actor=algo_cls.default_actor, budget_episodes=config.budget.episodes,
+            make_env(config.env),
+            max_steps,
+            writer.episode,
+            actor=algo_cls.default_actor,
+            budget_episodes=config.budget.episodes,
         )
         recorder.reset(seed=config.seed)
         algorithm = algo_cls(algo_config, recorder, config.seed, TrainingLog(writer, recorder))
@@ -145,16 +159,29 @@ def _execute(
             if algorithm_state is None:
                 raise ReachbenchError(f"algorithm {config.algorithm!r} takes no snapshot (its state_dict() is None)")
             return {
-                "algorithm": algorithm_state, "recorder": recorder.state_dict(), "evaluator": evaluator.state_dict(),
-                "writer": writer.state_dict(), "evaluations": evaluations, "elapsed": elapsed(),
-                "halfway": list(halfway), "rng": global_rng_state(),
+                "algorithm": algorithm_state,
+                "recorder": recorder.state_dict(),
+                "evaluator": evaluator.state_dict(),
+                "writer": writer.state_dict(),
+                "evaluations": evaluations,
+                "elapsed": elapsed(),
+                "halfway": list(halfway),
+                "rng": global_rng_state(),
             }
 
         checkpointer = Checkpointer(
-            snapshot_path(results_dir, config.run_id), expected, checkpoint_every, capture,
-            lambda: {"real_steps": recorder.real_steps, "episodes": recorder.episodes,
-                     "budget_steps": config.budget.steps, "budget_episodes": config.budget.episodes},
-            on_snapshot, marks=config.evaluation.every > 0,
+            snapshot_path(results_dir, config.run_id),
+            expected,
+            checkpoint_every,
+            capture,
+            lambda: {
+                "real_steps": recorder.real_steps,
+                "episodes": recorder.episodes,
+                "budget_steps": config.budget.steps,
+                "budget_episodes": config.budget.episodes,
+            },
+            on_snapshot,
+            marks=config.evaluation.every > 0,
         )
         algorithm._safe_point_hook = checkpointer.safe_point
 

@@ -8,10 +8,14 @@ from reachbench.execution.estimate import CostModel, estimate
 from reachbench.execution.reference_rates import default_reference
 from reachbench.store.results_dir import fraction_done
 
+
 def missing_configs(plans: list, retry_failed: bool) -> list:
     """The configs of the runs a `run` would start, each run id once."""
     to_run = {"missing", "corrupt", "failed"} if retry_failed else {"missing", "corrupt"}
-    return list({run.run_id: run.config for plan in plans for run in plan.suite.runs if plan.status[run.run_id] in to_run}.values())
+    return list(
+        {run.run_id: run.config for plan in plans for run in plan.suite.runs if plan.status[run.run_id] in to_run}.values()
+    )
+
 
 def cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = False, count_in_flight: bool = False) -> str:
     """One line: the estimated wall time of the runs `run` would start (each run id once); a

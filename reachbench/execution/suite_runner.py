@@ -9,14 +9,14 @@ from typing import TextIO
 
 from tqdm import tqdm
 
+from reachbench.core.suite import Suite, SuiteRun
 from reachbench.execution.checkpoint import DEFAULT_CHECKPOINT_EVERY
 from reachbench.execution.estimate import CostModel
 from reachbench.execution.executors import Executor, RunOutcome, RunTask
 from reachbench.execution.progress import SuiteProgress, clock_text
+from reachbench.execution.time_limit import TimeLimit
 from reachbench.runlog.files import FINISHED_SUFFIX
 from reachbench.store.results_dir import ResultStore, RunStatus
-from reachbench.core.suite import Suite, SuiteRun
-from reachbench.execution.time_limit import TimeLimit
 
 
 @dataclass
@@ -43,7 +43,11 @@ class SuiteReport:
 
 
 def run_suite(
-    suite: Suite, store: ResultStore, executor: Executor, retry_failed: bool = False, out: TextIO | None = None,
+    suite: Suite,
+    store: ResultStore,
+    executor: Executor,
+    retry_failed: bool = False,
+    out: TextIO | None = None,
     progress: bool = True,
 ) -> SuiteReport:
     return run_suites([suite], store, executor, retry_failed, out, progress)
@@ -82,8 +86,11 @@ def run_suites(
         failed_before = plan.runs_with("failed")
         corrupt = [] if retry_failed else plan.runs_with("corrupt")  # --retry-failed reruns failed runs only
         for run in corrupt:
-            print(f"{suite.name}: {store.log(run.run_id)} is not a whole MCAP file; moved to "
-                  f"{store.set_aside(run.run_id)} and redoing the run", file=out)
+            print(
+                f"{suite.name}: {store.log(run.run_id)} is not a whole MCAP file; moved to "
+                f"{store.set_aside(run.run_id)} and redoing the run",
+                file=out,
+            )
         chosen = failed_before if retry_failed else plan.runs_with("missing") + corrupt
         if not retry_failed:
             report.skipped_failed += [r for r in failed_before if r.run_id not in {x.run_id for x in report.skipped_failed}]
@@ -101,16 +108,20 @@ def run_suites(
         return report
     labels = {run.run_id: f"{run.title} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run.values()}
     tasks = [
-        RunTask(r.run_id, r.title, r.config.model_dump_json(), checkpoint_every)
-        for r in to_run.values() if r.broken is None
+        RunTask(r.run_id, r.title, r.config.model_dump_json(), checkpoint_every) for r in to_run.values() if r.broken is None
     ]
     report.started = list(to_run)
     report.progress = accounting = _suite_progress(to_run, store, executor)
     # Into a log file (nohup, CI) a redraw every 0.1 s would fill it: redraw every 30 s there.
     interactive = getattr(out, "isatty", lambda: False)()
     bar = tqdm(
-        total=accounting.total, desc=name, unit="step", file=out, dynamic_ncols=True,
-        disable=not progress, mininterval=0.1 if interactive else 30.0,
+        total=accounting.total,
+        desc=name,
+        unit="step",
+        file=out,
+        dynamic_ncols=True,
+        disable=not progress,
+        mininterval=0.1 if interactive else 30.0,
     )
     bar.set_postfix_str(accounting.postfix(), refresh=False)
     started = time.perf_counter()

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import re
 import time
-from typing import Callable
+from collections.abc import Callable
 
 from reachbench.core.errors import ReachbenchError
 

@@ -17,9 +17,10 @@ import os
 import subprocess
 import sys
 import tempfile
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from reachbench.core.errors import ReachbenchError
 
@@ -97,9 +98,23 @@ def render_runs(
     with tempfile.TemporaryDirectory(prefix="reachbench-render-") as scratch:
         manifest = Path(scratch) / "manifest.json"
         command = [
-            sys.executable, "-m", "reachbench.render", str(out_dir), *map(str, logs), "--manifest", str(manifest),
-            "--episodes", str(episodes), "--stride", str(stride), "--width", str(width),
-            "--height", str(height), "--columns", str(columns),
+            sys.executable,
+            "-m",
+            "reachbench.render",
+            str(out_dir),
+            *map(str, logs),
+            "--manifest",
+            str(manifest),
+            "--episodes",
+            str(episodes),
+            "--stride",
+            str(stride),
+            "--width",
+            str(width),
+            "--height",
+            str(height),
+            "--columns",
+            str(columns),
         ]
         try:
             done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=timeout_s)

@@ -29,10 +29,17 @@ def render_one(log: Path, out_dir: Path, args: argparse.Namespace) -> dict[str, 
     frames = write_animation(episodes, animation, args.stride)
     filmstrip_size = write_filmstrip(episodes, filmstrip)
     return {
-        "log": str(log), "run_id": run_id, "sim": spec.sim, "animation": str(animation),
-        "filmstrip": str(filmstrip), "frames": frames, "frame_size": [args.width, args.height],
-        "filmstrip_size": list(filmstrip_size), "goals": [e.goal_index for e in episodes],
-        "reached": [e.reached for e in episodes], "filmstrip_steps": [e.filmstrip_steps for e in episodes],
+        "log": str(log),
+        "run_id": run_id,
+        "sim": spec.sim,
+        "animation": str(animation),
+        "filmstrip": str(filmstrip),
+        "frames": frames,
+        "frame_size": [args.width, args.height],
+        "filmstrip_size": list(filmstrip_size),
+        "goals": [e.goal_index for e in episodes],
+        "reached": [e.reached for e in episodes],
+        "filmstrip_steps": [e.filmstrip_steps for e in episodes],
         "replay_error": max(e.replay_error for e in episodes),
     }
 

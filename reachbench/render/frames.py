@@ -9,8 +9,8 @@ from typing import Protocol
 
 import numpy as np
 
-from reachbench.envs import EnvSpec
 from reachbench.core.errors import ReachbenchError
+from reachbench.envs import EnvSpec
 from reachbench.render.camera import Camera
 from reachbench.runlog.reader import read_evaluation_episodes, read_run
 
@@ -82,7 +82,9 @@ def final_evaluation_frames(
     spec = EnvSpec.model_validate(log.config["env"])
     recorded = read_evaluation_episodes(log_path)
     if recorded.empty:
-        raise ReachbenchError(f"{log_path}: has no /evaluation_episodes messages (logs made before evaluation trajectories were recorded lack them); rerun it")
+        raise ReachbenchError(
+            f"{log_path}: has no /evaluation_episodes messages (logs made before evaluation trajectories were recorded lack them); rerun it"
+        )
     final = recorded[recorded.step == recorded.step.max()].sort_values("goal_index").head(episodes)
     replay = open_replay(spec, width, height, camera)
     try:

@@ -45,7 +45,9 @@ def _shared_palette(images: list[Image.Image]) -> Image.Image:
     mosaic = Image.new("RGB", (width * len(sample), height))
     for i, image in enumerate(sample):
         mosaic.paste(image, (i * width, 0))
-    palette = mosaic.quantize(colors=PALETTE_COLORS - len(RESERVED_COLORS), method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    palette = mosaic.quantize(
+        colors=PALETTE_COLORS - len(RESERVED_COLORS), method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+    )
     # The goal marker covers a few pixels only: without colours of its own, median cut
     # would merge its red into the arm's shades and the goal would vanish.
     used = palette.getpalette()[: 3 * (PALETTE_COLORS - len(RESERVED_COLORS))]

@@ -131,16 +131,20 @@ class ProgressFile:
 
     def __init__(self, path: Path, config: RunConfig, resume: dict[str, Any] | None = None) -> None:
         self.path = path
-        self._state: dict[str, Any] = {**resume, "resumed_from_step": resume["real_steps"]} if resume is not None else {
-            "run_id": config.run_id,
-            "label": config.label(),
-            "budget_steps": config.budget.steps,
-            "budget_episodes": config.budget.episodes,
-            "started_at": time.time(),
-            "episodes": 0,
-            "real_steps": 0,
-            "last_evaluation": None,
-        }
+        self._state: dict[str, Any] = (
+            {**resume, "resumed_from_step": resume["real_steps"]}
+            if resume is not None
+            else {
+                "run_id": config.run_id,
+                "label": config.label(),
+                "budget_steps": config.budget.steps,
+                "budget_episodes": config.budget.episodes,
+                "started_at": time.time(),
+                "episodes": 0,
+                "real_steps": 0,
+                "last_evaluation": None,
+            }
+        )
         self._written_at = 0.0
         self._write()
 

@@ -9,7 +9,8 @@ are not drawn: as SceneUpdates they would add about half again to a log's size.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -118,8 +119,12 @@ def evaluation_scene(result: EvalResult, log_time_ns: int) -> dict[str, Any]:
     entities = [_table(log_time_ns)]
     for episode in result.trajectories:
         metadata = {
-            "step": result.step, "goal_index": episode.goal_index, "success": episode.success,
-            "reached": episode.reached, "return": episode.ret, "final_distance": round(episode.final_distance, 4),
+            "step": result.step,
+            "goal_index": episode.goal_index,
+            "success": episode.success,
+            "reached": episode.reached,
+            "return": episode.ret,
+            "final_distance": round(episode.final_distance, 4),
         }
         entities.append(
             _reach_entity(f"goal {episode.goal_index}", log_time_ns, episode.grip, episode.goal, episode.reached, metadata)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import json
 import struct
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import pandas as pd
 from mcap.exceptions import McapError
@@ -14,8 +15,8 @@ from mcap.reader import make_reader
 from zstandard import ZstdError
 
 from reachbench.core.errors import ReachbenchError
-from reachbench.runlog.schema import EVALUATION_EPISODES, RUN_METADATA, SUMMARY_METADATA
 from reachbench.runlog.files import FINISHED_SUFFIX
+from reachbench.runlog.schema import EVALUATION_EPISODES, RUN_METADATA, SUMMARY_METADATA
 
 
 @dataclass

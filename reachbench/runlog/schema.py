@@ -68,7 +68,13 @@ EVALUATION_EPISODE_SCHEMA: dict[str, Any] = {
         "reached": {"type": "boolean", "description": "is_success at some step (section 4.3.4)"},
         "final_distance": {"type": "number", "description": "grip-goal distance at the end, m"},
         "grip": _ARRAY_3D,
-        "goal": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3, "description": "[x, y, z], fixed for the episode"},
+        "goal": {
+            "type": "array",
+            "items": {"type": "number"},
+            "minItems": 3,
+            "maxItems": 3,
+            "description": "[x, y, z], fixed for the episode",
+        },
     },
     "required": ["step", "goal_index", "return", "success", "reached", "final_distance", "grip", "goal"],
 }

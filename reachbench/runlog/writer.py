@@ -26,7 +26,12 @@ from typing import TYPE_CHECKING, Any
 from mcap.writer import CompressionType, Writer
 
 from reachbench.runlog.files import (
-    ProgressFile, log_path, partial_path_for, progress_path_for, publish, remove_stale_partials,
+    ProgressFile,
+    log_path,
+    partial_path_for,
+    progress_path_for,
+    publish,
+    remove_stale_partials,
 )
 from reachbench.runlog.foxglove import evaluation_scene
 from reachbench.runlog.schema import CHANNELS, EVALUATION_EPISODES, FOXGLOVE_EVALUATION, RUN_METADATA, SUMMARY_METADATA
@@ -35,7 +40,6 @@ if TYPE_CHECKING:
     from reachbench.core.config import RunConfig
     from reachbench.core.contract import EpisodeRecord, EvalResult
     from reachbench.core.protocol import RealStepRecorder
-
 
 
 def _json(payload: Any) -> bytes:
@@ -47,7 +51,11 @@ class RunLogWriter:
     the same run), the log starts with everything that writer had written."""
 
     def __init__(
-        self, results_dir: Path, config: RunConfig, provenance: dict[str, Any], resume: dict[str, Any] | None = None,
+        self,
+        results_dir: Path,
+        config: RunConfig,
+        provenance: dict[str, Any],
+        resume: dict[str, Any] | None = None,
     ) -> None:
         self.final_path = log_path(results_dir, config.run_id)
         self.partial_path = partial_path_for(self.final_path)
@@ -73,9 +81,7 @@ class RunLogWriter:
                     name=schema["title"], encoding="jsonschema", data=_json(schema)
                 )
             schema_id = schema_ids[schema["title"]]
-            self._channels[topic] = self._writer.register_channel(
-                topic=topic, message_encoding="json", schema_id=schema_id
-            )
+            self._channels[topic] = self._writer.register_channel(topic=topic, message_encoding="json", schema_id=schema_id)
         self._writer.add_metadata(
             RUN_METADATA,
             {
@@ -97,8 +103,11 @@ class RunLogWriter:
     def state_dict(self) -> dict[str, Any]:
         """What a writer needs to go on from here in another process (see `resume`)."""
         return {
-            "messages": list(self._messages), "last_evaluation": self._last_evaluation,
-            "provenance": self._provenance, "started_at": self._started_at, "progress": self._progress.state_dict(),
+            "messages": list(self._messages),
+            "last_evaluation": self._last_evaluation,
+            "provenance": self._provenance,
+            "started_at": self._started_at,
+            "progress": self._progress.state_dict(),
             "resumed_from": list(self._resumed_from),
         }
 
@@ -107,7 +116,11 @@ class RunLogWriter:
 
     def _write(self, topic: str, log_time: int, data: bytes) -> None:
         self._writer.add_message(
-            channel_id=self._channels[topic], log_time=log_time, publish_time=log_time, data=data, sequence=self._sequence,
+            channel_id=self._channels[topic],
+            log_time=log_time,
+            publish_time=log_time,
+            data=data,
+            sequence=self._sequence,
         )
         self._messages.append((topic, log_time, data))
         self._sequence += 1

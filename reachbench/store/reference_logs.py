@@ -26,14 +26,14 @@ import tarfile
 import tempfile
 import urllib.request
 import zipfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
-from typing import Iterator
 
-from reachbench.core.errors import ReachbenchError
 from reachbench.core.digest import file_sha256
-from reachbench.runlog.files import is_complete_log
+from reachbench.core.errors import ReachbenchError
 from reachbench.core.validation import check_directory_path
+from reachbench.runlog.files import is_complete_log
 
 BRANCH = "reference-logs"
 MERGE_PREFIX = "reference-logs: "
@@ -165,7 +165,18 @@ def save(repo: Path, logs: Path, message: str) -> str:
     tip = git(repo, "rev-parse", BRANCH)
     if recorded_tip(repo) == tip:
         return f"main already records {BRANCH} at {tip[:7]}"
-    git(repo, "merge", "--quiet", "-s", "ours", "--allow-unrelated-histories", "--no-edit", "-m", f"{MERGE_PREFIX}{message}", BRANCH)
+    git(
+        repo,
+        "merge",
+        "--quiet",
+        "-s",
+        "ours",
+        "--allow-unrelated-histories",
+        "--no-edit",
+        "-m",
+        f"{MERGE_PREFIX}{message}",
+        BRANCH,
+    )
     return f"main records {BRANCH} at {tip[:7]}: {_count_logs(logs)} logs"
 
 
@@ -306,7 +317,9 @@ def pull(dest: Path, source: str | None, repo_from: Path) -> str:
         return pull_from_directory(path, dest).describe(dest, source)
     if path.is_file():
         return pull_from_archive(path, dest).describe(dest, source)
-    raise ReachbenchError(f"--from {source}: no such directory or archive (give a directory of logs, a .tar, .tar.gz or .zip, or an http(s):// URL)")
+    raise ReachbenchError(
+        f"--from {source}: no such directory or archive (give a directory of logs, a .tar, .tar.gz or .zip, or an http(s):// URL)"
+    )
 
 
 # --------------------------------------------------------------------------- the manifest
@@ -330,7 +343,9 @@ def read_manifest(path: Path) -> list[Listed]:
         raise ReachbenchError(f"{path}: not a readable CSV manifest ({error})") from None
     needed = {"run_id", "sha256"}
     if not rows or not needed <= set(rows[0]):
-        raise ReachbenchError(f"{path}: a log manifest needs the columns run_id and sha256 (and bytes), as the report's data/logs.csv has")
+        raise ReachbenchError(
+            f"{path}: a log manifest needs the columns run_id and sha256 (and bytes), as the report's data/logs.csv has"
+        )
     listed = []
     for line, row in enumerate(rows, start=2):
         digest = (row.get("sha256") or "").strip().lower()
@@ -363,8 +378,10 @@ class Verification:
         return "; ".join(f"{word}: {' '.join(ids)}" for word, ids in named)
 
     def describe(self, logs: Path, manifest: Path) -> list[str]:
-        lines = [f"{logs}: {len(self.verified)} of the {self.total} logs that {manifest} lists verified (sha256), "
-                 f"{len(self.missing)} missing, {len(self.mismatched)} mismatched"]
+        lines = [
+            f"{logs}: {len(self.verified)} of the {self.total} logs that {manifest} lists verified (sha256), "
+            f"{len(self.missing)} missing, {len(self.mismatched)} mismatched"
+        ]
         if self.missing:
             lines.append(f"  missing: {' '.join(self.missing)}")
         if self.mismatched:
@@ -433,5 +450,7 @@ def pack(logs: Path, archive: Path, manifest: Path) -> str:
         os.replace(partial, archive)
     finally:
         partial.unlink(missing_ok=True)
-    return (f"{archive}: {len(names)} logs ({len(check.verified)} of them listed in {manifest}, all verified) and the "
-            f"manifest; sha256 {file_sha256(archive)}")
+    return (
+        f"{archive}: {len(names)} logs ({len(check.verified)} of them listed in {manifest}, all verified) and the "
+        f"manifest; sha256 {file_sha256(archive)}"
+    )

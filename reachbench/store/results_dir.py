@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from reachbench.store.snapshot import SnapshotRefused, read_header, snapshot_path
 from reachbench.runlog.files import (
     CORRUPT_SUFFIX,
     PARTIAL_SUFFIX,
@@ -24,6 +23,7 @@ from reachbench.runlog.files import (
     partial_owner,
     progress_path_for,
 )
+from reachbench.store.snapshot import SnapshotRefused, read_header, snapshot_path
 
 # corrupt: a finished log's name on a file that is not a whole MCAP file (a disk or copy
 # accident, since logs are published whole); it is set aside and the run is redone.

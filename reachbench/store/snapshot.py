@@ -60,7 +60,10 @@ def code_version() -> str:
         return commit
     try:
         diff = subprocess.run(
-            ["git", "diff", "HEAD", "--no-ext-diff", "--binary"], cwd=_REPO_ROOT, capture_output=True, check=True,
+            ["git", "diff", "HEAD", "--no-ext-diff", "--binary"],
+            cwd=_REPO_ROOT,
+            capture_output=True,
+            check=True,
         ).stdout
     except (OSError, subprocess.CalledProcessError):
         return commit

@@ -50,6 +50,11 @@ def smoke_run(
     """Run `name` through the real protocol for `steps` real steps (MuJoCo FetchReach with
     `horizon`-step episodes) and read back its log, written under `results_dir`."""
     config = resolve_run_config(
-        name, params or {}, {"horizon": horizon}, seed, {"steps": steps}, evaluation or {"every": steps // 3, "episodes": 3},
+        name,
+        params or {},
+        {"horizon": horizon},
+        seed,
+        {"steps": steps},
+        evaluation or {"every": steps // 3, "episodes": 3},
     )
     return read_run(execute_run(config, Path(results_dir), checkpoint_every=None))

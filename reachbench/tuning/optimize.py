@@ -13,8 +13,9 @@ import socket
 import threading
 import time
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 import optuna
@@ -27,10 +28,10 @@ from tqdm import tqdm
 from reachbench.core.config import RunConfig
 from reachbench.core.errors import ReachbenchError
 from reachbench.core.protocol import EvalResult
-from reachbench.reports.metrics import RunData, compute_metric, higher_is_better
 from reachbench.execution.single_run import execute_run
-from reachbench.runlog.reader import RunLog, read_run
+from reachbench.reports.metrics import RunData, compute_metric, higher_is_better
 from reachbench.runlog.files import process_alive
+from reachbench.runlog.reader import RunLog, read_run
 from reachbench.store.results_dir import ResultStore
 from reachbench.tuning.study_spec import ParamSpace, Study, decode_choice, encode_choice, load_study
 
@@ -63,8 +64,10 @@ def open_storage(url: str) -> optuna.storages.BaseStorage:
             with warnings.catch_warnings():  # optuna marks the heartbeat experimental
                 warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
                 return optuna.storages.RDBStorage(
-                    url, engine_kwargs={"pool_pre_ping": True},
-                    heartbeat_interval=HEARTBEAT_SECONDS, grace_period=GRACE_SECONDS,
+                    url,
+                    engine_kwargs={"pool_pre_ping": True},
+                    heartbeat_interval=HEARTBEAT_SECONDS,
+                    grace_period=GRACE_SECONDS,
                     heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=RETRIES),
                 )
         except Exception as error:  # sqlalchemy/driver errors: say which URL and why
@@ -115,8 +118,11 @@ def open_study(study: Study, storage_url: str, shared: bool = False) -> optuna.S
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     direction = "maximize" if higher_is_better(study.file.objective) else "minimize"
     optuna_study = optuna.create_study(
-        study_name=study.name, storage=open_storage(storage_url),
-        pruner=_pruner(study), direction=direction, load_if_exists=True,
+        study_name=study.name,
+        storage=open_storage(storage_url),
+        pruner=_pruner(study),
+        direction=direction,
+        load_if_exists=True,
     )
     optuna_study.sampler = _sampler(study, shared, len(optuna_study.get_trials(deepcopy=False)))
     return optuna_study
@@ -163,9 +169,7 @@ class SeedReporter:
         self.trial.report(value, self.first_step + mark)
         self.reported.add(mark)
         if self.trial.should_prune():
-            raise optuna.TrialPruned(
-                f"pruned at evaluation {mark} of seed {self.config.seed} with {value:.4g}"
-            )
+            raise optuna.TrialPruned(f"pruned at evaluation {mark} of seed {self.config.seed} with {value:.4g}")
 
     def during_run(self, evaluations: list[EvalResult]) -> None:
         """The evaluation hook of a running seed; its last mark is reported by `finish`."""
@@ -242,7 +246,10 @@ def run_worker(study_path: str, storage_url: str, results: str, total_trials: in
     if len(optuna_study.get_trials(deepcopy=False, states=FINISHED)) >= total_trials:
         return
     optuna_study.optimize(
-        lambda trial: score_trial(trial, study, store), callbacks=[stop], catch=(Exception,), gc_after_trial=True,
+        lambda trial: score_trial(trial, study, store),
+        callbacks=[stop],
+        catch=(Exception,),
+        gc_after_trial=True,
     )
 
 

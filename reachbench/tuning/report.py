@@ -14,8 +14,8 @@ import optuna  # noqa: E402
 import yaml  # noqa: E402
 from optuna.trial import TrialState  # noqa: E402
 
-from reachbench.core.errors import ReachbenchError  # noqa: E402
 from reachbench.core.algorithm_registry import load_algorithm  # noqa: E402
+from reachbench.core.errors import ReachbenchError  # noqa: E402
 from reachbench.tuning.study_spec import Study, decode_choice  # noqa: E402
 
 
@@ -54,27 +54,37 @@ def suite_snippet(study: Study, params: dict) -> str:
     if config.model_validate(tuned_params) != config.model_validate(dict(base.params)):
         algorithms.append({"name": base.algorithm, "label": base_label, "params": dict(base.params)})
         figure_id = f"{study.name}-best"
-        suite["figures"] = [{
-            "id": figure_id,
-            "title": f"{study.name}: tuned vs base params on fresh seeds",
-            "x": "steps",
-            "y": "eval_success",
-            "panels": [{"curves": [
-                {"label": "tuned", "select": {"label": tuned_label}},
-                {"label": "base", "select": {"label": base_label}},
-            ]}],
-        }]
-        suite["claims"] = [{
-            "id": "tuned-beats-base",
-            "section": f"study {study.name}",
-            "text": f"The tuned params beat the base params on {study.file.objective.describe()} on fresh seeds.",
-            "figure": figure_id,
-            "checks": [{
-                "metric": study.file.objective.model_dump(exclude_defaults=True) | {"name": study.file.objective.name},
-                "better": {"label": tuned_label},
-                "worse": {"label": base_label},
-            }],
-        }]
+        suite["figures"] = [
+            {
+                "id": figure_id,
+                "title": f"{study.name}: tuned vs base params on fresh seeds",
+                "x": "steps",
+                "y": "eval_success",
+                "panels": [
+                    {
+                        "curves": [
+                            {"label": "tuned", "select": {"label": tuned_label}},
+                            {"label": "base", "select": {"label": base_label}},
+                        ]
+                    }
+                ],
+            }
+        ]
+        suite["claims"] = [
+            {
+                "id": "tuned-beats-base",
+                "section": f"study {study.name}",
+                "text": f"The tuned params beat the base params on {study.file.objective.describe()} on fresh seeds.",
+                "figure": figure_id,
+                "checks": [
+                    {
+                        "metric": study.file.objective.model_dump(exclude_defaults=True) | {"name": study.file.objective.name},
+                        "better": {"label": tuned_label},
+                        "worse": {"label": base_label},
+                    }
+                ],
+            }
+        ]
     return yaml.safe_dump(suite, sort_keys=False)
 
 
@@ -106,8 +116,10 @@ def write_tune_report(study: Study, optuna_study: optuna.Study, out_dir: Path) -
     snippet = out_dir / "best_suite.yaml"
     snippet.write_text(suite_snippet(study, params))
     written.append(snippet)
-    counts = {s.name.lower(): len(optuna_study.get_trials(deepcopy=False, states=(s,)))
-              for s in (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL, TrialState.RUNNING)}
+    counts = {
+        s.name.lower(): len(optuna_study.get_trials(deepcopy=False, states=(s,)))
+        for s in (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL, TrialState.RUNNING)
+    }
     lines = [
         f"# Study `{study.name}`",
         "",
@@ -116,12 +128,16 @@ def write_tune_report(study: Study, optuna_study: optuna.Study, out_dir: Path) -
         "",
         f"Best trial #{best.number}: value {best.value:.4g}",
         "",
-        "| param | value |", "|---|---|",
+        "| param | value |",
+        "|---|---|",
         *[f"| {k} | {v} |" for k, v in params.items()],
         "",
-        "| seed | score | run id |", "|---|---|---|",
-        *[f"| {seed} | {score:.4g} | {best.user_attrs.get('run_ids', {}).get(seed, '')} |"
-          for seed, score in best.user_attrs.get("seed_scores", {}).items()],
+        "| seed | score | run id |",
+        "|---|---|---|",
+        *[
+            f"| {seed} | {score:.4g} | {best.user_attrs.get('run_ids', {}).get(seed, '')} |"
+            for seed, score in best.user_attrs.get("seed_scores", {}).items()
+        ],
         "",
         *[f"![{p.stem}]({p.name})" for p in written if p.suffix == ".png"],
         "",

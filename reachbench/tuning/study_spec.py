@@ -10,13 +10,13 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from reachbench.core.config import Budget, EvalProtocol, RunConfig, resolve_run_config
-from reachbench.envs import EnvSpec
-from reachbench.core.errors import ReachbenchError
 from reachbench.core.algorithm_registry import load_algorithm
-from reachbench.reports.metrics import MetricSpec
+from reachbench.core.config import Budget, EvalProtocol, RunConfig, resolve_run_config
+from reachbench.core.errors import ReachbenchError
 from reachbench.core.suite import check_utf8_text
 from reachbench.core.validation import read_yaml, validate
+from reachbench.envs import EnvSpec
+from reachbench.reports.metrics import MetricSpec
 
 
 class BaseRun(BaseModel):
@@ -43,7 +43,7 @@ class ParamSpace(BaseModel):
     choices: list[Any] | None = None
 
     @model_validator(mode="after")
-    def _well_formed(self) -> "ParamSpace":
+    def _well_formed(self) -> ParamSpace:
         if self.type == "categorical":
             if not self.choices:
                 raise ValueError("categorical needs a non-empty list of choices")
@@ -91,7 +91,8 @@ class PrunerSpec(BaseModel):
     type: Literal["median", "none"] = "median"
     n_startup_trials: int = Field(default=3, ge=0, description="trials that are never pruned")
     warmup_marks: int = Field(
-        default=1, ge=0,
+        default=1,
+        ge=0,
         description="evaluation marks (optuna steps) at the start of the first seed that are never pruned at",
     )
 
@@ -117,9 +118,11 @@ class StudyFile(BaseModel):
         return data
 
     @model_validator(mode="after")
-    def _objective_of_one_run(self) -> "StudyFile":
+    def _objective_of_one_run(self) -> StudyFile:
         if not self.objective.per_run:
-            raise ValueError(f"objective {self.objective.name} needs a sweep of runs; a trial scores each seed's run on its own (use a per-run metric such as steps_to_success)")
+            raise ValueError(
+                f"objective {self.objective.name} needs a sweep of runs; a trial scores each seed's run on its own (use a per-run metric such as steps_to_success)"
+            )
         return self
 
 
@@ -136,7 +139,12 @@ class Study(BaseModel):
     def run_config(self, params: dict[str, Any], seed: int) -> RunConfig:
         base = self.file.base
         return resolve_run_config(
-            base.algorithm, {**base.params, **params}, base.env, seed, base.budget, base.evaluation,
+            base.algorithm,
+            {**base.params, **params},
+            base.env,
+            seed,
+            base.budget,
+            base.evaluation,
             where=f"{self.path}: trial",
         )
 
@@ -166,8 +174,7 @@ def load_study(path: str | Path) -> Study:
     for key in study_file.search:
         if key not in fields:
             raise ReachbenchError(
-                f"{path}: search.{key}: '{key}' is not a param of algorithm '{base.algorithm}' "
-                f"(allowed: {', '.join(fields)})"
+                f"{path}: search.{key}: '{key}' is not a param of algorithm '{base.algorithm}' (allowed: {', '.join(fields)})"
             )
     validate(EnvSpec, base.env, f"{path}: base.env")
     # Every value a trial can get (the range's ends, every choice, every enqueued set) must
@@ -179,7 +186,9 @@ def load_study(path: str | Path) -> Study:
     for i, params in enumerate(study_file.enqueue):
         unknown = sorted(set(params) - set(study_file.search))
         if unknown:
-            raise ReachbenchError(f"{path}: enqueue[{i}]: {', '.join(unknown)} not in search (searched: {', '.join(study_file.search)})")
+            raise ReachbenchError(
+                f"{path}: enqueue[{i}]: {', '.join(unknown)} not in search (searched: {', '.join(study_file.search)})"
+            )
         _check_params(study, {**first, **params}, f"enqueue[{i}]")
     return study
 

@@ -31,10 +31,12 @@ class BatchedMLP(nn.Module):
         self.activation = activations.pop()() if activations else nn.Identity()
         # Weights stored (M, in, out), so a layer is baddbmm(bias, x, W).
         self.weights = nn.ParameterList(
-            nn.Parameter(torch.stack([member[i].weight.detach().T for member in linears]).contiguous()) for i in range(len(linears[0]))
+            nn.Parameter(torch.stack([member[i].weight.detach().T for member in linears]).contiguous())
+            for i in range(len(linears[0]))
         )
         self.biases = nn.ParameterList(
-            nn.Parameter(torch.stack([member[i].bias.detach() for member in linears]).unsqueeze(1).contiguous()) for i in range(len(linears[0]))
+            nn.Parameter(torch.stack([member[i].bias.detach() for member in linears]).unsqueeze(1).contiguous())
+            for i in range(len(linears[0]))
         )
         self.members = len(members)
 

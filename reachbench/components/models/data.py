@@ -46,8 +46,14 @@ class TransitionData:
 
     def state_dict(self) -> dict[str, Any]:
         n = self.size
-        return {"obs": self._obs[:n], "act": self._act[:n], "next": self._next[:n], "val": self._val[:n],
-                "capacity": len(self._obs), "rng": self._rng.bit_generator.state}
+        return {
+            "obs": self._obs[:n],
+            "act": self._act[:n],
+            "next": self._next[:n],
+            "val": self._val[:n],
+            "capacity": len(self._obs),
+            "rng": self._rng.bit_generator.state,
+        }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         n, capacity = len(state["obs"]), state["capacity"]

@@ -33,7 +33,11 @@ class DynamicsModel(nn.Module):
     """
 
     def __init__(
-        self, obs_dim: int, act_dim: int, hidden: tuple[int, ...] | list[int] = (200, 200), ensemble: int = 1,
+        self,
+        obs_dim: int,
+        act_dim: int,
+        hidden: tuple[int, ...] | list[int] = (200, 200),
+        ensemble: int = 1,
         device: torch.device | str = "cpu",
     ) -> None:
         super().__init__()
@@ -46,8 +50,12 @@ class DynamicsModel(nn.Module):
 
     def full_state_dict(self) -> dict[str, Any]:
         """The members' weights and both normalizers (which `state_dict` leaves out)."""
-        return {"members": self.state_dict(), "input_norm": self.input_norm.state_dict(),
-                "target_norm": self.target_norm.state_dict(), "training": self.training}
+        return {
+            "members": self.state_dict(),
+            "input_norm": self.input_norm.state_dict(),
+            "target_norm": self.target_norm.state_dict(),
+            "training": self.training,
+        }
 
     def load_full_state_dict(self, state: dict[str, Any]) -> None:
         self.load_state_dict(state["members"])

@@ -25,13 +25,17 @@ class ModelTrainingConfig(BaseModel):
     learning_rate: float = Field(default=1e-3, gt=0)
     batch_size: int = Field(default=256, gt=0)
     steps: int = Field(default=500, gt=0, description="the most gradient steps per (re)fit; fits warm-start")
-    eval_every: int = Field(default=50, gt=0, description="gradient steps between validation checks (the training curve's points)")
+    eval_every: int = Field(
+        default=50, gt=0, description="gradient steps between validation checks (the training curve's points)"
+    )
     patience: int = Field(
-        default=2, ge=0,
+        default=2,
+        ge=0,
         description="stop a fit once this many validation checks in a row improve the best validation error by less than 1%, and keep the best weights (as mbrl-lib's trainer does); 0: always `steps`",
     )
     gate_threshold: float = Field(
-        default=0.1, gt=0,
+        default=0.1,
+        gt=0,
         description="T_phi is accurate when its validation MSE is below this fraction of the MSE of predicting 'no change'",
     )
 
@@ -61,9 +65,15 @@ class FitResult:
 
     def record(self) -> dict[str, float]:
         return {
-            "train_loss": self.train_loss, "val_error": self.val_error, "val_mse": self.val_mse,
-            "no_change_mse": self.no_change_mse, "relative_error": self.relative_error, "accurate": float(self.accurate),
-            "samples": float(self.samples), "val_samples": float(self.val_samples), "steps": float(self.steps),
+            "train_loss": self.train_loss,
+            "val_error": self.val_error,
+            "val_mse": self.val_mse,
+            "no_change_mse": self.no_change_mse,
+            "relative_error": self.relative_error,
+            "accurate": float(self.accurate),
+            "samples": float(self.samples),
+            "val_samples": float(self.val_samples),
+            "steps": float(self.steps),
         }
 
 
@@ -110,7 +120,9 @@ class ModelTrainer:
         model.train()
         for step in range(1, cfg.steps + 1):
             # Each member gets its own bootstrap minibatch, so an ensemble's members differ.
-            index = torch.as_tensor(self._rng.integers(0, len(obs), size=(ensemble, min(cfg.batch_size, len(obs)))), device=model.device)
+            index = torch.as_tensor(
+                self._rng.integers(0, len(obs), size=(ensemble, min(cfg.batch_size, len(obs)))), device=model.device
+            )
             outputs = torch.stack([m(inputs[i]) for m, i in zip(model.members, index)])
             loss = ((outputs - targets[index]) ** 2).mean()
             self.optimizer.zero_grad()

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import torch
@@ -33,8 +34,13 @@ def rollout_costs_and_distances(
 
 
 def _rollout(
-    dynamics: Dynamics, cost: GoalCost, goal_slice: slice, obs: torch.Tensor, goal: torch.Tensor,
-    sequences: torch.Tensor, track_distance: bool,
+    dynamics: Dynamics,
+    cost: GoalCost,
+    goal_slice: slice,
+    obs: torch.Tensor,
+    goal: torch.Tensor,
+    sequences: torch.Tensor,
+    track_distance: bool,
 ) -> tuple[torch.Tensor, torch.Tensor | None]:
     batch, n, horizon, action_dim = sequences.shape
     state = obs.repeat_interleave(n, dim=0)
@@ -59,14 +65,14 @@ class Planner(ABC):
     `reset`, called at the start of each episode.
     """
 
-    def reset(self, batch_size: int = 1) -> None:
+    def reset(self, batch_size: int = 1) -> None:  # noqa: B027  (optional: a stateless planner needs nothing)
         """Start of an episode for `batch_size` parallel envs."""
 
     def state_dict(self) -> dict[str, Any]:
         """What later plans depend on (generators, a warm-started sequence); none by default."""
         return {}
 
-    def load_state_dict(self, state: dict[str, Any]) -> None:
+    def load_state_dict(self, state: dict[str, Any]) -> None:  # noqa: B027  (optional, as reset)
         """Take back a `state_dict()`."""
 
     @abstractmethod

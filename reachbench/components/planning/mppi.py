@@ -15,7 +15,8 @@ uses too); by default ties are left to the weights.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import torch
@@ -128,7 +129,9 @@ class MPPI(Planner):
             self.nominal = self._roll_prior(obs_t, goal_t)
         nominal = self.nominal
         for _ in range(self.iterations):
-            noise = torch.randn((obs_t.shape[0], self.samples, self.horizon, self.action_dim), generator=self.generator, device=self.device)
+            noise = torch.randn(
+                (obs_t.shape[0], self.samples, self.horizon, self.action_dim), generator=self.generator, device=self.device
+            )
             sequences = (nominal[:, None] + self.noise_std * noise).clamp(self.low, self.high)
             weights = self._weights(obs_t, goal_t, sequences)
             nominal = (weights[:, :, None, None] * sequences).sum(dim=1)

@@ -78,10 +78,12 @@ class RandomShooting(Planner):
         sequences = torch.rand((batch, n, self.horizon, self.action_dim), generator=self.generator, device=self.device)
         sequences = self.low + (self.high - self.low) * sequences
         chunk = max(1, self.max_rows // n)
-        return np.concatenate([
-            self._best_first_actions(obs_t[i:i + chunk], goal_t[i:i + chunk], sequences[i:i + chunk])
-            for i in range(0, batch, chunk)
-        ])
+        return np.concatenate(
+            [
+                self._best_first_actions(obs_t[i : i + chunk], goal_t[i : i + chunk], sequences[i : i + chunk])
+                for i in range(0, batch, chunk)
+            ]
+        )
 
     def _best_first_actions(self, obs_t: torch.Tensor, goal_t: torch.Tensor, sequences: torch.Tensor) -> np.ndarray:
         if self.tie_break == "distance":
