@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TextIO
 
@@ -80,6 +81,39 @@ def run_suites(
     """
     out = out or sys.stdout
     report = SuiteReport()
+    to_run = _choose_runs(suites, store, retry_failed, out, report)
+    name = "+".join(suite.name for suite in suites)
+    if not to_run:
+        print(f"{name}: nothing to run", file=out)
+        return report
+    tasks = [
+        RunTask(r.run_id, r.title, r.config.model_dump_json(), checkpoint_every) for r in to_run.values() if r.broken is None
+    ]
+    report.started = list(to_run)
+    report.progress = _suite_progress(to_run, store, executor)
+    bar = _RunBar(name, to_run, store, report, out, progress)
+    started = time.perf_counter()
+    for run in to_run.values():
+        if run.broken is not None:
+            bar.on_outcome(RunOutcome(run.run_id, run.title, False, 0.0, error=run.broken))
+    limit = None
+    if time_limit is not None:
+        prices = _FreshEstimates(store, to_run)
+        limit = TimeLimit(time_limit, prices, prices.guess)
+    try:
+        # Without a bar nobody reads the reports: the workers then send none.
+        admit = bar.admission(limit) if limit is not None else None
+        executor.run(tasks, store.root, bar.on_outcome, bar.on_steps if progress else None, admit)
+    finally:
+        bar.close()
+    _print_summary(name, report, limit, time_limit, time.perf_counter() - started, out)
+    return report
+
+
+def _choose_runs(
+    suites: list[Suite], store: ResultStore, retry_failed: bool, out: TextIO, report: SuiteReport
+) -> dict[str, SuiteRun]:
+    """The runs to start, each run id once, with a line per suite; corrupt logs are set aside."""
     to_run: dict[str, SuiteRun] = {}
     for suite in suites:
         plan = plan_suite(suite, store)
@@ -102,77 +136,80 @@ def run_suites(
         )
         for run in chosen:
             to_run.setdefault(run.run_id, run)
-    name = "+".join(suite.name for suite in suites)
-    if not to_run:
-        print(f"{name}: nothing to run", file=out)
-        return report
-    labels = {run.run_id: f"{run.title} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run.values()}
-    tasks = [
-        RunTask(r.run_id, r.title, r.config.model_dump_json(), checkpoint_every) for r in to_run.values() if r.broken is None
-    ]
-    report.started = list(to_run)
-    report.progress = accounting = _suite_progress(to_run, store, executor)
-    # Into a log file (nohup, CI) a redraw every 0.1 s would fill it: redraw every 30 s there.
-    interactive = getattr(out, "isatty", lambda: False)()
-    bar = tqdm(
-        total=accounting.total,
-        desc=name,
-        unit="step",
-        file=out,
-        dynamic_ncols=True,
-        disable=not progress,
-        mininterval=0.1 if interactive else 30.0,
-    )
-    bar.set_postfix_str(accounting.postfix(), refresh=False)
-    started = time.perf_counter()
+    return to_run
 
-    def advance(steps: int) -> None:
-        bar.set_postfix_str(accounting.postfix(), refresh=False)  # drawn by the update
-        bar.update(steps)
 
-    def on_steps(run_id: str, real_steps: int) -> None:
-        advance(accounting.report(run_id, real_steps))
+class _RunBar:
+    """The suite's progress bar and its line per ended run; it records each outcome in the
+    report and the store (a failure record, or the clearing of an old one)."""
 
-    def on_outcome(outcome: RunOutcome) -> None:
-        remainder = accounting.end(outcome.run_id, outcome.ok)  # first: the bar redrawn by the line shows it
+    def __init__(
+        self, name: str, to_run: dict[str, SuiteRun], store: ResultStore, report: SuiteReport, out: TextIO, progress: bool
+    ) -> None:
+        assert report.progress is not None
+        self.to_run, self.store, self.report, self.out = to_run, store, report, out
+        self.accounting = report.progress
+        self.labels = {run.run_id: f"{run.title} [{run.config.env.label()} seed={run.config.seed}]" for run in to_run.values()}
+        # Into a log file (nohup, CI) a redraw every 0.1 s would fill it: redraw every 30 s there.
+        interactive = getattr(out, "isatty", lambda: False)()
+        self.bar = tqdm(
+            total=self.accounting.total,
+            desc=name,
+            unit="step",
+            file=out,
+            dynamic_ncols=True,
+            disable=not progress,
+            mininterval=0.1 if interactive else 30.0,
+        )
+        self.bar.set_postfix_str(self.accounting.postfix(), refresh=False)
+
+    def advance(self, steps: int) -> None:
+        self.bar.set_postfix_str(self.accounting.postfix(), refresh=False)  # drawn by the update
+        self.bar.update(steps)
+
+    def on_steps(self, run_id: str, real_steps: int) -> None:
+        self.advance(self.accounting.report(run_id, real_steps))
+
+    def on_outcome(self, outcome: RunOutcome) -> None:
+        remainder = self.accounting.end(outcome.run_id, outcome.ok)  # first: the bar redrawn by the line shows it
         if outcome.ok:
-            store.clear_failure(outcome.run_id)
-            report.finished.append(outcome.run_id)
-            bar.write(f"done    {outcome.run_id}  {labels[outcome.run_id]}  ({outcome.seconds:.0f}s)", file=out)
+            self.store.clear_failure(outcome.run_id)
+            self.report.finished.append(outcome.run_id)
+            self.bar.write(f"done    {outcome.run_id}  {self.labels[outcome.run_id]}  ({outcome.seconds:.0f}s)", file=self.out)
         else:
-            run = to_run[outcome.run_id]
-            path = store.record_failure(outcome.run_id, outcome.label, run.config.model_dump_json(), outcome.error or "")
-            report.failed.append(outcome)
+            run = self.to_run[outcome.run_id]
+            path = self.store.record_failure(outcome.run_id, outcome.label, run.config.model_dump_json(), outcome.error or "")
+            self.report.failed.append(outcome)
             last_line = (outcome.error or "").strip().splitlines()[-1:] or ["?"]
-            bar.write(f"FAILED  {outcome.run_id}  {labels[outcome.run_id]}: {last_line[0]}  (traceback: {path})", file=out)
-        advance(remainder)
+            self.bar.write(
+                f"FAILED  {outcome.run_id}  {self.labels[outcome.run_id]}: {last_line[0]}  (traceback: {path})", file=self.out
+            )
+        self.advance(remainder)
 
-    for run in to_run.values():
-        if run.broken is not None:
-            on_outcome(RunOutcome(run.run_id, run.title, False, 0.0, error=run.broken))
-    admit, limit = None, None
-    if time_limit is not None:
-        prices = _FreshEstimates(store, to_run)
-        limit = TimeLimit(time_limit, prices, prices.guess)
+    def admission(self, limit: TimeLimit) -> Callable[[RunTask], bool]:
+        """The executor's check before each start: a run the time limit holds back is deferred
+        and its steps leave the bar's total."""
 
         def admit(task: RunTask) -> bool:
             if limit.admits(task.run_id):
                 return True
-            report.deferred.append(task.run_id)
-            bar.total -= accounting.defer(task.run_id)
-            bar.set_postfix_str(accounting.postfix(), refresh=False)
-            bar.refresh()
+            self.report.deferred.append(task.run_id)
+            self.bar.total -= self.accounting.defer(task.run_id)
+            self.bar.set_postfix_str(self.accounting.postfix(), refresh=False)
+            self.bar.refresh()
             return False
 
-    try:
-        # Without a bar nobody reads the reports: the workers then send none.
-        executor.run(tasks, store.root, on_outcome, on_steps if progress else None, admit)
-    finally:
-        bar.close()
-    print(
-        f"{name}: {len(report.finished)} finished, {len(report.failed)} failed in {time.perf_counter() - started:.0f}s",
-        file=out,
-    )
+        return admit
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _print_summary(
+    name: str, report: SuiteReport, limit: TimeLimit | None, time_limit: float | None, seconds: float, out: TextIO
+) -> None:
+    """What ended, and what the time limit held back or could not price."""
+    print(f"{name}: {len(report.finished)} finished, {len(report.failed)} failed in {seconds:.0f}s", file=out)
     if report.deferred:
         report.started = [run_id for run_id in report.started if run_id not in set(report.deferred)]
         print(
@@ -192,7 +229,6 @@ def run_suites(
             "(the slowest rate known); `run --dry-run --probe` prices them",
             file=out,
         )
-    return report
 
 
 class _FreshEstimates:
