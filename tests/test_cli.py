@@ -108,6 +108,9 @@ def test_algorithms_lists_fields_and_defaults(capsys):
     assert main(["algorithms"]) == 0
     out = capsys.readouterr().out
     assert "td3:" in out and "her: bool = False" in out and "gain: float = 10.0" in out
+    # Choices are listed, and a summary that wraps over source lines is printed whole.
+    assert "device: Literal['cpu', 'cuda', 'auto'] = 'cpu'" in out
+    assert "mbmf-mpc: Alg. 2: each while-iteration refits T_phi" in out and "made from the same batch." in out
 
 
 def _subcommands():

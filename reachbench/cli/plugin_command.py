@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import sys
+import typing
 from pathlib import Path
 
 
@@ -11,10 +13,9 @@ def cmd_algorithms(args: argparse.Namespace) -> int:
 
     loaded, problems = load_all()
     for name, cls in sorted(loaded.items()):
-        doc = (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else ""
-        print(f"{name}: {doc}")
+        print(f"{name}: {summary_line(cls.__doc__)}")
         for field_name, info in cls.Config.model_fields.items():
-            annotation = getattr(info.annotation, "__name__", str(info.annotation)).replace("typing.", "")
+            annotation = type_text(info.annotation)
             note = f"  # {info.description}" if info.description else ""
             print(f"    {field_name}: {annotation} = {info.get_default(call_default_factory=True)!r}{note}")
     for problem in problems:
@@ -22,12 +23,29 @@ def cmd_algorithms(args: argparse.Namespace) -> int:
     return 1 if problems and not loaded else 0
 
 
+def summary_line(doc: str | None) -> str:
+    """A docstring's first paragraph as one line (it may wrap over several source lines)."""
+    paragraph = (doc or "").strip().split("\n\n")[0]
+    return " ".join(line.strip() for line in paragraph.splitlines())
+
+
+def type_text(annotation: object) -> str:
+    """`bool`, `Literal['cpu', 'cuda', 'auto']`, `list[int]`: what a suite may write."""
+    if typing.get_origin(annotation) is typing.Literal:
+        return "Literal[" + ", ".join(repr(value) for value in typing.get_args(annotation)) + "]"
+    if typing.get_origin(annotation) is None and hasattr(annotation, "__name__"):
+        return annotation.__name__  # type: ignore[union-attr]
+    return str(annotation).replace("typing.", "")
+
+
 def cmd_new_algorithm(args: argparse.Namespace) -> int:
     from reachbench.cli.scaffold import write_plugin_skeleton
 
     root = write_plugin_skeleton(args.name, Path(args.dir))
     print(f"wrote {root}")
-    print(f"install it with `pip install -e {root}`, then run `pytest {root / 'tests'}`")
+    # This interpreter's pip and pytest: a bare `pip` may belong to another environment.
+    python = Path(sys.executable)
+    print(f"install it with `{python} -m pip install -e {root}`, then run `{python} -m pytest {root / 'tests'}`")
     return 0
 
 
