@@ -37,6 +37,10 @@ $(STAMP): requirements.lock pyproject.toml
 test: setup
 	$(BIN)/python -m pytest -q tests
 
+# Before every commit: the tests marked neither slow, postgres nor render (pyproject.toml).
+test-fast: setup
+	$(BIN)/python -m pytest -q -m "not slow and not postgres and not render" tests
+
 # ruff's lint and format check (pyproject.toml's [tool.ruff]); `ruff format .` fixes the format.
 lint: setup
 	$(BIN)/ruff check --quiet .

@@ -5,6 +5,13 @@ import pytest
 warnings.filterwarnings("ignore", category=DeprecationWarning)
 
 
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """A test that starts a PostgreSQL server is marked `postgres` by the fixture it uses."""
+    for item in items:
+        if "postgres_url" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.postgres)
+
+
 @pytest.fixture
 def results_dir(tmp_path):
     return tmp_path / "results"

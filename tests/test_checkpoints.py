@@ -136,6 +136,7 @@ def _config(name: str):
     return resolve_run_config(algorithm, params, env, 0, {"steps": steps}, {"every": every, "episodes": 3})
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(CASES))
 def test_a_run_interrupted_twice_ends_with_the_uninterrupted_log(name, tmp_path):
     config = _config(name)
@@ -177,6 +178,7 @@ def _garbage(path: Path) -> None:
     path.write_bytes(b"\x00" * 64)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("damage", "reason"),
     [
@@ -200,6 +202,7 @@ def test_a_damaged_or_foreign_snapshot_is_refused_and_the_run_starts_from_zero(d
     assert not path.exists()
 
 
+@pytest.mark.slow
 def test_the_snapshot_of_another_run_is_refused_naming_the_run_ids(tmp_path, capsys):
     config, results, path = _interrupted_once(tmp_path)
     other = resolve_run_config(
@@ -230,6 +233,7 @@ def test_a_write_killed_before_its_rename_leaves_the_previous_snapshot_whole(tmp
 # ---- the command line: status, resuming in a fresh process --------------------------
 
 
+@pytest.mark.slow
 def test_status_shows_the_snapshot_and_run_resumes_from_it_in_a_fresh_process(tmp_path, capsys):
     import yaml
 
@@ -314,6 +318,7 @@ def test_a_snapshot_is_due_at_the_first_evaluation_mark_after_the_period(tmp_pat
     assert never.written == 0 and not (tmp_path / "n.snapshot").exists()
 
 
+@pytest.mark.slow
 def test_a_snapshot_whose_state_does_not_fit_the_algorithm_is_refused(tmp_path, capsys):
     import torch
 

@@ -331,6 +331,7 @@ def test_episode_spread_of_the_td3_actor_after_100_episodes(tmp_path, spread_lat
     assert check_result(tmp_path, check, lambda run: stable_after(400, spread_late)(run.config.seed)).verdict == verdict
 
 
+@pytest.mark.slow
 def test_a_window_the_runs_never_reached_is_inconclusive(tmp_path):
     check = {
         "metric": {"name": "episode_spread", "quantity": "success", "window": [100, 200], "actor": "td3"},
@@ -376,6 +377,7 @@ def test_goals_reached_counts_goal_changes_and_final_success():
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("td3_return, verdict", [(-6.0, "holds"), (-15.0, "fails")])
 def test_return_per_goal_compares_reach_next_episodes_per_goal(tmp_path, td3_return, verdict):
     # The MPC actor reaches 4 goals per episode for -40 (-10 a goal); TD3 one goal each.
@@ -431,6 +433,7 @@ def test_success_variability(tmp_path, stable_is_better, verdict):
     assert check_result(tmp_path, check, make).verdict == verdict
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stable_is_better, verdict", [(True, "holds"), (False, "fails")])
 def test_normalised_return_variability_ignores_goal_distance(tmp_path, stable_is_better, verdict):
     # A return proportional to the goal's distance is stable once normalised; a constant one is not.
@@ -481,6 +484,7 @@ def sweep_maker(dense_from, sparse_from):
 TO_REACH = {"name": "param_to_reach", "param": "gain", "of": "final_eval_success", "level": 0.9}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "dense_from, sparse_from, verdict",
     [([1, 2, 2, 1, 2], [8, 8, 4, 8, 8], "holds"), ([8, 4, 8, 8, 4], [1, 2, 1, 1, 2], "fails")],
@@ -495,6 +499,7 @@ def test_param_to_reach_in_a_comparison(tmp_path, dense_from, sparse_from, verdi
     np.testing.assert_allclose(result.differences, np.array(sparse_from) - np.array(dense_from))
 
 
+@pytest.mark.slow
 def test_param_to_reach_censors_a_seed_that_never_gets_there(tmp_path):
     check = {"metric": TO_REACH, "select": {"env.reward": "sparse"}, "at_least": 10.0}
     result = check_result(tmp_path, check, sweep_maker([1] * 5, [8, 8, 99, 99, 99]), sweep=True)
@@ -503,6 +508,7 @@ def test_param_to_reach_censors_a_seed_that_never_gets_there(tmp_path):
     assert "select: 3 of 5 censored at 16" in result.reason
 
 
+@pytest.mark.slow
 def test_param_to_reach_needs_the_param_to_be_an_axis(tmp_path):
     check = {
         "metric": {**TO_REACH, "param": "learning_rate"},
@@ -549,6 +555,7 @@ def test_censored_seeds_count_at_the_horizon(tmp_path, good_at, bad_at, relation
         assert result.lean == "neither" and result.p_holds == result.p_fails == 1.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "at, bound, verdict",
     [

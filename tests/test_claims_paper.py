@@ -105,6 +105,7 @@ def floor_returns(run, leaves_at=None, count=300):
     return records, [evaluation(0, 0, 0.0), evaluation(100 * count, count, 0.0)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("td3_leaves_at, verdict", [(None, "holds"), (150, "fails")])
 def test_c2_sparse_without_her_stays_at_the_floor_over_episodes_1_to_200(tmp_path, td3_leaves_at, verdict):
     def make(run):
@@ -147,6 +148,7 @@ def shifted(base, spread=1):
     return [base + 1000 * round(spread * (seed - 2) / 2) for seed in range(5)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("td3_at, ddpg_at, verdict", [(3000, 6000, "holds"), (5000, 6000, "fails")])
 def test_c4_td3_her_needs_at_most_two_thirds_of_ddpg_hers_steps(tmp_path, td3_at, ddpg_at, verdict):
     result = claim_on(tmp_path, "fig2", "C4", c4_make(shifted(td3_at), shifted(ddpg_at)))
@@ -157,6 +159,7 @@ def test_c4_td3_her_needs_at_most_two_thirds_of_ddpg_hers_steps(tmp_path, td3_at
     assert check.estimate.high < 0 and check.estimate.estimate == pytest.approx(td3_at - ddpg_at)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("td3_at, verdict", [(3000, "holds"), (25000, "fails")])
 def test_c4_decides_with_every_ddpg_seed_censored(tmp_path, td3_at, verdict):
     # DDPG + HER never gets to 90% in its 30,000 steps: every seed sits at the horizon, 31,000
@@ -170,6 +173,7 @@ def test_c4_decides_with_every_ddpg_seed_censored(tmp_path, td3_at, verdict):
     assert (result.p_holds if verdict == "holds" else result.p_fails) == pytest.approx(1 / 32)
 
 
+@pytest.mark.slow
 def test_c4_with_some_ddpg_seeds_censored_counts_them_at_the_horizon(tmp_path):
     # DDPG + HER reaches 90% at 6000 on three seeds and never on two (31,000): TD3 + HER at
     # 3000 is within 2/3 of either, so every seed leans holds.
@@ -212,6 +216,7 @@ REACH_NEXT_MPC = lambda k: (-40.0, True, 3)  # noqa: E731  four goals in an epis
 MEASURED_MPC = lambda k: (-11.5, True, 15)  # noqa: E731
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "td3, mpc, verdict, failing",
     [
@@ -242,6 +247,7 @@ def test_c6_the_td3_actor_is_stable_and_its_episode_return_beats_mpcs(tmp_path, 
         assert result.p_fails == pytest.approx(2 / 64)
 
 
+@pytest.mark.slow
 def test_c6_needs_the_td3_actors_episodes_100_to_199(tmp_path):
     def make(run):
         if run.config.params["task"] != "reach-next":
@@ -273,6 +279,7 @@ def c7_make(next_fluctuates, others_fluctuate):
     return make
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("next_fluctuates, others_fluctuate, verdict", [(False, True, "holds"), (True, False, "fails")])
 def test_c7_td3_normalised_return_varies_more_under_reach_stop_and_break(tmp_path, next_fluctuates, others_fluctuate, verdict):
     result = claim_on(
@@ -293,6 +300,7 @@ def test_c7_td3_normalised_return_varies_more_under_reach_stop_and_break(tmp_pat
     )
 
 
+@pytest.mark.slow
 def test_c7_reads_the_td3_actors_first_100_episodes(tmp_path):
     # The TD3 actor fluctuates under reach-stop and reach-break only after its 100th episode:
     # the primary endpoint sees no difference (leans neither way), so the claim does not hold.
@@ -320,6 +328,7 @@ def final_return_by_label(levels, reward="dense"):
     return make
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "levels, verdict, failing",
     [
@@ -339,6 +348,7 @@ def test_c12_virtual_td3_not_worse_than_real_and_both_beat_mpc(tmp_path, levels,
     assert f"margin {0.1 * abs(np.mean(real)):.3g};" in result.checks[0].reason
 
 
+@pytest.mark.slow
 def test_at_five_seeds_a_three_check_endpoint_cannot_fail(tmp_path):
     # Virtual TD3 25% worse than real TD3 on every one of the suite's five seeds: that check fails
     # on its own (p 1/32), but the claim fails only if 3 x 1/32 <= 0.05. It stays inconclusive,
@@ -350,6 +360,7 @@ def test_at_five_seeds_a_three_check_endpoint_cannot_fail(tmp_path):
     assert result.p_fails == pytest.approx(3 / 32)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mpc_reached, verdict", [(1.0, "holds"), (0.7, "fails")])
 def test_c13_reachability_not_final_step_success(tmp_path, mpc_reached, verdict):
     # Final-step success is 0.8 for everyone: only reachability (a goal reached at some step) is 100%.
@@ -364,6 +375,7 @@ def test_c13_reachability_not_final_step_success(tmp_path, mpc_reached, verdict)
     assert primary_verdicts(result) == (["holds"] * 3 if verdict == "holds" else ["holds", "holds", "fails"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("reached, verdict", [(0.95, "holds"), (0.6, "fails")])
 def test_c14_virtual_td3_reaches_90_percent_of_sparse_goals_by_episode_300(tmp_path, reached, verdict):
     def make(run):
@@ -432,6 +444,7 @@ def by_experience(**arms):
     return curves(lambda run: arms[run.config.params["experience"]])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_c8_both_experiences_beat_either_alone_over_the_learning_phase(tmp_path, verdict):
     # Reaching 1.0 at 4000, 8000 and 12,000 steps (over 0-10,000 steps: areas 0.8, 0.6, 0.42).
@@ -455,6 +468,7 @@ def test_c8_both_experiences_beat_either_alone_over_the_learning_phase(tmp_path,
         assert result.p_fails == pytest.approx(2 / 64)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_c9_td3_experience_alone_beats_mpc_experience_alone(tmp_path, verdict):
     fast, slow = ramp(4000), ramp(12000)
@@ -480,6 +494,7 @@ def fig6_arms(arms, others=ramp(8000)):  # noqa: B008  (read, never changed)
     return curves(choose)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_c10_dense_trains_better_than_sparse_over_the_learning_phase(tmp_path, verdict):
     # Dense reaches 1.0 at 4000-8000, sparse at 8000-12000 (the pilot's shape); to fail, sparse is
@@ -517,6 +532,7 @@ def c11_arms(worse_row, holds):
     }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("claim_id, worse_row", [("C11", "td3"), ("C11b", "td3-model-free")])
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_c11_with_mpc_experience_beats_without_on_each_rewards_window(tmp_path, claim_id, worse_row, verdict):
@@ -542,6 +558,7 @@ def test_c11_with_mpc_experience_beats_without_on_each_rewards_window(tmp_path, 
 # ---------------------------------------------------------------- C16b (fig8)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_c16b_alg3s_td3_learns_faster_than_alg2s_over_the_learning_phase(tmp_path, verdict):
     fast, slow = ramp(1000), ramp(2500)
@@ -580,6 +597,7 @@ def planner_returns(levels):
     return make
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_c15_mppi_plans_better_than_random_shooting_at_1_to_16_samples(tmp_path, verdict):
     # Random shooting is far better from 64 samples on (0 against -20): over the whole sweep its
@@ -596,6 +614,7 @@ def test_c15_mppi_plans_better_than_random_shooting_at_1_to_16_samples(tmp_path,
     assert to_reach.lean == "neither" and to_reach.estimate.estimate == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("verdict", ["holds", "fails"])
 def test_c16a_the_td3_prior_beats_the_zero_prior_at_1_to_16_samples(tmp_path, verdict):
     prior = -25.0 if verdict == "holds" else -35.0
@@ -610,6 +629,7 @@ def test_c16a_the_td3_prior_beats_the_zero_prior_at_1_to_16_samples(tmp_path, ve
 # ---------------------------------------------------------------- B1 (baselines)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("reached, verdict", [(True, "holds"), (False, "fails")])
 def test_b1_td3_and_ddpg_with_her_reach_90_percent_within_the_budget(tmp_path, reached, verdict):
     # Scored per seed: reached 90% within 10,000 steps or not, at least half the seeds. Every seed

@@ -42,6 +42,7 @@ def test_bad_inputs_give_one_line_errors(capsys, argv, message, tmp_path):
     assert re.search(message, err), err
 
 
+@pytest.mark.slow
 def test_cli_error_has_no_traceback_and_exits_nonzero():
     proc = subprocess.run(
         [sys.executable, "-m", "reachbench.cli.main", "run", "--algo", "nope", "--steps", "5"],
@@ -52,6 +53,7 @@ def test_cli_error_has_no_traceback_and_exits_nonzero():
     assert "Traceback" not in proc.stderr and "unknown algorithm 'nope'" in proc.stderr
 
 
+@pytest.mark.slow
 def test_single_run_prints_where_the_log_went(capsys, tmp_path):
     assert (
         main(
@@ -77,6 +79,7 @@ def test_single_run_prints_where_the_log_went(capsys, tmp_path):
     assert f"log: {tmp_path}" in out and out.strip().endswith(".mcap")
 
 
+@pytest.mark.slow
 def test_single_run_dry_run_runs_nothing_and_a_done_run_is_not_redone(capsys, tmp_path):
     argv = [
         "run",
@@ -121,6 +124,7 @@ def _subcommands():
     return choices
 
 
+@pytest.mark.slow
 def test_version_names_the_package_version_and_the_commit():
     proc = subprocess.run([sys.executable, "-m", "reachbench.cli.main", "--version"], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
@@ -154,6 +158,7 @@ def test_every_command_on_run_logs_takes_results_and_out_is_for_outputs_only(com
     assert ("--out" in help_text) == (command in ("report", "tune-report"))
 
 
+@pytest.mark.slow
 def test_the_old_out_flag_of_run_and_status_still_works_with_a_warning(capsys, tmp_path):
     argv = ["--algo", "oracle", "--steps", "20", "--eval-every", "0", "--eval-episodes", "1", "--quiet"]
     assert main(["run", *argv, "--out", str(tmp_path)]) == 0
@@ -191,6 +196,7 @@ def test_status_shows_a_run_in_flight_with_how_far_it_is(tmp_path, capsys):
     assert "0 done, 1 running, 2 missing, 0 failed" in out
 
 
+@pytest.mark.slow
 def test_a_reader_that_goes_away_ends_the_command_quietly(tmp_path):
     # `reachbench status | head -1`: the pipe closes while status is still printing.
     read_end, write_end = os.pipe()

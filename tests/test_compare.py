@@ -95,6 +95,7 @@ def rows(out: str, metric: str) -> list[str]:
     return [line for line in out.splitlines() if f"  {metric}  " in line]
 
 
+@pytest.mark.slow
 def test_identical_copies_are_consistent_metric_by_metric_and_log_by_log(tmp_path, suite_path, capsys):
     write_logs(tmp_path / "a", suite_path, reference_level)
     shutil.copytree(tmp_path / "a", tmp_path / "b")
@@ -111,6 +112,7 @@ def test_identical_copies_are_consistent_metric_by_metric_and_log_by_log(tmp_pat
     )
 
 
+@pytest.mark.slow
 def test_a_rerun_with_other_values_from_the_same_distribution_is_consistent_not_identical(tmp_path, suite_path):
     write_logs(tmp_path / "a", suite_path, reference_level)
     write_logs(tmp_path / "b", suite_path, rerun_level)
@@ -125,6 +127,7 @@ def test_a_rerun_with_other_values_from_the_same_distribution_is_consistent_not_
     assert comparison.consistent
 
 
+@pytest.mark.slow
 def test_a_rerun_whose_success_curve_is_shifted_is_inconsistent_and_flips_the_claim(tmp_path, suite_path, capsys):
     write_logs(tmp_path / "a", suite_path, reference_level)
     # A rerun with a deliberately changed learner: the oracle ends 0.5 lower, under random.
@@ -142,6 +145,7 @@ def test_a_rerun_whose_success_curve_is_shifted_is_inconsistent_and_flips_the_cl
     assert "result: INCONSISTENT: 4 metric(s) inconsistent; verdicts differ for K1" in out
 
 
+@pytest.mark.slow
 def test_a_log_that_records_another_config_is_left_out_and_fails_the_comparison(tmp_path, suite_path, capsys):
     write_logs(tmp_path / "a", suite_path, reference_level)
     shutil.copytree(tmp_path / "a", tmp_path / "b")
@@ -164,6 +168,7 @@ def test_a_log_that_records_another_config_is_left_out_and_fails_the_comparison(
     assert "1 log(s) left out" in out
 
 
+@pytest.mark.slow
 def test_claims_on_b_take_a_s_logs_for_the_runs_b_lacks(tmp_path, suite_path):
     write_logs(tmp_path / "a", suite_path, reference_level)
     write_logs(tmp_path / "b", suite_path, rerun_level, only="oracle")
@@ -175,6 +180,7 @@ def test_claims_on_b_take_a_s_logs_for_the_runs_b_lacks(tmp_path, suite_path):
     assert comparison.consistent
 
 
+@pytest.mark.slow
 def test_a_margin_override_makes_a_small_shift_inconsistent(tmp_path, suite_path, capsys):
     write_logs(tmp_path / "a", suite_path, reference_level)
     write_logs(tmp_path / "b", suite_path, lambda run: rerun_level(run) - 0.02)
@@ -187,6 +193,7 @@ def test_a_margin_override_makes_a_small_shift_inconsistent(tmp_path, suite_path
     assert all("consistent: within the margin" in line for line in rows(out, "eval_success_auc"))
 
 
+@pytest.mark.slow
 def test_relative_margins_scale_with_the_reference_mean(tmp_path, suite_path):
     write_logs(tmp_path / "a", suite_path, reference_level)
     write_logs(tmp_path / "b", suite_path, rerun_level)
@@ -217,6 +224,7 @@ def test_a_directory_that_is_not_there_is_a_one_line_error(tmp_path, suite_path,
     assert capsys.readouterr().err == f"reachbench: error: compare: A {tmp_path / 'nowhere'}: not a directory of run logs\n"
 
 
+@pytest.mark.slow
 def test_nothing_in_common_is_not_a_pass(tmp_path, suite_path, capsys):
     write_logs(tmp_path / "a", suite_path, reference_level)
     (tmp_path / "b").mkdir()

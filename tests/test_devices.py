@@ -58,6 +58,7 @@ def test_every_algorithm_with_a_network_has_the_shared_device_field():
         assert "device" not in load_algorithm(name).Config.model_fields
 
 
+@pytest.mark.slow
 def test_fig8_run_ids_are_unchanged():
     suite = load_suite(REPO / "suites/paper/fig8.yaml", "paper")
     ids = {(run.label, run.config.seed): run.run_id for run in suite.runs}
@@ -130,6 +131,7 @@ def _td3_run(**device):
     return losses, actions, [p.detach().clone() for p in [*td3.actor.parameters(), *td3.critics_target.parameters()]]
 
 
+@pytest.mark.slow
 def test_td3_learner_on_cpu_computes_what_it_computes_without_a_device():
     losses, actions, params = _td3_run()
     cpu_losses, cpu_actions, cpu_params = _td3_run(device="cpu")
@@ -161,6 +163,7 @@ def _model_run(**device):
     )
 
 
+@pytest.mark.slow
 def test_dynamics_model_trainer_and_planners_on_cpu_compute_what_they_compute_without_a_device():
     record, curve, predicted, shooting, mppi = _model_run()
     cpu_record, cpu_curve, cpu_predicted, cpu_shooting, cpu_mppi = _model_run(device="cpu")

@@ -146,6 +146,7 @@ def test_only_the_papers_results_are_said_not_to_reproduce(claim_id, family, lab
     assert "with no difference of setup known to explain it" in failing.text
 
 
+@pytest.mark.slow
 def test_an_estimate_that_leans_holds_says_how_many_seeds_would_decide_it(tmp_path):
     # TD3 + HER 4 of 5 seeds within 2/3 of DDPG + HER's steps, one well outside: p 0.125.
     result = adjust_families(
@@ -162,6 +163,7 @@ def test_an_estimate_that_leans_holds_says_how_many_seeds_would_decide_it(tmp_pa
     assert diagnosis.text.startswith(f"leans holds: 4 of 5 seeds, adjusted p 0.125: about {expected} seeds per side")
 
 
+@pytest.mark.slow
 def test_a_fail_is_a_setup_difference_only_where_the_suite_names_one(tmp_path):
     # C4 names the hyperparameters the paper leaves out: TD3 + HER faster, but not by a third, on every seed.
     c4 = claim_on(tmp_path, "fig2", "C4", c4_make(shifted(5000), shifted(6000)))
@@ -190,6 +192,7 @@ def _fig3_logs(results: Path, dense_success: float, missing_seed: int | None = N
     return suite
 
 
+@pytest.mark.slow
 def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_every_log(tmp_path):
     results, out = tmp_path / "results", tmp_path / "repo" / "reports" / "paper"
     suite = _fig3_logs(results, dense_success=0.95, missing_seed=4, missing_reward="sparse")  # the sparse side's fifth
@@ -247,6 +250,7 @@ def test_the_report_writes_the_claims_table_into_the_readme_and_a_manifest_of_ev
     assert "CPUs in the run logs: Some CPU (1 runs), not recorded (8 runs);" in index
 
 
+@pytest.mark.slow
 def test_the_table_reports_a_claim_that_cannot_be_decided_with_its_diagnosis(tmp_path):
     results, out = tmp_path / "results", tmp_path / "out"
     suite = _fig3_logs(results, dense_success=0.1)  # dense no better than sparse: every pair ties
@@ -276,6 +280,7 @@ def test_a_readme_without_the_markers_is_refused_with_what_it_needs(tmp_path):
         update_readme(tmp_path / "absent.md", "| table |")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("dense_success", "missing_seed", "verdict", "category"),
     [

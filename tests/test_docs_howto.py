@@ -4,6 +4,8 @@ passes, so a reader who copies them gets what the page says."""
 import re
 from pathlib import Path
 
+import pytest
+
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 
 
@@ -11,6 +13,7 @@ def _blocks(page: Path, language: str) -> list[str]:
     return re.findall(rf"```{language}\n(.*?)```", page.read_text(encoding="utf-8"), flags=re.S)
 
 
+@pytest.mark.slow
 def test_the_add_a_claim_how_to_holds_and_fails_as_it_says(tmp_path, monkeypatch):
     page = DOCS / "howto" / "add-a-claim.md"
     (suite,) = [block for block in _blocks(page, "yaml") if block.startswith("name: my-claims")]

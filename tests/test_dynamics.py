@@ -33,6 +33,7 @@ def one_thread():
     torch.set_num_threads(previous)
 
 
+@pytest.mark.slow
 def test_model_beats_predicting_no_change_by_a_wide_margin(fetch_data):
     torch.manual_seed(0)
     model = DynamicsModel(10, 4, hidden=(200, 200))
@@ -52,6 +53,7 @@ def test_model_beats_predicting_no_change_by_a_wide_margin(fetch_data):
     assert len(result.curve) == 4 and result.curve[-1][1] < result.curve[0][1]
 
 
+@pytest.mark.slow
 def test_early_stopping_ends_a_fit_that_stops_improving_and_keeps_its_best_weights(fetch_data):
     # 400 random transitions overfit a 2x200 model within a few hundred steps: the validation
     # error turns up, so a fit with patience stops well before its cap of 2,000 steps.

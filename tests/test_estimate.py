@@ -20,6 +20,7 @@ def _oracle(steps: int, seed: int):
     return resolve_run_config("oracle", {}, {"horizon": 25}, seed, {"steps": steps}, {"every": 0, "episodes": 2})
 
 
+@pytest.mark.slow
 def test_the_cost_model_is_calibrated_on_finished_logs(results_dir):
     before = peak_rss_mb()
     logs = [read_run(execute_run(_oracle(100, seed), results_dir)) for seed in (0, 1, 2)]
@@ -53,6 +54,7 @@ def _suite_file(tmp_path, algorithms: str, seeds: str, steps: int, every: int):
     return suite, tmp_path / "r"
 
 
+@pytest.mark.slow
 def test_dry_run_and_status_print_the_estimate(tmp_path, capsys):
     suite, results = _suite_file(tmp_path, "[{name: oracle}]", "[0, 1]", 50, 0)
     # No finished log here: the reference's rates price them (at machine speed 1: tests/conftest.py).
@@ -73,6 +75,7 @@ def test_dry_run_and_status_print_the_estimate(tmp_path, capsys):
     assert "(from 2 finished log(s) on this machine)" in priced and "calibrated" not in priced
 
 
+@pytest.mark.slow
 def test_a_runs_own_family_calibrates_it_before_its_algorithm(results_dir):
     # Two families of one algorithm at different costs: 25-step episodes with an evaluation
     # of 2 episodes every 20 steps cost more per real step than no evaluation at all.
@@ -93,6 +96,7 @@ def test_a_runs_own_family_calibrates_it_before_its_algorithm(results_dir):
     assert model.run_seconds(other) == pytest.approx(100 * model.seconds_per_step["oracle"], rel=1e-3)
 
 
+@pytest.mark.slow
 def test_a_probe_prices_a_family_until_a_finished_log_of_it_exists(tmp_path, capsys):
     suite, results = _suite_file(tmp_path, "[{name: oracle}, {name: random}]", "[0, 1, 2]", 3000, 1000)
     assert main(["run", str(suite), "--probe", "--results", str(results)]) == 2  # --probe needs --dry-run
@@ -123,6 +127,7 @@ def test_a_log_records_the_rate_of_its_second_half(results_dir):
     assert 0 < log.summary["second_half_seconds"] < log.summary["wall_seconds"]
 
 
+@pytest.mark.slow
 def test_a_run_no_longer_than_a_probe_is_kept_as_its_own_finished_log(tmp_path, capsys):
     suite, results = _suite_file(tmp_path, "[{name: oracle}]", "[0, 1]", 60, 0)
     assert main(["run", str(suite), "--dry-run", "--probe", "--results", str(results), "--jobs", "1"]) == 0
@@ -133,6 +138,7 @@ def test_a_run_no_longer_than_a_probe_is_kept_as_its_own_finished_log(tmp_path, 
     assert "1 done, 1 missing" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_status_counts_a_run_in_flight_at_the_part_it_has_left(tmp_path, capsys):
     import os
     import socket

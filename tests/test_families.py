@@ -132,6 +132,7 @@ def test_seeds_needed_respects_the_exact_tests_floor():
     assert check_seeds_needed(check(effect=0.0, spread=0.0), ALPHA) is None
 
 
+@pytest.mark.slow
 def test_an_inconclusive_claim_says_how_many_seeds_would_decide_it_on_real_logs(tmp_path):
     # TD3 + HER within 2/3 of DDPG + HER's steps on 4 of 5 seeds: p 4/32, leaning holds.
     result = adjust_families(
@@ -181,6 +182,7 @@ def null_family(rng, n_seeds, members=5):
     return results
 
 
+@pytest.mark.slow
 def test_holm_keeps_the_family_wise_rate_of_false_holds_at_five_percent():
     # 1,000 families of 5 claims whose two arms do not differ. Eight seeds, so a claim can hold
     # after Holm (5 x 1/256 < 0.05). The power analysis (cap 2) is not under test here.
@@ -219,6 +221,7 @@ def _fingerprint(result):
     )
 
 
+@pytest.mark.slow
 def test_a_verdict_is_the_same_whatever_the_random_seeds(tmp_path, monkeypatch):
     # The same logs evaluated 20 times, with numpy's global generator and the Monte-Carlo
     # generator the exact tests are handed seeded otherwise each time: nothing on the verdict

@@ -25,6 +25,7 @@ EXPECTED_IDS = {
 }
 
 
+@pytest.mark.slow
 def test_import_harness_registers_every_variant_in_a_fresh_interpreter():
     code = (
         "import gymnasium as gym, reachbench\n"

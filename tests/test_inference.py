@@ -218,6 +218,7 @@ def test_t_interval_covers_at_nominal_by_simulation():
         assert rate <= 0.97, (n, rate)
 
 
+@pytest.mark.slow
 def test_percentile_bootstrap_covers_too_little_at_five_seeds():
     """The percentile bootstrap of `stats.bootstrap_mean_ci` at n = 5 covers ~0.85 at
     nominal 0.95 (2000 normal samples, seed 11: 0.819, and 0.84 over 12,000 samples; the
@@ -349,6 +350,7 @@ def test_minimum_p():
     assert minimum_p(5, paired=False) == 1 / 252
 
 
+@pytest.mark.slow
 def test_seeds_for_power_against_a_sign_flip_simulation():
     """Effect 1, spread 1, alpha 0.05, paired: the noncentral t says 8 seeds (power 0.815;
     7 give 0.754). The exact sign-flip test, simulated 600 times at each n (seed 5):
@@ -390,6 +392,7 @@ def test_seeds_for_power_none_when_unpowered():
 # --------------------------------------------------------------------------- null simulation
 
 
+@pytest.mark.slow
 def test_null_rejection_rates_single_and_holm_family():
     """Paired normal differences with mean 0, n = 8, 1000 repetitions of a family of 5
     independent null endpoints (seed 2). Rejection at 0.05: endpoint 0 alone 0.059,

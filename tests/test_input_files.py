@@ -60,6 +60,7 @@ def test_a_file_that_is_not_utf8_text_is_one_line_naming_it(tmp_path, capsys, co
     assert not (tmp_path / "results").exists() and not (tmp_path / "report").exists()
 
 
+@pytest.mark.slow
 def test_the_command_line_prints_no_traceback(tmp_path):
     path = tmp_path / "suite.yaml"
     path.write_bytes(LATIN1)

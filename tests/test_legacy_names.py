@@ -6,6 +6,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 from reachbench.legacy_names import MOVES, new_name
 
 
@@ -13,12 +15,14 @@ def _python(code: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 def test_import_harness_works_and_warns_that_it_moved():
     done = _python("import harness")
     assert done.returncode == 0, done.stderr
     assert "FutureWarning: the package 'harness' is now part of 'reachbench'" in done.stderr
 
 
+@pytest.mark.slow
 def test_an_old_module_is_the_new_module_itself_so_old_pickles_still_load():
     done = _python(
         "import pickle, warnings\n"

@@ -137,6 +137,7 @@ def test_virtual_transitions_of_the_variants_are_model_predictions_with_the_task
     np.testing.assert_array_equal(virtual["reward"], algo.task.compute_reward(virtual["next_obs"][:, :3], batch["goal"]))
 
 
+@pytest.mark.slow
 def test_virtual_td3_never_sees_a_real_transition():
     algo, recorder, episodes = _build(
         Virtual, {**FAST_TD3, "gate_threshold": 10.0, "virtual_episodes": 2}, budget=150, horizon=30
@@ -152,6 +153,7 @@ def test_virtual_td3_never_sees_a_real_transition():
     assert algo.td3.updates > 0
 
 
+@pytest.mark.slow
 def test_mbmf_mpc_run_logs_both_actors_and_the_model(results_dir):
     config = resolve_run_config(
         "mbmf-mpc",
@@ -213,6 +215,7 @@ def test_the_paper_schedule_refits_the_model_once_per_iteration(refit):
     assert fitted_before_episode == expected and algo.fits == len(expected)
 
 
+@pytest.mark.slow
 def test_virtual_episodes_start_only_from_reset_states_of_the_real_env():
     algo, recorder, episodes = _build(
         Virtual, {**FAST_TD3, "gate_threshold": 10.0, "virtual_episodes": 3}, budget=150, horizon=30

@@ -54,6 +54,7 @@ def test_model_free_td3_and_alg2_share_the_agent_class():
     assert alg2.agent.td3.config == model_free.agent.td3.config
 
 
+@pytest.mark.slow
 def test_mf_td3_runs_under_the_harness(results_dir):
     config = resolve_run_config(
         "mf-td3",

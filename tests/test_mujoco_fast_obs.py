@@ -60,6 +60,7 @@ def random_actions(seed: int) -> list[np.ndarray]:
     return [a.astype(np.float32) if i % 2 else a for i, a in enumerate(actions)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "seed, task",
     [(0, ReachTask()), (1, ReachTask(reward="dense")), (2, ReachTask(goal="fixed"))],
@@ -103,6 +104,7 @@ def test_fast_step_looks_nothing_up_by_name(monkeypatch):
             env.reset()
 
 
+@pytest.mark.slow
 def test_envs_share_one_model_and_step_their_own_data():
     task = ReachTask(reward="dense")
     a, b = TaskFetchReachEnv(task), TaskFetchReachEnv(task)
@@ -176,6 +178,7 @@ def _rss(kind: str) -> tuple[float, float]:
     return first - start, last - first
 
 
+@pytest.mark.slow
 def test_twenty_more_envs_cost_far_less_memory_than_twenty_models():
     shared_first, shared_20 = _rss("shared")
     unshared_first, unshared_20 = _rss("unshared")

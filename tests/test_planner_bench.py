@@ -61,6 +61,7 @@ def test_every_planner_config_of_a_seed_plans_on_the_same_model_fit_on_the_same_
     assert not any(p.requires_grad for p in mppi.model.parameters())
 
 
+@pytest.mark.slow
 def test_runs_fit_the_same_model_and_evaluate_the_planner_at_the_end(tmp_path):
     logs = {}
     for planner, samples in (("mppi", 8), ("random-shooting", 32)):

@@ -48,6 +48,7 @@ def reachbench(args, site: Path, cwd: Path | None = None):
     )
 
 
+@pytest.mark.slow
 def test_example_sac_her_plugin_runs_beside_td3_and_renders_its_figure(tmp_path):
     site = tmp_path / "site"
     pip_install(REPO / "examples/plugin-sac-her", site)
@@ -76,6 +77,7 @@ def test_example_sac_her_plugin_runs_beside_td3_and_renders_its_figure(tmp_path)
     assert sources["td3"]["distribution"] == "reachbench"
 
 
+@pytest.mark.slow
 def test_generated_skeleton_passes_its_test_and_runs_in_a_suite(tmp_path):
     made = reachbench(["new-algorithm", "my-algo", "--dir", tmp_path], tmp_path)
     assert made.returncode == 0, made.stderr
@@ -156,6 +158,7 @@ def broken_site(tmp_path):
     return site
 
 
+@pytest.mark.slow
 def test_broken_plugins_are_named_and_do_not_hide_the_others(broken_site):
     listing = reachbench(["algorithms"], broken_site)
     assert listing.returncode == 0
@@ -166,6 +169,7 @@ def test_broken_plugins_are_named_and_do_not_hide_the_others(broken_site):
     assert "td3: Twin Delayed DDPG" in out and "oracle: " in out
 
 
+@pytest.mark.slow
 def test_broken_plugins_fail_only_their_own_runs_in_a_suite(tmp_path, broken_site):
     suite = tmp_path / "suite.yaml"
     suite.write_text(
@@ -196,6 +200,7 @@ def test_broken_plugins_fail_only_their_own_runs_in_a_suite(tmp_path, broken_sit
     assert "1 done, 0 missing, 3 failed" in status.stdout
 
 
+@pytest.mark.slow
 def test_a_name_registered_by_two_distributions_is_an_error_naming_both(tmp_path):
     site = tmp_path / "site"
     for dist in ("first", "second"):
@@ -214,12 +219,14 @@ def test_a_name_registered_by_two_distributions_is_an_error_naming_both(tmp_path
     assert run.returncode == 2 and "registered twice" in run.stderr
 
 
+@pytest.mark.slow
 def test_new_algorithm_refuses_a_registered_name(tmp_path):
     made = reachbench(["new-algorithm", "td3", "--dir", tmp_path], tmp_path)
     assert made.returncode == 2 and "an algorithm named 'td3' is already registered" in made.stderr
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.slow
 def test_the_examples_extending_suite_runs_only_the_sac_her_rows_beside_fig8s_logs(tmp_path):
     from reachbench.core.suite import load_suite
     from reachbench.testing.synthetic_logs import evaluation, write_suite_logs

@@ -128,6 +128,7 @@ def _bar_counts(text: str) -> list[tuple[int, int]]:
     return [(int(n), int(total)) for n, total in re.findall(r"\b(\d+)/(\d+) \[", text)]
 
 
+@pytest.mark.slow
 def test_the_suite_bar_counts_the_real_steps_of_all_runs_as_workers_report_them(tmp_path):
     suite = _suite(tmp_path, [{"name": "oracle"}, {"name": "random"}], seeds=[0, 1], steps=60)
     store = ResultStore(tmp_path / "r")
@@ -147,6 +148,7 @@ def test_the_suite_bar_counts_the_real_steps_of_all_runs_as_workers_report_them(
     assert text.count("done    ") == 4
 
 
+@pytest.mark.slow
 def test_a_worker_killed_mid_run_neither_hangs_the_bar_nor_leaves_it_short(tmp_path):
     suite = _suite(
         tmp_path,
@@ -163,6 +165,7 @@ def test_a_worker_killed_mid_run_neither_hangs_the_bar_nor_leaves_it_short(tmp_p
     assert _bar_counts(out.getvalue())[-1] == (6000, 6000)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("progress", [True, False])
 def test_without_a_bar_no_step_reports_are_sent_and_each_run_still_gets_its_line(tmp_path, progress):
     suite = _suite(tmp_path, [{"name": "oracle"}], seeds=[0], steps=20)

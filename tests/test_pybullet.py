@@ -133,6 +133,7 @@ def test_seeded_resets_are_deterministic():
     second.close()
 
 
+@pytest.mark.slow
 def test_random_actions_stay_in_the_workspace(bullet):
     """1,000 random steps without a reset: no NaN, the grip within the arm's reach,
     above the floor and never through the table top."""

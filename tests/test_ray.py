@@ -78,6 +78,7 @@ def ray_address():
 COLUMNS = ["index", "actor", "length", "return", "success", "final_distance", "end_step"]
 
 
+@pytest.mark.slow
 def test_smoke_suite_on_ray_matches_the_local_executor(tmp_path, ray_address):
     suite = REPO / "suites/smoke.yaml"
     on_ray, local = tmp_path / "ray", tmp_path / "local"
@@ -101,6 +102,7 @@ def _digest(path):
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+@pytest.mark.slow
 def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ray_address):
     spec = {
         "name": "kill",
@@ -161,6 +163,7 @@ def test_killing_a_ray_worker_mid_run_retries_it_and_damages_no_log(tmp_path, ra
         assert read_run(path).summary["real_steps"] in (200, 6000)
 
 
+@pytest.mark.slow
 def test_a_killed_ray_task_resumes_from_the_snapshot_it_shipped_to_the_driver(tmp_path, ray_address):
     spec = {
         "name": "resume",
@@ -235,6 +238,7 @@ def test_without_ray_the_flag_says_how_to_install_it(monkeypatch, tmp_path, caps
     assert "needs Ray, which is not installed" in err and "pip install 'reachbench[ray]'" in err
 
 
+@pytest.mark.slow
 def test_the_ray_executor_refuses_to_hold_runs_back_before_it_connects(monkeypatch, tmp_path):
     # --time-limit is refused at the CLI; a caller of the executor itself gets the same answer.
     class NoCluster:

@@ -155,6 +155,7 @@ def test_a_shallow_clone_says_in_one_line_how_to_get_the_history(repo, tmp_path,
     )
 
 
+@pytest.mark.slow
 @needs_git
 def test_the_shell_script_is_a_thin_wrapper_of_the_subcommand(repo, tmp_path):
     env = {**os.environ, "REACHBENCH": f"{sys.executable} -m reachbench.cli.main", "PYTHONPATH": str(ROOT)}

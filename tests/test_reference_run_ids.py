@@ -10,6 +10,8 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+import pytest
+
 from reachbench.core.suite import load_suite
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -26,6 +28,7 @@ def _manifest() -> dict[str, set[str]]:
     return by_suite
 
 
+@pytest.mark.slow
 def test_every_reference_run_id_comes_out_of_its_suite_file():
     manifest = _manifest()
     suite_files = {

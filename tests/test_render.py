@@ -26,6 +26,8 @@ def _red_pixels(frame):
     return int(np.sum((r > 120) & (r > 2 * g) & (r > 2 * b)))
 
 
+@pytest.mark.slow
+@pytest.mark.render
 @pytest.mark.parametrize("sim", ["mujoco", "pybullet"])
 def test_a_short_oracle_run_renders_its_final_evaluation(sim, tmp_path):
     config = resolve_run_config(
@@ -84,6 +86,7 @@ def test_filmstrip_steps_follow_the_approach_not_the_clock():
     assert filmstrip_steps(grip, 1) == [0, 20]
 
 
+@pytest.mark.slow
 def test_a_missing_log_is_named(tmp_path):
     with pytest.raises(ReachbenchError, match="nope.mcap: no such run log"):
         render_run(tmp_path / "nope.mcap", tmp_path)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+import pytest
 
 from reachbench.core.suite import Suite, load_suite
 from reachbench.reports import plots
@@ -101,6 +102,7 @@ def _skip_image_files(monkeypatch):
     monkeypatch.setattr(plots, "_save", save)
 
 
+@pytest.mark.slow
 def test_fig6_verdicts_are_the_same_alone_and_in_the_full_report(tmp_path, monkeypatch):
     _skip_image_files(monkeypatch)
     suites = [load_suite(path) for path in sorted(PAPER.glob("*.yaml"))]
@@ -128,6 +130,7 @@ def test_fig6_verdicts_are_the_same_alone_and_in_the_full_report(tmp_path, monke
     assert any(check[6] is not None and check[6].low < check[6].high for check in checks)
 
 
+@pytest.mark.slow
 def test_verdicts_draw_nothing_at_random(tmp_path, monkeypatch):
     # The figures' bootstrap generators and numpy's global generator seeded otherwise: the
     # claims come out the same, adjusted and not (their curves and tables may differ).

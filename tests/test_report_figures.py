@@ -129,6 +129,7 @@ def test_a_sweep_figure_table_gives_the_mean_at_each_param_value(tmp_path):
     assert rows[1][2].startswith("0.00 [0.00, 0.00] (n=3)")
 
 
+@pytest.mark.slow
 def test_the_report_draws_sweeps_profiles_and_difference_plots(tmp_path):
     curves = {
         "id": "curves",
@@ -153,6 +154,7 @@ def test_the_report_draws_sweeps_profiles_and_difference_plots(tmp_path):
     assert "better: 1 of 3 censored at 32; worse: 2 of 3 censored at 32" in markdown
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "figure, message",
     [
@@ -186,6 +188,7 @@ def test_sweep_figures_are_validated(tmp_path, figure, message):
         load_declarations(suite)
 
 
+@pytest.mark.slow
 def test_a_ragged_figure_says_so_in_its_caption(tmp_path):
     figures = [
         {

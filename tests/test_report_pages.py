@@ -171,6 +171,7 @@ def _suite_file(tmp_path: Path, suite: dict) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_the_pages_and_the_readme_table_match_their_golden_files(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # the suite's path is printed as given: relative, the same on every machine
     path = _suite_file(tmp_path, SUITE).relative_to(tmp_path)
@@ -259,6 +260,7 @@ def _fake_render_pictures(figures, store, out_dir: Path) -> list[list[CurvePictu
     return pictures
 
 
+@pytest.mark.slow
 def test_the_pages_with_pictures_match_their_golden_files(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(report_module, "render_pictures", _fake_render_pictures)

@@ -7,6 +7,7 @@ import html
 import io
 import re
 
+import pytest
 import yaml
 from PIL import Image
 
@@ -20,6 +21,8 @@ from reachbench.testing.synthetic_logs import evaluation, write_log
 HORIZON, GOALS = 10, 2
 
 
+@pytest.mark.slow
+@pytest.mark.render
 def test_the_report_embeds_an_animation_of_the_lowest_seed_and_says_why_others_have_none(tmp_path):
     path = tmp_path / "pictures.yaml"
     path.write_text(

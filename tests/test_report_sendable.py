@@ -123,6 +123,7 @@ def report(tmp_path):
     return suite, store, out
 
 
+@pytest.mark.slow
 def test_the_html_embeds_every_image_and_links_none(report):
     suite, store, out = report
     page = (out / "index.html").read_text()
@@ -136,6 +137,7 @@ def test_the_html_embeds_every_image_and_links_none(report):
     assert "![succ](figures/succ.png)" in (out / "index.md").read_text()
 
 
+@pytest.mark.slow
 def test_each_figure_has_a_row_per_seed_and_its_curves_in_long_format(report):
     suite, store, out = report
     markdown, page = (out / "index.md").read_text(), (out / "index.html").read_text()
@@ -174,6 +176,7 @@ def test_each_figure_has_a_row_per_seed_and_its_curves_in_long_format(report):
     assert len(returns) == 3 * 2 and len(read_csv(out / "data" / "ret-seeds.csv")) == 3
 
 
+@pytest.mark.slow
 def test_run_logs_are_linked_by_a_relative_path_that_resolves(report):
     suite, store, out = report
     done = {store.log(r.run_id).resolve() for r in suite.runs if store.log(r.run_id).exists()}
@@ -185,6 +188,7 @@ def test_run_logs_are_linked_by_a_relative_path_that_resolves(report):
         assert {(out / link).resolve() for link in links} == done
 
 
+@pytest.mark.slow
 def test_the_runs_table_lists_only_params_that_differ_from_the_defaults(report):
     suite, store, out = report
     assert non_default_params("oracle", {"gain": 10.0}) == {}
@@ -199,6 +203,7 @@ def test_the_runs_table_lists_only_params_that_differ_from_the_defaults(report):
     assert "| all | floor | random | mujoco/sparse/random/h50 | defaults | 2/3 |" in markdown
 
 
+@pytest.mark.slow
 def test_a_figure_with_runs_from_two_commits_says_so_next_to_it(report):
     suite, store, out = report
     markdown = (out / "index.md").read_text()
@@ -210,6 +215,7 @@ def test_a_figure_with_runs_from_two_commits_says_so_next_to_it(report):
     assert f"<p class='mixed'>{html.escape(note)}</p>" in (out / "index.html").read_text()
 
 
+@pytest.mark.slow
 def test_agreeing_runs_get_no_note_and_two_versions_of_an_algorithm_get_one(tmp_path):
     suite = make_suite(tmp_path)
     store = ResultStore(tmp_path / "results")

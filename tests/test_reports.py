@@ -99,6 +99,7 @@ def write_suite(tmp_path, figures=FIGURES, claims=CLAIMS):
     return path
 
 
+@pytest.mark.slow
 def test_report_renders_every_figure_and_gives_every_claim_a_verdict(tmp_path):
     path = write_suite(tmp_path)
     store = ResultStore(tmp_path / "results")
@@ -209,6 +210,7 @@ def test_run_refuses_a_suite_with_a_bad_figure_before_running(tmp_path, capsys):
     assert not (tmp_path / "r").exists()
 
 
+@pytest.mark.slow
 def test_paper_suites_and_their_declarations_load():
     repo = Path(__file__).resolve().parent.parent
     for path in sorted(p for p in repo.glob("suites/**/*.yaml") if "tune" not in p.parts):
@@ -238,6 +240,7 @@ def test_the_manuals_suite_example_is_valid(tmp_path):
     assert load_declarations(suite).claims[0].id == "C3"
 
 
+@pytest.mark.slow
 def test_two_suites_declaring_one_figure_or_claim_id_are_refused_before_anything_is_written(tmp_path, capsys):
     first = write_suite(tmp_path)
     (tmp_path / "other").mkdir()

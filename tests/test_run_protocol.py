@@ -22,6 +22,7 @@ def _run(results_dir, algorithm, steps, params=None, env=None, seed=0, every=100
     return config, read_run(execute_run(config, results_dir))
 
 
+@pytest.mark.slow
 def test_oracle_succeeds_and_every_episode_is_recorded(results_dir):
     config, log = _run(results_dir, "oracle", steps=300, episodes=20)
     assert log.evaluations.step.tolist() == [0, 100, 200, 300]
@@ -35,18 +36,21 @@ def test_oracle_succeeds_and_every_episode_is_recorded(results_dir):
     assert log.path.name == f"{config.run_id}.mcap"
 
 
+@pytest.mark.slow
 def test_random_stays_at_the_floor(results_dir):
     _, log = _run(results_dir, "random", steps=200, every=0, episodes=20)
     assert log.evaluations.step.tolist() == [0, 200]
     assert (log.evaluations.success_rate < 0.10).all()
 
 
+@pytest.mark.slow
 def test_fixed_goal_dense_oracle(results_dir):
     _, log = _run(results_dir, "oracle", steps=100, env={"goal": "fixed", "reward": "dense"}, every=0)
     assert log.evaluations.success_rate.iloc[-1] == 1.0
     assert (log.episodes["return"] < 0).all()
 
 
+@pytest.mark.slow
 def test_same_config_and_seed_give_identical_metrics(results_dir, tmp_path):
     params = {"her": True, "learning_starts": 100, "net_arch": [32, 32], "batch_size": 64}
     metrics = []

@@ -72,6 +72,7 @@ def test_stock_mcap_reader_opens_the_log_without_project_code(results_dir):
     assert len(found["first"]["grip"]) == 21
 
 
+@pytest.mark.slow
 def test_every_message_validates_against_the_schema_its_log_embeds(results_dir):
     path = execute_run(_config(), results_dir)
     seen = set()
@@ -156,6 +157,7 @@ def test_progress_is_written_at_most_once_a_second_but_at_every_evaluation(resul
     writer.abort()
 
 
+@pytest.mark.slow
 def test_loader_combines_runs_into_frames(results_dir):
     for seed in (0, 1):
         execute_run(_config(seed), results_dir)

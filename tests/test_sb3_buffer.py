@@ -1,5 +1,6 @@
 """SB3's replay buffer is sized to what the run can fill, and that changes nothing it computes."""
 
+import pytest
 import torch
 
 from reachbench.algorithms.sb3_offpolicy import TD3
@@ -26,6 +27,7 @@ def _trained_actor(buffer_size: int, budget: int) -> tuple[int, list[torch.Tenso
     return algo.model.replay_buffer.buffer_size, [p.detach().clone() for p in algo.model.actor.parameters()]
 
 
+@pytest.mark.slow
 def test_a_buffer_capped_at_the_budget_learns_exactly_what_the_full_buffer_learns():
     capped_size, capped = _trained_actor(1_000_000, 300)
     assert capped_size == 301

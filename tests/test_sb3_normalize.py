@@ -133,6 +133,7 @@ def test_normalize_false_keeps_the_run_ids_of_before(name, params, seed, run_id)
     assert normalized.run_id != run_id and normalized.params["normalize"] is True
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "params", "env", "steps", "evaluation", "run_id", "before"), LOGS_BEFORE)
 def test_normalize_false_logs_the_run_of_before(results_dir, name, params, env, steps, evaluation, run_id, before):
     config = resolve_run_config(name, {**params, "normalize": False}, env, 0, {"steps": steps}, evaluation)
@@ -209,6 +210,7 @@ def _stats(algo: TD3) -> dict[str, tuple[np.ndarray, np.ndarray, float]]:
     return {key: (rms.mean.copy(), rms.var.copy(), rms.count) for key, rms in algo.normalizer.obs_rms.items()}
 
 
+@pytest.mark.slow
 def test_a_saved_policy_evaluates_as_the_run_did(normalized_run):
     config, log, _, saved = normalized_run
     last = log.evaluations.iloc[-1]
@@ -228,6 +230,7 @@ def test_a_saved_policy_evaluates_as_the_run_did(normalized_run):
     assert not np.array_equal(untrained_stats.predict(obs), fresh.predict(obs))
 
 
+@pytest.mark.slow
 def test_the_statistics_move_in_training_and_stay_in_evaluation(normalized_run):
     config, _, algo, _ = normalized_run
     stats = _stats(algo)

@@ -101,6 +101,7 @@ def suites(tmp_path):
     return base_suite(tmp_path / "base"), extending(tmp_path / "mine")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("profile", [None, "quick", "paper"])
 def test_the_extended_suites_runs_keep_their_ids_and_the_new_row_runs_under_its_protocol(suites, profile):
     base_path, ext_path = suites
@@ -129,6 +130,7 @@ def test_status_shows_the_extended_runs_done_from_their_logs_and_only_the_new_ro
     assert lines[4] == "  2 done, 1 missing, 0 failed"
 
 
+@pytest.mark.slow
 def test_the_extends_path_is_relative_to_the_extending_files_directory(suites, tmp_path, monkeypatch):
     _, ext_path = suites
     monkeypatch.chdir(tmp_path / "base")  # from anywhere: not the working directory's
@@ -165,6 +167,7 @@ def test_an_extending_suite_may_not_set_the_protocol(tmp_path, key, value):
         load_suite(path)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "overrides, message",
     [
@@ -202,12 +205,14 @@ def test_rows_that_would_change_the_extended_suite_are_refused(tmp_path, overrid
         load_suite(extending(tmp_path / "mine", **overrides))
 
 
+@pytest.mark.slow
 def test_an_exclude_of_the_extending_suite_drops_its_own_rows(tmp_path):
     base_suite(tmp_path / "base")
     path = extending(tmp_path / "mine", exclude=[{"label": "oracle-slow", "seed": 0}])
     assert sorted(r.config.seed for r in load_suite(path).runs if r.label == "oracle-slow") == [1, 2, 3, 4]
 
 
+@pytest.mark.slow
 def test_a_new_row_that_an_extended_selection_would_take_in_is_refused(tmp_path):
     figure = {
         "id": "by-algorithm",
@@ -225,6 +230,7 @@ def test_a_new_row_that_an_extended_selection_would_take_in_is_refused(tmp_path)
         load_declarations(suite)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "figure, message",
     [
@@ -269,6 +275,7 @@ def test_curves_in_an_extended_figure_are_checked_where_they_are_written(tmp_pat
         load_declarations(suite)
 
 
+@pytest.mark.slow
 def test_an_extending_suites_claims_are_their_own_family(tmp_path):
     base_suite(tmp_path / "base")
     claim = {
@@ -300,6 +307,7 @@ def test_an_extending_suites_claims_are_their_own_family(tmp_path):
         load_declarations(load_suite(plain))
 
 
+@pytest.mark.slow
 def test_several_extended_suites_must_share_one_protocol(tmp_path):
     base_suite(tmp_path / "base")
     other = {
@@ -322,6 +330,7 @@ def test_several_extended_suites_must_share_one_protocol(tmp_path):
         load_suite(tmp_path / "mine/ext.yaml")
 
 
+@pytest.mark.slow
 def test_a_suite_may_extend_an_extending_suite_but_not_in_a_cycle(tmp_path):
     base_suite(tmp_path / "base")
     extending(tmp_path / "mine")
@@ -354,6 +363,7 @@ def successes(level: float) -> list[dict]:
     return [evaluation(1000 * i, 50 * i, min(level, 0.25 * i), goals=10) for i in range(5)]
 
 
+@pytest.mark.slow
 def test_the_report_draws_the_new_row_in_the_extended_figure_and_judges_its_claim_beside_the_extended_ones(suites, tmp_path):
     base_path, ext_path = suites
     ext = load_suite(ext_path)

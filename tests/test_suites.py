@@ -134,6 +134,7 @@ def test_cli_rejects_bad_suite_without_running(tmp_path, capsys):
     assert not (tmp_path / "r").exists()
 
 
+@pytest.mark.slow
 def test_second_run_starts_nothing_and_says_so(tmp_path, capsys):
     path = write_suite(tmp_path)
     out = str(tmp_path / "r")
@@ -148,6 +149,7 @@ def test_second_run_starts_nothing_and_says_so(tmp_path, capsys):
     assert "8 done, 0 missing, 0 failed" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_a_failing_run_is_isolated_and_retried_alone(tmp_path, capsys):
     path = write_suite(
         tmp_path,
@@ -170,6 +172,7 @@ def test_a_failing_run_is_isolated_and_retried_alone(tmp_path, capsys):
     assert "1 to run" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_a_run_that_calls_sys_exit_fails_alone(tmp_path, capsys):
     path = write_suite(
         tmp_path,
@@ -183,6 +186,7 @@ def test_a_run_that_calls_sys_exit_fails_alone(tmp_path, capsys):
     assert "SystemExit: fault injected after 10 real steps" in next(out.glob("*.failed.json")).read_text()
 
 
+@pytest.mark.slow
 def test_a_run_that_kills_its_worker_fails_alone_and_the_runs_beside_it_finish(tmp_path, capsys):
     path = write_suite(
         tmp_path,
@@ -204,6 +208,7 @@ def test_a_run_that_kills_its_worker_fails_alone_and_the_runs_beside_it_finish(t
     assert not list(out.glob("*.partial"))
 
 
+@pytest.mark.slow
 def test_a_damaged_log_is_set_aside_and_its_run_redone(tmp_path, capsys):
     path = write_suite(tmp_path, algorithms=[{"name": "oracle"}], env={"horizon": 20}, seeds=[0, 1])
     out = tmp_path / "r"
@@ -228,6 +233,7 @@ def _digests(directory):
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in directory.glob("*.mcap")}
 
 
+@pytest.mark.slow
 def test_sigkill_mid_run_keeps_finished_logs_and_resume_completes(tmp_path):
     path = write_suite(
         tmp_path,
@@ -260,6 +266,7 @@ def test_sigkill_mid_run_keeps_finished_logs_and_resume_completes(tmp_path):
     assert not list(out.glob("*.partial"))
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_workers_cleanly_and_leaves_no_partial_log(tmp_path):
     path = write_suite(
         tmp_path,

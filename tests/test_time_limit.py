@@ -74,6 +74,7 @@ def _suite(tmp_path, steps: int):
     return path
 
 
+@pytest.mark.slow
 def test_runs_that_would_end_after_the_limit_stay_missing_for_the_next_call(tmp_path, capsys):
     path = _suite(tmp_path, steps=40)
     results = tmp_path / "r"
@@ -110,6 +111,7 @@ def test_the_limit_is_refused_where_it_cannot_act(tmp_path, capsys):
     assert "--time-limit is for the local executor" in err
 
 
+@pytest.mark.slow
 def test_runs_without_an_estimate_start_and_are_counted(tmp_path, capsys):
     path = _suite(tmp_path, steps=20)  # no log, no probe: nothing prices either family at first
     assert main(["run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1", "--time-limit", "1h"]) == 0
@@ -121,6 +123,7 @@ def test_runs_without_an_estimate_start_and_are_counted(tmp_path, capsys):
     assert "1 run(s) of an algorithm no log or probe prices were started on a guess (the slowest rate known)" in out
 
 
+@pytest.mark.slow
 def test_a_run_whose_guess_does_not_fit_stays_missing(tmp_path, capsys):
     path = _suite(tmp_path, steps=40)
     results = tmp_path / "r"
@@ -144,6 +147,7 @@ def test_a_run_whose_guess_does_not_fit_stays_missing(tmp_path, capsys):
     assert "1 run(s) of an algorithm no log or probe prices were started on a guess" in out
 
 
+@pytest.mark.slow
 def test_runs_held_back_make_the_exit_75_even_when_a_run_failed(tmp_path, capsys):
     path = tmp_path / "mixed.yaml"
     path.write_text(

@@ -42,6 +42,7 @@ def write_study(tmp_path, **overrides):
     return path
 
 
+@pytest.mark.slow
 def test_a_hopeless_trial_is_pruned_inside_its_first_seed_and_the_study_resumes(tmp_path, capsys):
     study = load_study(write_study(tmp_path))
     results = tmp_path / "results"
@@ -70,6 +71,7 @@ def test_a_hopeless_trial_is_pruned_inside_its_first_seed_and_the_study_resumes(
             assert len(trial.user_attrs["seed_scores"]) == 3
 
 
+@pytest.mark.slow
 def test_a_reused_seed_log_reports_its_marks_too(tmp_path):
     # The second study's trial runs nothing: its seeds' logs exist. The pruner still sees
     # every mark, read back from the logs.
@@ -83,6 +85,7 @@ def test_a_reused_seed_log_reports_its_marks_too(tmp_path):
     assert reused.intermediate_values == fresh.intermediate_values and len(fresh.intermediate_values) == 9
 
 
+@pytest.mark.slow
 def test_a_resumed_study_proposes_new_params(tmp_path):
     study = load_study(write_study(tmp_path, enqueue=[], sampler={"type": "random", "seed": 0}, pruner={"type": "none"}))
     results = tmp_path / "results"
@@ -93,6 +96,7 @@ def test_a_resumed_study_proposes_new_params(tmp_path):
     assert len(gains) == 4 and len(set(gains)) == 4, gains
 
 
+@pytest.mark.slow
 def test_an_interrupted_trial_is_failed_and_retried_on_restart(tmp_path):
     study = load_study(write_study(tmp_path, enqueue=[]))
     results = tmp_path / "results"
@@ -106,6 +110,7 @@ def test_an_interrupted_trial_is_failed_and_retried_on_restart(tmp_path):
     assert resumed.trials[1].params == resumed.trials[0].params  # enqueued again
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("choices, entries", [([2.0, 5.0], 2), ([10.0], 1)])
 def test_tune_report_writes_plots_and_a_suite_that_loads(tmp_path, choices, entries):
     # choices [10.0]: the "tuned" gain is the default one, so the suite holds the base entry once.
@@ -133,6 +138,7 @@ def test_tune_report_writes_plots_and_a_suite_that_loads(tmp_path, choices, entr
     assert "Best trial #" in (tmp_path / "report/index.md").read_text()
 
 
+@pytest.mark.slow
 def test_failed_trial_is_recorded_and_the_study_goes_on(tmp_path):
     path = write_study(
         tmp_path,
@@ -297,6 +303,7 @@ def test_a_storage_that_cannot_be_reached_fails_at_once_naming_the_url(monkeypat
     assert len(attempts) == 1
 
 
+@pytest.mark.slow
 def test_two_tune_processes_share_one_postgres_study_without_duplicates(tmp_path, postgres_url):
     path = write_study(tmp_path, enqueue=[], pruner={"type": "none"})
     results = tmp_path / "results"
@@ -348,6 +355,7 @@ def test_a_stepped_range_is_checked_at_its_last_reachable_value(tmp_path):
         )
 
 
+@pytest.mark.slow
 def test_a_database_study_retries_a_trial_whose_worker_stopped_beating(tmp_path, monkeypatch):
     """A RUNNING trial of a worker on another host that stopped sending heartbeats is failed
     after the grace period and tried again with the same params."""
