@@ -69,6 +69,8 @@ replicate: setup
 # the report (a quick report with them is 16 MB).
 reference-report: setup
 	$(if $(filter command line,$(origin RESULTS)),,$(error reference-report renders the paper profile's logs: give their directory, make reference-report RESULTS=dir))
+	@# Every file under figures/ and data/ is the report's own: a figure no longer drawn must not stay.
+	rm -rf reports/paper/figures reports/paper/data
 	$(BIN)/reachbench report $(REFERENCE_SUITES) --profile paper --results '$(RESULTS)' --out reports/paper $(REFERENCE_FORM) --readme README.md
 
 bench: setup

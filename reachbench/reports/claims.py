@@ -66,7 +66,7 @@ class Sample:
             notes.append(f"{side}: {self.without_value} without a value (too short, or a log that predates the metric)")
         return notes
 
-    def capped(self, horizon: float | None) -> "Sample":
+    def capped(self, horizon: float | None) -> Sample:
         """The sample restricted at `horizon` (min(T, horizon)): two sides censored at
         different budgets are compared up to the smaller one."""
         if horizon is None or self.horizon is None or horizon >= self.horizon:
@@ -202,8 +202,13 @@ def param_to_reach_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
         values.append(min(reaching) if reaching else ceiling)
         censored += 0 if reaching else 1
     seeds = {r.run.config.seed for r in runs if r.data is not None}
-    return Sample(np.array(values, dtype=float), np.array(sorted(by_seed), dtype=int), censored,
-                  without_value=len(seeds) - len(by_seed), horizon=ceiling if tried else None)
+    return Sample(
+        np.array(values, dtype=float),
+        np.array(sorted(by_seed), dtype=int),
+        censored,
+        without_value=len(seeds) - len(by_seed),
+        horizon=ceiling if tried else None,
+    )
 
 
 def param_mean_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
@@ -216,7 +221,8 @@ def param_mean_sample(runs: list[LoadedRun], metric: MetricSpec) -> Sample:
     seeds = {r.run.config.seed for r in runs if r.data is not None}
     return Sample(
         np.array([np.mean([v for _, v in complete[s]]) for s in sorted(complete)], dtype=float),
-        np.array(sorted(complete), dtype=int), without_value=len(seeds) - len(complete),
+        np.array(sorted(complete), dtype=int),
+        without_value=len(seeds) - len(complete),
     )
 
 
@@ -272,18 +278,35 @@ def _threshold(check: CheckSpec, data: SuiteData, primary: bool) -> CheckResult:
     too_few = _too_few({"select": sample})
     estimate = t_interval(sample.values) if len(sample.values) else None
     if too_few:
-        return CheckResult(description, "inconclusive", _with_notes(too_few, notes), seeds, primary,
-                           estimate=estimate, without_value=sample.without_value)
+        return CheckResult(
+            description,
+            "inconclusive",
+            _with_notes(too_few, notes),
+            seeds,
+            primary,
+            estimate=estimate,
+            without_value=sample.without_value,
+        )
     # Oriented so that larger is the claim's way: value - bound for at_least, bound - value for at_most.
     differences = sample.values - bound if check.at_least is not None else bound - sample.values
     holds, fails = _one_sample(differences, 0.0)
     assert estimate is not None
     reason = f"mean {estimate.fmt()} (95% t interval); {holds.method}, one-sided p {_fmt_p(holds.p_value)}"
     return CheckResult(
-        description, _verdict(holds.p_value, fails.p_value), _with_notes(reason, notes), seeds, primary,
-        test=holds, p_holds=holds.p_value, p_fails=fails.p_value, effect=float(np.mean(differences)),
-        spread=float(np.std(differences, ddof=1)), lean_holds=int(np.sum(differences > 0)),
-        lean_fails=int(np.sum(differences < 0)), estimate=estimate, differences=differences,
+        description,
+        _verdict(holds.p_value, fails.p_value),
+        _with_notes(reason, notes),
+        seeds,
+        primary,
+        test=holds,
+        p_holds=holds.p_value,
+        p_fails=fails.p_value,
+        effect=float(np.mean(differences)),
+        spread=float(np.std(differences, ddof=1)),
+        lean_holds=int(np.sum(differences > 0)),
+        lean_fails=int(np.sum(differences < 0)),
+        estimate=estimate,
+        differences=differences,
         without_value=sample.without_value,
     )
 
@@ -307,7 +330,9 @@ def _comparison_description(check: CheckSpec) -> str:
     else:
         word = "not worse than" if check.relation == "not_worse" else "better than"
     if worse_metric != metric:
-        return f"{metric.describe()} of [{_describe(check.better)}] {word} {worse_metric.describe()} of [{_describe(check.worse)}]"
+        return (
+            f"{metric.describe()} of [{_describe(check.better)}] {word} {worse_metric.describe()} of [{_describe(check.worse)}]"
+        )
     return f"{metric.describe()}: [{_describe(check.better)}] {word} [{_describe(check.worse)}]"
 
 
@@ -356,8 +381,9 @@ def _comparison(check: CheckSpec, data: SuiteData, primary: bool) -> CheckResult
     without = better_sample.without_value + worse_sample.without_value
     too_few = _too_few({"better": better_sample, "worse": worse_sample})
     if too_few:
-        return CheckResult(description, "inconclusive", _with_notes(too_few, notes), seeds, primary, comparison=True,
-                           without_value=without)
+        return CheckResult(
+            description, "inconclusive", _with_notes(too_few, notes), seeds, primary, comparison=True, without_value=without
+        )
     margin = margin_in_units(check, data, worse_sample.values)
     paired = pair_by_seed(better_sample, worse_sample)
     if paired is not None:
@@ -388,10 +414,23 @@ def _comparison(check: CheckSpec, data: SuiteData, primary: bool) -> CheckResult
         reason += f"; {lean_holds} of {len(differences)} seeds lean holds, {lean_fails} lean fails"
     notes += _survival_notes(better_sample, worse_sample)
     return CheckResult(
-        description, _verdict(holds.p_value, fails.p_value), _with_notes(reason, notes), seeds, primary,
-        comparison=True, paired=paired is not None, test=holds, p_holds=holds.p_value, p_fails=fails.p_value,
-        effect=effect, spread=spread, lean_holds=lean_holds, lean_fails=lean_fails, estimate=estimate,
-        differences=differences - shift if len(differences) else differences, without_value=without,
+        description,
+        _verdict(holds.p_value, fails.p_value),
+        _with_notes(reason, notes),
+        seeds,
+        primary,
+        comparison=True,
+        paired=paired is not None,
+        test=holds,
+        p_holds=holds.p_value,
+        p_fails=fails.p_value,
+        effect=effect,
+        spread=spread,
+        lean_holds=lean_holds,
+        lean_fails=lean_fails,
+        estimate=estimate,
+        differences=differences - shift if len(differences) else differences,
+        without_value=without,
     )
 
 
@@ -430,8 +469,9 @@ def evaluate_claim(claim: ClaimSpec, data: SuiteData) -> ClaimResult:
     return decide(result, p_holds, p_fails, family_size=1, seeds_needed=0)
 
 
-def decide(result: ClaimResult, adjusted_holds: float, adjusted_fails: float, family_size: int,
-           seeds_needed: int | None) -> ClaimResult:
+def decide(
+    result: ClaimResult, adjusted_holds: float, adjusted_fails: float, family_size: int, seeds_needed: int | None
+) -> ClaimResult:
     """The result with its adjusted p-values and the verdict they give."""
     verdict: Verdict = "inconclusive"
     if adjusted_fails <= ALPHA:
@@ -439,6 +479,15 @@ def decide(result: ClaimResult, adjusted_holds: float, adjusted_fails: float, fa
     elif adjusted_holds <= ALPHA and not result.missing_runs:
         verdict = "holds"
     return ClaimResult(
-        result.claim, verdict, result.checks, result.missing_runs, result.p_holds, result.p_fails,
-        adjusted_holds, adjusted_fails, family_size, seeds_needed if verdict == "inconclusive" else 0, result.seeds_cap,
+        result.claim,
+        verdict,
+        result.checks,
+        result.missing_runs,
+        result.p_holds,
+        result.p_fails,
+        adjusted_holds,
+        adjusted_fails,
+        family_size,
+        seeds_needed if verdict == "inconclusive" else 0,
+        result.seeds_cap,
     )

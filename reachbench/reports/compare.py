@@ -19,15 +19,17 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterator, Literal, get_args
+from typing import Literal, get_args
 
 import numpy as np
 
 from reachbench.core.config import RunConfig, canonical_json, run_id_of
 from reachbench.core.digest import file_sha256
 from reachbench.core.errors import ReachbenchError
+from reachbench.core.suite import Suite, SuiteRun, matches
 from reachbench.reports.claims import ALPHA, ClaimResult, evaluate_claim
 from reachbench.reports.data import LoadedRun, SuiteData, load_run
 from reachbench.reports.export import table_metrics
@@ -37,18 +39,26 @@ from reachbench.reports.metrics import MetricSpec, compute_metric, metric_names
 from reachbench.reports.report_spec import ClaimSpec, Declarations, Selection, load_declarations
 from reachbench.runlog.reader import read_run_metadata
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import Suite, SuiteRun, matches
 
 Outcome = Literal["consistent", "inconsistent", "not comparable"]
 
 #: Metrics whose per-run values are rates in [0, 1] (or a spread of 0/1 values): their
 #: margin is absolute. Every other metric (returns, real steps, a return's variability) has
 #: no fixed range, so its margin is relative to the reference's mean.
-RATE_METRICS = frozenset({
-    "final_eval_success", "eval_success_auc", "reached_success", "eval_success_at_episode", "final_eval_reached",
-    "eval_reached_auc", "eval_reached_at_episode", "success_variability", "episode_success_rate",
-    "episode_reached_rate",
-})
+RATE_METRICS = frozenset(
+    {
+        "final_eval_success",
+        "eval_success_auc",
+        "reached_success",
+        "eval_success_at_episode",
+        "final_eval_reached",
+        "eval_reached_auc",
+        "eval_reached_at_episode",
+        "success_variability",
+        "episode_success_rate",
+        "episode_reached_rate",
+    }
+)
 #: Default margins: a success-type metric within 0.15 of its [0, 1] range; any other within
 #: 20% of |mean of A|.
 RATE_MARGIN = 0.15
@@ -226,8 +236,9 @@ def _values(runs: list[LoadedRun], metric: MetricSpec) -> dict[int, float]:
     return values
 
 
-def compare_metric(family: Family, metric: MetricSpec, runs_a: list[LoadedRun], runs_b: list[LoadedRun],
-                   margins: dict[str, float]) -> MetricComparison | None:
+def compare_metric(
+    family: Family, metric: MetricSpec, runs_a: list[LoadedRun], runs_b: list[LoadedRun], margins: dict[str, float]
+) -> MetricComparison | None:
     """The metric of one family on both sides; None when neither side's logs give it."""
     a, b = _values(runs_a, metric), _values(runs_b, metric)
     if not a and not b:
@@ -247,8 +258,11 @@ def compare_metric(family: Family, metric: MetricSpec, runs_a: list[LoadedRun], 
     low, high = test.interval.low, test.interval.high
     if low >= test.margin or high <= -test.margin:
         return row("inconsistent", f"differs: the interval lies outside +-{_num(test.margin)} (TOST p {test.p_value:.2g})", test)
-    return row("inconsistent", f"not shown equivalent: the interval crosses +-{_num(test.margin)} (TOST p "
-               f"{test.p_value:.2g}; more seeds may decide)", test)
+    return row(
+        "inconsistent",
+        f"not shown equivalent: the interval crosses +-{_num(test.margin)} (TOST p {test.p_value:.2g}; more seeds may decide)",
+        test,
+    )
 
 
 # --------------------------------------------------------------------------- claims
@@ -269,8 +283,13 @@ class ClaimComparison:
 
 
 def _claim_runs(claim: ClaimSpec, suite: Suite) -> set[str]:
-    return {run.run_id for check in claim.checks for selection in check.selections().values()
-            for run in suite.runs if matches(run.selectors(), selection)}
+    return {
+        run.run_id
+        for check in claim.checks
+        for selection in check.selections().values()
+        for run in suite.runs
+        if matches(run.selectors(), selection)
+    }
 
 
 def compare_claims(suites: list[Suite], side_a: Side, side_b: Side) -> list[ClaimComparison]:
@@ -378,8 +397,17 @@ def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> list[str]:
     return [line(header), line(tuple("-" * w for w in widths)), *(line(row) for row in rows)]
 
 
-METRIC_HEADER = ("family", "metric", "seeds A/B", "mean A", "mean B",
-                 f"B - A ({EQUIVALENCE_CONFIDENCE:.0%} interval)", "margin", "same logs", "result")
+METRIC_HEADER = (
+    "family",
+    "metric",
+    "seeds A/B",
+    "mean A",
+    "mean B",
+    f"B - A ({EQUIVALENCE_CONFIDENCE:.0%} interval)",
+    "margin",
+    "same logs",
+    "result",
+)
 CLAIM_HEADER = ("claim", "suite", "verdict on A", "verdict on B", "B's runs", "result")
 
 
@@ -402,16 +430,37 @@ def describe(comparison: Comparison) -> list[str]:
     rows = []
     for row in c.rows:
         same, both = c.logs[row.family.key]
-        rows.append((
-            row.family.title, row.metric.describe(), f"{_seeds(row.a)}/{_seeds(row.b)}", _num(row.mean_a), _num(row.mean_b),
-            _interval(row.test), row.margin.describe(row.mean_a), f"{same}/{both}", f"{row.outcome}: {row.reason}",
-        ))
+        rows.append(
+            (
+                row.family.title,
+                row.metric.describe(),
+                f"{_seeds(row.a)}/{_seeds(row.b)}",
+                _num(row.mean_a),
+                _num(row.mean_b),
+                _interval(row.test),
+                row.margin.describe(row.mean_a),
+                f"{same}/{both}",
+                f"{row.outcome}: {row.reason}",
+            )
+        )
     lines += _table(METRIC_HEADER, rows) if rows else ["no run family has logs in both A and B: nothing to compare"]
-    lines += ["", "claims: the verdict on A, and on B with B's logs where it has them and A's elsewhere "
-                  "(Holm's correction within each family, as in the report)"]
+    lines += [
+        "",
+        "claims: the verdict on A, and on B with B's logs where it has them and A's elsewhere "
+        "(Holm's correction within each family, as in the report)",
+    ]
     listed = [cc for cc in c.claims if cc.from_b or not cc.agrees]
-    claim_rows = [(cc.claim.id, cc.suite, cc.on_a.verdict, cc.on_b.verdict, f"{cc.from_b}/{cc.runs}",
-                   "same verdict" if cc.agrees else "VERDICT DIFFERS") for cc in listed]
+    claim_rows = [
+        (
+            cc.claim.id,
+            cc.suite,
+            cc.on_a.verdict,
+            cc.on_b.verdict,
+            f"{cc.from_b}/{cc.runs}",
+            "same verdict" if cc.agrees else "VERDICT DIFFERS",
+        )
+        for cc in listed
+    ]
     lines += _table(CLAIM_HEADER, claim_rows) if claim_rows else ["  no claim selects a run of B"]
     if unlisted := len(c.claims) - len(listed):
         lines.append(f"  {unlisted} other claim(s) select no run of B: the same data, the same verdict")

@@ -6,11 +6,11 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
+from reachbench.core.suite import Suite, SuiteRun, matches
 from reachbench.reports.metrics import RunData
 from reachbench.reports.report_spec import Selection
 from reachbench.runlog.reader import read_run
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import Suite, SuiteRun, matches
 
 
 @dataclass(frozen=True)
@@ -50,7 +50,7 @@ class SuiteData:
         self.runs: list[LoadedRun] = [load_run(run, store) for run in suite.runs]
 
     @classmethod
-    def from_runs(cls, suite: Suite, runs: list[LoadedRun]) -> "SuiteData":
+    def from_runs(cls, suite: Suite, runs: list[LoadedRun]) -> SuiteData:
         """The suite's data from runs loaded elsewhere (one per run of the suite, in its order),
         e.g. a mix of two results directories."""
         if [r.run.run_id for r in runs] != [r.run_id for r in suite.runs]:

@@ -78,26 +78,43 @@ def diagnose(result: ClaimResult) -> Diagnosis | None:
         failing = "; ".join(c.description for c in result.primary if c.lean == "fails")
         waiting = f" ({len(result.missing_runs)} run(s) still missing)" if result.missing_runs else ""
         if result.claim.setup_differences:
-            return Diagnosis("setup_difference", f"fails ({failing}){waiting} where the setup differs from the paper's: {_setup(result)}")
-        return Diagnosis("not_reproduced", f"fails ({failing}){waiting} with no difference of setup known to explain it",
-                         family=family)
+            return Diagnosis(
+                "setup_difference", f"fails ({failing}){waiting} where the setup differs from the paper's: {_setup(result)}"
+            )
+        return Diagnosis(
+            "not_reproduced", f"fails ({failing}){waiting} with no difference of setup known to explain it", family=family
+        )
     if result.missing_runs:
         so_far = "; the primary endpoint holds on the runs there are" if result.adjusted_p_holds <= 0.05 else ""
         return Diagnosis("incomplete", f"{len(result.missing_runs)} run(s) missing; the verdict waits for them{so_far}")
     short = [c for c in result.primary if min(c.seeds.values(), default=0) < MIN_SEEDS]
     if short:
         if any(c.without_value for c in short):
-            return Diagnosis("too_short", f"fewer than {MIN_SEEDS} seeds on a side have a value: runs too short for the "
-                             "metric's window, or logs that predate the metric")
-        return Diagnosis("unpowered", f"fewer than {MIN_SEEDS} seeds on a side: the suite (or its profile) runs too few "
-                         "seeds to test it at all")
+            return Diagnosis(
+                "too_short",
+                f"fewer than {MIN_SEEDS} seeds on a side have a value: runs too short for the "
+                "metric's window, or logs that predate the metric",
+            )
+        return Diagnosis(
+            "unpowered",
+            f"fewer than {MIN_SEEDS} seeds on a side: the suite (or its profile) runs too few seeds to test it at all",
+        )
     lean = lean_text(result)
     if result.lean == "neither":
-        return Diagnosis("undecidable", f"{lean}: the primary endpoint's estimate sits on its bound, so no number of "
-                         "seeds decides it; an endpoint with headroom would")
+        return Diagnosis(
+            "undecidable",
+            f"{lean}: the primary endpoint's estimate sits on its bound, so no number of "
+            "seeds decides it; an endpoint with headroom would",
+        )
     if result.seeds_needed is None:
-        return Diagnosis("unpowered", f"{lean}, adjusted p {result.p_value:.3g}: more than {result.seeds_cap} seeds per "
-                         "side would be needed for 80% power at the family's level")
-    return Diagnosis("not_powered", f"{lean}, adjusted p {result.p_value:.3g}: about {result.seeds_needed} seeds per side "
-                     "would decide it (80% power at the family's Holm level, the pilot's effect and spread)",
-                     result.seeds_needed)
+        return Diagnosis(
+            "unpowered",
+            f"{lean}, adjusted p {result.p_value:.3g}: more than {result.seeds_cap} seeds per "
+            "side would be needed for 80% power at the family's level",
+        )
+    return Diagnosis(
+        "not_powered",
+        f"{lean}, adjusted p {result.p_value:.3g}: about {result.seeds_needed} seeds per side "
+        "would decide it (80% power at the family's Holm level, the pilot's effect and spread)",
+        result.seeds_needed,
+    )

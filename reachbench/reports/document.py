@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Union
 
 
 @dataclass(frozen=True)
@@ -62,11 +61,11 @@ class ByPage:
     HTML page links within itself and folds long tables away; the Markdown page, read on a
     code host, links files and shows some of those tables open."""
 
-    html: list["Node"]
-    markdown: list["Node"]
+    html: list[Node]
+    markdown: list[Node]
 
 
-Inline = Union[Text, Emphasis, Strong, Code, Small, Link, Verdict, ByPage]
+Inline = Text | Emphasis | Strong | Code | Small | Link | Verdict | ByPage
 
 
 @dataclass(frozen=True)
@@ -105,7 +104,7 @@ class Table:
 @dataclass(frozen=True)
 class Item:
     text: list[Inline]
-    children: list["Item"] = field(default_factory=list)
+    children: list[Item] = field(default_factory=list)
     image: Image | None = None  # a plot of the item (a claim's per-seed differences)
     missing: bool = False  # it names what is missing
 
@@ -120,7 +119,7 @@ class Details:
     """Blocks folded away under a summary."""
 
     summary: str
-    blocks: list["Block"]
+    blocks: list[Block]
 
 
 @dataclass(frozen=True)
@@ -144,11 +143,11 @@ class Gallery:
 class Group:
     """Blocks that belong together (a heading and its table); the HTML page keeps them on one line."""
 
-    blocks: list["Block"]
+    blocks: list[Block]
 
 
-Block = Union[Heading, Label, Paragraph, Image, Table, BulletList, Details, Gallery, Group, ByPage]
-Node = Union[Inline, Block]
+Block = Heading | Label | Paragraph | Image | Table | BulletList | Details | Gallery | Group | ByPage
+Node = Inline | Block
 
 
 def text(*parts: str | Inline) -> list[Inline]:

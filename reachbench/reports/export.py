@@ -66,12 +66,33 @@ def write_seed_table(figure: FigureSpec, data: SuiteData, path: Path) -> Path:
                     swept = _swept(figure, run.run.config.params)
                     values = [_cell(compute_metric(run.data, m)) for m in metrics.values()]
                     flags = [str(is_censored(run.data, STEPS_TO_90))] if censored else []
-                    writer.writerow([figure.id, panel.title, curve.label, run.run.run_id, run.run.config.seed, "done",
-                                     *swept, *values, *flags])
+                    writer.writerow(
+                        [
+                            figure.id,
+                            panel.title,
+                            curve.label,
+                            run.run.run_id,
+                            run.run.config.seed,
+                            "done",
+                            *swept,
+                            *values,
+                            *flags,
+                        ]
+                    )
                 for missing in sorted(selected.missing, key=lambda r: r.config.seed):
                     swept = _swept(figure, missing.config.params)
-                    writer.writerow([figure.id, panel.title, curve.label, missing.run_id, missing.config.seed, "missing",
-                                     *swept, *[""] * (len(metrics) + len(censored))])
+                    writer.writerow(
+                        [
+                            figure.id,
+                            panel.title,
+                            curve.label,
+                            missing.run_id,
+                            missing.config.seed,
+                            "missing",
+                            *swept,
+                            *[""] * (len(metrics) + len(censored)),
+                        ]
+                    )
     return path
 
 
@@ -98,12 +119,26 @@ def write_curves(figure: FigureSpec, data: SuiteData, path: Path) -> Path:
 def write_figure_csvs(figure: FigureSpec, data: SuiteData, out_dir: Path) -> list[Path]:
     """`out_dir/<id>-seeds.csv` and `out_dir/<id>-curves.csv`."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    return [write_seed_table(figure, data, out_dir / f"{figure.id}-seeds.csv"),
-            write_curves(figure, data, out_dir / f"{figure.id}-curves.csv")]
+    return [
+        write_seed_table(figure, data, out_dir / f"{figure.id}-seeds.csv"),
+        write_curves(figure, data, out_dir / f"{figure.id}-curves.csv"),
+    ]
 
 
-LOG_COLUMNS = ("run_id", "suites", "run", "algorithm", "env", "seed", "status", "git_commit", "sha256", "bytes", "wall_seconds",
-               "cpu")
+LOG_COLUMNS = (
+    "run_id",
+    "suites",
+    "run",
+    "algorithm",
+    "env",
+    "seed",
+    "status",
+    "git_commit",
+    "sha256",
+    "bytes",
+    "wall_seconds",
+    "cpu",
+)
 
 
 def write_log_manifest(suites: list[SuiteData], store: ResultStore, path: Path) -> Path:
@@ -121,9 +156,16 @@ def write_log_manifest(suites: list[SuiteData], store: ResultStore, path: Path) 
             log = store.log(run.run_id)
             done = loaded.data is not None
             rows[run.run_id] = [
-                run.run_id, data.suite.name, run.title, run.config.algorithm, run.config.env.label(), run.config.seed,
-                "done" if done else "missing", loaded.provenance.get("git_commit", "") if done else "",
-                file_sha256(log) if done else "", log.stat().st_size if done else "",
+                run.run_id,
+                data.suite.name,
+                run.title,
+                run.config.algorithm,
+                run.config.env.label(),
+                run.config.seed,
+                "done" if done else "missing",
+                loaded.provenance.get("git_commit", "") if done else "",
+                file_sha256(log) if done else "",
+                log.stat().st_size if done else "",
                 "" if loaded.wall_seconds is None else f"{loaded.wall_seconds:.1f}",
                 loaded.provenance.get("cpu", {}).get("model", "") if done else "",
             ]

@@ -22,8 +22,9 @@ Conventions:
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Callable, Literal, Mapping
+from typing import Literal
 
 import numpy as np
 from scipy import stats
@@ -145,8 +146,12 @@ def bca_interval(
     with np.errstate(all="ignore"):
         try:
             ci = stats.bootstrap(
-                (values,), statistic, n_resamples=resamples, confidence_level=confidence,
-                method="BCa", rng=rng,
+                (values,),
+                statistic,
+                n_resamples=resamples,
+                confidence_level=confidence,
+                method="BCa",
+                rng=rng,
             ).confidence_interval
         except ValueError:
             return _nan_interval(estimate)
@@ -196,17 +201,19 @@ def paired_sign_flip(
         return TestResult(interval.estimate, 1.0, n, f"exact sign-flip, {2**n} flips", interval)
     exact = n <= EXACT_SIGN_FLIP_MAX_N
     result = stats.permutation_test(
-        (centred,), _mean_statistic, permutation_type="samples", vectorized=True,
-        n_resamples=np.inf if exact else MC_RESAMPLES, alternative=alternative,
+        (centred,),
+        _mean_statistic,
+        permutation_type="samples",
+        vectorized=True,
+        n_resamples=np.inf if exact else MC_RESAMPLES,
+        alternative=alternative,
         rng=np.random.default_rng(MC_SEED) if rng is None else rng,
     )
     method = f"exact sign-flip, {2**n} flips" if exact else f"Monte-Carlo sign-flip, {MC_RESAMPLES} flips"
     return TestResult(interval.estimate, float(result.pvalue), n, method, interval)
 
 
-def exact_signed_rank(
-    differences: np.ndarray | list[float], alternative: Alternative, shift: float = 0.0
-) -> TestResult:
+def exact_signed_rank(differences: np.ndarray | list[float], alternative: Alternative, shift: float = 0.0) -> TestResult:
     """Wilcoxon's signed-rank test of differences minus `shift` (scipy.stats.wilcoxon).
 
     Ranks instead of values, so one wild seed moves it less than the sign-flip test.
@@ -265,8 +272,12 @@ def unpaired_permutation(
     splits = math.comb(len(x) + len(y), len(x))
     exact = splits <= EXACT_SPLITS_MAX
     result = stats.permutation_test(
-        (x - shift, y), _mean_difference, permutation_type="independent", vectorized=True,
-        n_resamples=np.inf if exact else MC_RESAMPLES, alternative=alternative,
+        (x - shift, y),
+        _mean_difference,
+        permutation_type="independent",
+        vectorized=True,
+        n_resamples=np.inf if exact else MC_RESAMPLES,
+        alternative=alternative,
         rng=np.random.default_rng(MC_SEED) if rng is None else rng,
     )
     method = f"exact permutation, {splits} splits" if exact else f"Monte-Carlo permutation, {MC_RESAMPLES} splits"
@@ -335,9 +346,7 @@ def _survival(times: np.ndarray, reached: np.ndarray):
     return stats.ecdf(stats.CensoredData(uncensored=times[reached], right=times[~reached])).sf
 
 
-def kaplan_meier(
-    times: np.ndarray | list[float], reached: np.ndarray | list[bool]
-) -> tuple[np.ndarray, np.ndarray]:
+def kaplan_meier(times: np.ndarray | list[float], reached: np.ndarray | list[bool]) -> tuple[np.ndarray, np.ndarray]:
     """Kaplan-Meier estimate of P(not yet reached by t) from steps-to-a-level, a seed that
     never reached it within its budget being right-censored at that budget
     (scipy.stats.ecdf on CensoredData). Returns the distinct times at which some seed
@@ -353,9 +362,7 @@ def kaplan_meier(
     return np.asarray(sf.quantiles[keep], dtype=float), np.asarray(sf.probabilities[keep], dtype=float)
 
 
-def restricted_times(
-    times: np.ndarray | list[float], reached: np.ndarray | list[bool], horizon: float
-) -> np.ndarray:
+def restricted_times(times: np.ndarray | list[float], reached: np.ndarray | list[bool], horizon: float) -> np.ndarray:
     """min(T, horizon) per seed, a seed censored at (or past) the horizon counting as the
     horizon: a paired or unpaired test can take these directly. A seed censored before the
     horizon has no such value (it might have reached the level before it), so that raises;
@@ -393,7 +400,9 @@ def _restricted_mean_and_se(times: np.ndarray, reached: np.ndarray, horizon: flo
 
 
 def restricted_mean(
-    times: np.ndarray | list[float], reached: np.ndarray | list[bool], horizon: float,
+    times: np.ndarray | list[float],
+    reached: np.ndarray | list[bool],
+    horizon: float,
     confidence: float = CONFIDENCE,
 ) -> Interval:
     """Restricted mean steps-to-level up to `horizon`: the area under the Kaplan-Meier
@@ -413,9 +422,12 @@ def restricted_mean(
 
 
 def logrank(
-    times_a: np.ndarray | list[float], reached_a: np.ndarray | list[bool],
-    times_b: np.ndarray | list[float], reached_b: np.ndarray | list[bool],
-    alternative: Alternative, horizon: float | None = None,
+    times_a: np.ndarray | list[float],
+    reached_a: np.ndarray | list[bool],
+    times_b: np.ndarray | list[float],
+    reached_b: np.ndarray | list[bool],
+    alternative: Alternative,
+    horizon: float | None = None,
 ) -> TestResult:
     """Log-rank test (Mantel 1966; scipy.stats.logrank) of steps-to-level of A against B.
 
@@ -515,7 +527,10 @@ def seeds_for_power(
 
 
 def coverage(
-    n: int, confidence: float, trials: int, rng: np.random.Generator,
+    n: int,
+    confidence: float,
+    trials: int,
+    rng: np.random.Generator,
     interval: Callable[[np.ndarray], Interval] | None = None,
 ) -> float:
     """Fraction of `trials` intervals, each from n standard-normal draws, that contain

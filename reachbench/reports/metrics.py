@@ -6,8 +6,9 @@ column that older logs lack) is NaN: missing, never 0.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable, Literal
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -16,13 +17,12 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 EpisodeQuantity = Literal["return", "success", "reached", "normalised_return", "return_per_goal"]
 
 
-
 @dataclass(frozen=True)
 class Metric:
     """A registered metric: how one run's log gives its value, and what its spec may say."""
 
     name: str
-    compute: Callable[["RunData", "MetricSpec"], float]
+    compute: Callable[[RunData, MetricSpec], float]
     higher_is_better: bool = True
     #: An episode-window metric: the per-episode quantities it takes (the first is its default).
     quantities: tuple[EpisodeQuantity, ...] = ()
@@ -33,24 +33,32 @@ class Metric:
     #: Whether it reads training episodes only (it has a value for a run with no evaluation).
     episodes_only: bool = False
     #: What `describe` shows after the name, from the spec's parameters.
-    label: Callable[["MetricSpec"], str] | None = None
+    label: Callable[[MetricSpec], str] | None = None
 
 
 #: Every metric by name, in the order registered: the names suite files may use.
 METRICS: dict[str, Metric] = {}
 
 
-def metric(name: str, *, higher_is_better: bool = True, quantities: tuple[EpisodeQuantity, ...] = (),
-           area_of: str | None = None, sweep: bool = False, episodes_only: bool = False,
-           label: Callable[["MetricSpec"], str] | None = None) -> Callable[[Callable], Callable]:
+def metric(
+    name: str,
+    *,
+    higher_is_better: bool = True,
+    quantities: tuple[EpisodeQuantity, ...] = (),
+    area_of: str | None = None,
+    sweep: bool = False,
+    episodes_only: bool = False,
+    label: Callable[[MetricSpec], str] | None = None,
+) -> Callable[[Callable], Callable]:
     """Register the decorated function `(RunData, MetricSpec) -> float` as the metric `name`:
     one function, and suite files can name it."""
 
-    def register(compute: Callable[["RunData", "MetricSpec"], float]) -> Callable[["RunData", "MetricSpec"], float]:
+    def register(compute: Callable[[RunData, MetricSpec], float]) -> Callable[[RunData, MetricSpec], float]:
         if name in METRICS:
             raise ValueError(f"metric {name!r} is registered twice")
-        METRICS[name] = Metric(name, compute, higher_is_better, quantities, area_of, sweep,
-                               episodes_only or bool(quantities), label)
+        METRICS[name] = Metric(
+            name, compute, higher_is_better, quantities, area_of, sweep, episodes_only or bool(quantities), label
+        )
         return compute
 
     return register
@@ -145,7 +153,7 @@ class MetricSpec(BaseModel):
         return {"name": value} if isinstance(value, str) else value
 
     @model_validator(mode="after")
-    def _fields_fit_the_metric(self) -> "MetricSpec":
+    def _fields_fit_the_metric(self) -> MetricSpec:
         registered = METRICS[self.name]
         if self.window is not None:
             if not registered.quantities and registered.area_of is None:
@@ -398,8 +406,9 @@ def final_return(run: RunData, spec: MetricSpec) -> float:
 metric("return_variability", higher_is_better=False, quantities=("return",))(_std_of_changes)
 metric("success_variability", higher_is_better=False, quantities=("success", "reached"))(_std_of_changes)
 metric("normalised_return_variability", higher_is_better=False, quantities=("normalised_return",))(_std_of_changes)
-metric("episode_spread", higher_is_better=False,
-       quantities=("return", "success", "reached", "normalised_return", "return_per_goal"))(_spread)
+metric(
+    "episode_spread", higher_is_better=False, quantities=("return", "success", "reached", "normalised_return", "return_per_goal")
+)(_spread)
 metric("episode_success_rate", quantities=("success",))(_window_mean)
 metric("episode_reached_rate", quantities=("reached",))(_window_mean)
 metric("episode_return", quantities=("return",))(_window_mean)
@@ -410,11 +419,16 @@ def _not_per_run(run: RunData, spec: MetricSpec) -> float:
     raise ValueError(f"{spec.name} is a metric of a sweep of runs, not of one run")
 
 
-metric("param_to_reach", higher_is_better=False, sweep=True,
-       label=lambda spec: f"({spec.param} for {spec.of.describe()} >= {spec.level:g})" if spec.of is not None else "")(_not_per_run)
+metric(
+    "param_to_reach",
+    higher_is_better=False,
+    sweep=True,
+    label=lambda spec: f"({spec.param} for {spec.of.describe()} >= {spec.level:g})" if spec.of is not None else "",
+)(_not_per_run)
 # Its direction is its `of` metric's (see higher_is_better).
-metric("param_mean", sweep=True,
-       label=lambda spec: f"({spec.of.describe()} over {spec.param})" if spec.of is not None else "")(_not_per_run)
+metric("param_mean", sweep=True, label=lambda spec: f"({spec.of.describe()} over {spec.param})" if spec.of is not None else "")(
+    _not_per_run
+)
 
 
 def compute_metric(run: RunData, spec: MetricSpec) -> float:

@@ -3,19 +3,49 @@ what `build_sections` computed by one function per part of the page, in page ord
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from reachbench.reports.claims import ClaimResult
 from reachbench.reports.document import (
-    Block, BulletList, ByPage, Code, Details, Emphasis, Gallery, Group, Heading, Image, Inline, Item, Label, Link, Paragraph,
-    Picture, Small, Strong, Table, Text, Verdict, joined, text,
+    Block,
+    BulletList,
+    ByPage,
+    Code,
+    Details,
+    Emphasis,
+    Gallery,
+    Group,
+    Heading,
+    Image,
+    Inline,
+    Item,
+    Label,
+    Link,
+    Paragraph,
+    Picture,
+    Small,
+    Strong,
+    Table,
+    Text,
+    Verdict,
+    joined,
+    text,
 )
 from reachbench.reports.replication import replication_blocks
 from reachbench.reports.runs import CurveRuns
 from reachbench.reports.sections import (
-    CURVE_RUNS_HEADER, LOG_MANIFEST, RUNS_HEADER, FigureSection, SuiteSection, check_role, claim_notes, picture_note,
-    provenance_lines, runs_table, verdict_counts,
+    CURVE_RUNS_HEADER,
+    LOG_MANIFEST,
+    RUNS_HEADER,
+    FigureSection,
+    SuiteSection,
+    check_role,
+    claim_notes,
+    picture_note,
+    provenance_lines,
+    runs_table,
+    verdict_counts,
 )
 
 TITLE = "reachbench report"
@@ -133,9 +163,11 @@ def _pictures(f: FigureSection) -> list[Block]:
     if not f.pictures:
         return []
     pictures = [
-        Picture(p.caption, picture_note(p), key=p.rendering.run_id, animation=p.rendering.animation,
-                filmstrip=p.rendering.filmstrip)
-        if p.rendering is not None else Picture(p.caption, picture_note(p))
+        Picture(
+            p.caption, picture_note(p), key=p.rendering.run_id, animation=p.rendering.animation, filmstrip=p.rendering.filmstrip
+        )
+        if p.rendering is not None
+        else Picture(p.caption, picture_note(p))
         for p in f.pictures
     ]
     return [Group([Label(4, "Final policy, lowest seed of each curve"), Gallery(pictures)])]
@@ -151,15 +183,25 @@ def claims_blocks(claims: list[ClaimResult], section: SuiteSection, heading: Blo
 def _claim_item(result: ClaimResult, section: SuiteSection) -> Item:
     claim = result.claim
     checks = [
-        Item(text(f"{check_role(k)}: {k.description}: ", Verdict(k.verdict, k.verdict),
-                  f" (unadjusted); {k.reason}; seeds: {', '.join(f'{a} {b}' for a, b in k.seeds.items())}"))
+        Item(
+            text(
+                f"{check_role(k)}: {k.description}: ",
+                Verdict(k.verdict, k.verdict),
+                f" (unadjusted); {k.reason}; seeds: {', '.join(f'{a} {b}' for a, b in k.seeds.items())}",
+            )
+        )
         for k in result.checks
     ]
     notes = [Item(text(note)) for note in claim_notes(result)]
     missing = [Item(text(f"missing runs: {', '.join(result.missing_runs)}"), missing=True)] if result.missing_runs else []
     plot = section.difference_plots.get(claim.id)
     headline = text(
-        Strong(claim.id), " ", Small(f"({claim.section})"), ByPage(html=text(" "), markdown=text(" — ")), Emphasis(claim.text),
-        " → ", Verdict(result.verdict, result.verdict.upper(), prominent=True),
+        Strong(claim.id),
+        " ",
+        Small(f"({claim.section})"),
+        ByPage(html=text(" "), markdown=text(" — ")),
+        Emphasis(claim.text),
+        " → ",
+        Verdict(result.verdict, result.verdict.upper(), prominent=True),
     )
     return Item(headline, checks + notes + missing, Image(plot, f"{claim.id} per-seed differences") if plot else None)

@@ -9,8 +9,28 @@ import html
 from pathlib import Path
 
 from reachbench.reports.document import (
-    Block, BulletList, ByPage, Code, Details, Emphasis, Gallery, Group, Heading, Image, Inline, Item, Label, Link, Node,
-    Paragraph, Picture, Small, Strong, Table, Text, Verdict,
+    Block,
+    BulletList,
+    ByPage,
+    Code,
+    Details,
+    Emphasis,
+    Gallery,
+    Group,
+    Heading,
+    Image,
+    Inline,
+    Item,
+    Label,
+    Link,
+    Node,
+    Paragraph,
+    Picture,
+    Small,
+    Strong,
+    Table,
+    Text,
+    Verdict,
 )
 from reachbench.reports.runs import relative_href
 
@@ -104,8 +124,10 @@ class _Writer:
     def table(self, header: tuple[str, ...], rows: list[list[list[Inline]]]) -> str:
         head = "".join(f"<th>{_h(h)}</th>" for h in header)
         cells = [[self.inlines(cell) for cell in row] for row in rows]
-        body = "".join("<tr>" + "".join(f"<td class='{'missing' if c == 'MISSING' else ''}'>{c}</td>" for c in row) + "</tr>"
-                       for row in cells)
+        body = "".join(
+            "<tr>" + "".join(f"<td class='{'missing' if c == 'MISSING' else ''}'>{c}</td>" for c in row) + "</tr>"
+            for row in cells
+        )
         return f"<table><tr>{head}</tr>{body}</table>"
 
     def item(self, item: Item) -> str:

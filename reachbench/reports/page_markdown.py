@@ -6,8 +6,27 @@ from __future__ import annotations
 from pathlib import Path
 
 from reachbench.reports.document import (
-    Block, BulletList, ByPage, Code, Details, Emphasis, Gallery, Group, Heading, Image, Inline, Item, Label, Link, Node,
-    Paragraph, Small, Strong, Table, Text, Verdict,
+    Block,
+    BulletList,
+    ByPage,
+    Code,
+    Details,
+    Emphasis,
+    Gallery,
+    Group,
+    Heading,
+    Image,
+    Inline,
+    Item,
+    Label,
+    Link,
+    Node,
+    Paragraph,
+    Small,
+    Strong,
+    Table,
+    Text,
+    Verdict,
 )
 from reachbench.reports.runs import relative_href
 
@@ -84,7 +103,7 @@ class _Writer:
 
     def item(self, item: Item) -> list[str]:
         # The plot comes first among the nested items: Markdown cannot go on with an item after its nested list.
-        nested = ([[f"- {self.image(item.image.path, item.image.alt)}"]] if item.image is not None else [])
+        nested = [[f"- {self.image(item.image.path, item.image.alt)}"]] if item.image is not None else []
         nested += [self.item(child) for child in item.children]
         return [f"- {self.inlines(item.text)}"] + ["  " + line for lines in nested for line in lines]
 

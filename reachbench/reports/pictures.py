@@ -14,7 +14,6 @@ from reachbench.reports.data import LoadedRun, SuiteData
 from reachbench.reports.report_spec import FigureSpec
 from reachbench.store.results_dir import ResultStore
 
-
 # Frames per episode the animations aim at: a 100-step episode every 2 steps made ~0.5 MB
 # GIFs, and the HTML carries one per run shown.
 FRAMES_PER_EPISODE = 25
@@ -53,9 +52,7 @@ def chosen_runs(figure: FigureSpec, data: SuiteData) -> list[tuple[str, str, Loa
     return chosen
 
 
-def render_pictures(
-    figures: list[tuple[FigureSpec, SuiteData]], store: ResultStore, out_dir: Path
-) -> list[list[CurvePicture]]:
+def render_pictures(figures: list[tuple[FigureSpec, SuiteData]], store: ResultStore, out_dir: Path) -> list[list[CurvePicture]]:
     """Per figure (in the given order), one picture or the reason for none per curve; images go to `out_dir`."""
     chosen = [chosen_runs(figure, data) for figure, data in figures]
     runs = {run.run.run_id: run for picks in chosen for _, _, run in picks if run is not None}

@@ -19,8 +19,8 @@ from matplotlib.transforms import offset_copy  # noqa: E402
 from reachbench.reports.claims import ClaimResult, metric_values  # noqa: E402
 from reachbench.reports.curves import aggregate, run_curve, sweep_curve  # noqa: E402
 from reachbench.reports.data import Selected, SuiteData  # noqa: E402
-from reachbench.reports.report_spec import CurveSpec, FigureSpec  # noqa: E402
 from reachbench.reports.inference import t_interval  # noqa: E402
+from reachbench.reports.report_spec import CurveSpec, FigureSpec  # noqa: E402
 from reachbench.reports.stats import performance_profile_ci  # noqa: E402
 from reachbench.reports.tables import FINAL  # noqa: E402
 
@@ -72,9 +72,13 @@ def _draw_sweep(axis: Axes, figure: FigureSpec, curve: CurveSpec, data: SuiteDat
     if result is None:
         axis.plot([], [], linestyle="--", label=f"{curve.label} — no runs yet")
         return False
-    note = f" (missing {len(selected.missing)}/{selected.expected} runs)" if selected.missing else f" (n={int(result.seeds.max())})"
+    note = (
+        f" (missing {len(selected.missing)}/{selected.expected} runs)" if selected.missing else f" (n={int(result.seeds.max())})"
+    )
     errors = np.vstack([result.mean - result.low, result.high - result.mean])
-    axis.errorbar(result.x, result.mean, yerr=errors, marker="o", markersize=4, capsize=3, linewidth=1.4, label=curve.label + note)
+    axis.errorbar(
+        result.x, result.mean, yerr=errors, marker="o", markersize=4, capsize=3, linewidth=1.4, label=curve.label + note
+    )
     return True
 
 
@@ -197,13 +201,21 @@ def render_differences(result: ClaimResult, out_dir: Path) -> list[Path]:
             axis.errorbar([mean], [position - 0.22], xerr=[[half], [half]], marker="D", markersize=4, capsize=4, color=colour)
         role = "primary" if check.primary else "secondary"
         label = f"check {k + 1} ({role}): one-sided p {check.p_holds:.3g}, {check.lean_holds} lean holds, {check.lean_fails} lean fails"
-        axis.annotate(label, (0.0, position), xycoords=("axes fraction", "data"), xytext=(4, 7), textcoords="offset points",
-                      fontsize=8, fontweight="bold" if check.primary else "normal")
+        axis.annotate(
+            label,
+            (0.0, position),
+            xycoords=("axes fraction", "data"),
+            xytext=(4, 7),
+            textcoords="offset points",
+            fontsize=8,
+            fontweight="bold" if check.primary else "normal",
+        )
     axis.axvline(0.0, color="#555", linestyle=":", linewidth=1)
     axis.set_ylim(-0.7, len(rows) - 0.3)
     axis.set_yticks([])
     axis.invert_yaxis()
     axis.set_xlabel("per seed: oriented difference beyond the bound or margin (> 0 leans holds)")
-    axis.set_title(f"{result.claim.id}: {result.verdict} (adjusted p {result.p_value:.3g}, family of {result.family_size})",
-                   fontsize=10)
+    axis.set_title(
+        f"{result.claim.id}: {result.verdict} (adjusted p {result.p_value:.3g}, family of {result.family_size})", fontsize=10
+    )
     return _save(fig, out_dir, f"claim-{result.claim.id}-differences", formats=("png",))

@@ -1,4 +1,4 @@
-""""Does it replicate?": one row per claim (what the paper says, its primary endpoint, the
+""" "Does it replicate?": one row per claim (what the paper says, its primary endpoint, the
 verdict with its direction, the estimate, the adjusted p-value, the seeds, why it does not
 hold where it does not, and its figure), a table per family, for the top of the report and
 for a README (`reachbench report --readme`).
@@ -14,13 +14,21 @@ from reachbench.reports.claims import CheckResult, ClaimResult
 from reachbench.reports.diagnosis import Diagnosis, diagnose, lean_text
 from reachbench.reports.document import Block, ByPage, Inline, Label, Link, Paragraph, Small, Strong, Table, Verdict, text
 from reachbench.reports.page_markdown import markdown
-from reachbench.reports.sections import SuiteSection, family_counts
 from reachbench.reports.report_spec import FAMILIES, PAPER_CLAIM_ID
+from reachbench.reports.sections import SuiteSection, family_counts
 
 README_START = "<!-- replication-table:start -->"
 README_END = "<!-- replication-table:end -->"
-HEADER = ("claim", "what it says", "primary endpoint", "verdict", "estimate (95% t interval)", "p (Holm-adjusted)",
-          "seeds", "figure")
+HEADER = (
+    "claim",
+    "what it says",
+    "primary endpoint",
+    "verdict",
+    "estimate (95% t interval)",
+    "p (Holm-adjusted)",
+    "seeds",
+    "figure",
+)
 #: The profile whose runs are the pre-registered confirmation; every other is exploratory.
 CONFIRM_PROFILE = "confirm"
 
@@ -125,10 +133,14 @@ def _cells(row: ClaimRow) -> list[list[Inline]]:
         markdown=[Link(row.figure.stem, row.figure)] if row.figure is not None else [],
     )
     return [
-        text(Strong(claim.id), " ", Small(f"({claim.section})")), text(claim.text), text(endpoint_text(result)),
+        text(Strong(claim.id), " ", Small(f"({claim.section})")),
+        text(claim.text),
+        text(endpoint_text(result)),
         text(Verdict(result.verdict, result.verdict, prominent=True), " " + diagnosis_text(row)),
-        text("; ".join(check_interval(c) for c in result.primary)), text(p_text(result)),
-        text("; ".join(check_seeds(c) for c in result.primary)), [figure],
+        text("; ".join(check_interval(c) for c in result.primary)),
+        text(p_text(result)),
+        text("; ".join(check_seeds(c) for c in result.primary)),
+        [figure],
     ]
 
 
@@ -148,8 +160,12 @@ def replication_blocks(sections: list[SuiteSection]) -> list[Block]:
         if chosen:
             blocks += [Label(3, heading), Table(HEADER, [_cells(r) for r in chosen])]
     if not rows:
-        blocks.append(ByPage(html=[Paragraph(text("No claim in these suites."))],
-                             markdown=[Paragraph(text("(none of the rendered suites declares a claim)"))]))
+        blocks.append(
+            ByPage(
+                html=[Paragraph(text("No claim in these suites."))],
+                markdown=[Paragraph(text("(none of the rendered suites declares a claim)"))],
+            )
+        )
     return blocks
 
 
@@ -171,4 +187,3 @@ def update_readme(readme: Path, table: str) -> None:
             f"--readme {readme}: needs the lines {README_START} and {README_END} (in that order) around the table's place"
         )
     readme.write_text(text[: start + len(README_START)] + "\n" + table + "\n" + text[end:], encoding="utf-8")
-

@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from reachbench.core.errors import ReachbenchError
+from reachbench.core.provenance import provenance
+from reachbench.core.suite import Suite
 from reachbench.reports.claims import evaluate_claim
 from reachbench.reports.data import SuiteData
 from reachbench.reports.export import write_figure_csvs, write_log_manifest
@@ -25,14 +27,12 @@ from reachbench.reports.page_markdown import markdown_page
 from reachbench.reports.pictures import render_pictures
 from reachbench.reports.plots import render_differences, render_figure, render_profile
 from reachbench.reports.replication import replication_table, update_readme
+from reachbench.reports.report_spec import Declarations, FigureSpec, load_declarations
 from reachbench.reports.runs import curve_runs, log_link, mixed_provenance_note
 from reachbench.reports.sections import LOG_MANIFEST, FigureSection, SuiteSection
-from reachbench.reports.report_spec import Declarations, FigureSpec, load_declarations
 from reachbench.reports.stats import seeded_rng
-from reachbench.core.provenance import provenance
 from reachbench.reports.tables import figure_table
 from reachbench.store.results_dir import ResultStore
-from reachbench.core.suite import Suite
 
 
 def figure_rng(figure: FigureSpec, purpose: str) -> np.random.Generator:
@@ -47,8 +47,16 @@ def _figure_section(suite: Suite, figure: FigureSpec, data: SuiteData, out_dir: 
     runs = curve_runs(figure, data)
     figure_runs = list({id(r): r for entry in runs for r in entry.found}.values())
     return FigureSection(
-        suite, figure, images, header, rows, [], profile, ragged,
-        csvs=write_figure_csvs(figure, data, out_dir / "data"), runs=runs,
+        suite,
+        figure,
+        images,
+        header,
+        rows,
+        [],
+        profile,
+        ragged,
+        csvs=write_figure_csvs(figure, data, out_dir / "data"),
+        runs=runs,
         provenance_note=mixed_provenance_note(figure_runs),
     )
 
@@ -71,7 +79,11 @@ def _unique_ids(suites: list[Suite]) -> dict[Path, Declarations]:
 
 
 def build_sections(
-    suites: list[Suite], store: ResultStore, out_dir: Path, pictures: bool = False, link_logs: bool = True,
+    suites: list[Suite],
+    store: ResultStore,
+    out_dir: Path,
+    pictures: bool = False,
+    link_logs: bool = True,
 ) -> list[SuiteSection]:
     """Evaluate and draw everything of `suites` under `out_dir` (figures/, data/, and
     pictures/ when `pictures`: rendering takes seconds per curve, so library callers ask for it).
@@ -106,7 +118,11 @@ def build_sections(
 
 
 def build_report(
-    suites: list[Suite], store: ResultStore, out_dir: Path, pictures: bool = False, link_logs: bool = True,
+    suites: list[Suite],
+    store: ResultStore,
+    out_dir: Path,
+    pictures: bool = False,
+    link_logs: bool = True,
     readme: Path | None = None,
 ) -> Path:
     """Render everything into `out_dir`, with the log manifest `data/logs.csv`; with `readme`,

@@ -10,13 +10,21 @@ import re
 from typing import Any, Literal, get_args
 
 from pydantic import (
-    BaseModel, ConfigDict, Field, StrictInt, StrictStr, ValidationError, ValidationInfo, field_validator, model_validator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictInt,
+    StrictStr,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
 )
 
 from reachbench.core.errors import ReachbenchError
-from reachbench.reports.metrics import MetricSpec, higher_is_better
 from reachbench.core.suite import SELECTABLE, Suite, SuiteRun, matches
 from reachbench.core.validation import validate
+from reachbench.reports.metrics import MetricSpec, higher_is_better
 
 # A value, or `{any: [values]}` for one of several.
 Selection = dict[str, str | int | float | bool | list[Any] | dict[str, list[Any]]]
@@ -87,9 +95,11 @@ class FigureSpec(BaseModel):
         return value
 
     @model_validator(mode="after")
-    def _y_fits_x(self) -> "FigureSpec":
+    def _y_fits_x(self) -> FigureSpec:
         if self.sweep_param is None and isinstance(self.y, MetricSpec):
-            raise ValueError("y: a metric belongs to a sweep figure (x: params.<name>); curve figures take return, success, eval_success, eval_return or eval_reached")
+            raise ValueError(
+                "y: a metric belongs to a sweep figure (x: params.<name>); curve figures take return, success, eval_success, eval_return or eval_reached"
+            )
         if self.sweep_param is not None:
             if not isinstance(self.y, MetricSpec):
                 raise ValueError("y: a sweep figure's y is a per-run metric")
@@ -160,7 +170,7 @@ class CheckSpec(BaseModel):
     _metric = field_validator("metric", "worse_metric", mode="before")(classmethod(lambda cls, v: _metric_from_name(v)))
 
     @model_validator(mode="after")
-    def _one_form(self) -> "CheckSpec":
+    def _one_form(self) -> CheckSpec:
         comparison = self.better is not None or self.worse is not None
         threshold = self.select is not None or self.at_least is not None or self.at_most is not None
         if comparison == threshold:
@@ -335,7 +345,9 @@ def _panel_index(figure: FigureSpec, panel: int | str | None, where: str) -> int
     if panel is None:
         if len(titles) == 1:
             return 0
-        raise ReachbenchError(f"{where}.panel: figure '{figure.id}' has {len(titles)} panels; name one by title or index ({listed})")
+        raise ReachbenchError(
+            f"{where}.panel: figure '{figure.id}' has {len(titles)} panels; name one by title or index ({listed})"
+        )
     if isinstance(panel, int):
         if 0 <= panel < len(titles):
             return panel
@@ -343,7 +355,9 @@ def _panel_index(figure: FigureSpec, panel: int | str | None, where: str) -> int
     found = [i for i, title in enumerate(titles) if title == panel]
     if len(found) != 1:
         problem = "no panel titled" if not found else "several panels titled"
-        raise ReachbenchError(f"{where}.panel: figure '{figure.id}' has {problem} {panel!r} (its panels: {listed}); name it by index")
+        raise ReachbenchError(
+            f"{where}.panel: figure '{figure.id}' has {problem} {panel!r} (its panels: {listed}); name it by index"
+        )
     return found[0]
 
 
@@ -383,10 +397,14 @@ def _check_new_rows_stay_out(suite: Suite, base: Suite, inherited: Declarations)
     own = {run.run_id for run in base.runs + base.excluded}
     selections = [
         (curve.select, f"figure '{figure.id}', curve {curve.label!r}")
-        for figure in inherited.figures for panel in figure.panels for curve in panel.curves
+        for figure in inherited.figures
+        for panel in figure.panels
+        for curve in panel.curves
     ] + [
         (selection, f"claim {claim.id}, checks[{k}].{side}")
-        for claim in inherited.claims for k, check in enumerate(claim.checks) for side, selection in check.selections().items()
+        for claim in inherited.claims
+        for k, check in enumerate(claim.checks)
+        for side, selection in check.selections().items()
     ]
     for selection, what in selections:
         joining = sorted({run.label for run in _selected(suite, selection) if run.run_id not in own})
@@ -428,24 +446,35 @@ def load_declarations(suite: Suite) -> Declarations:
                 declared = ", ".join(f.id for f in figures) if suite.extends else "none: this suite extends no suite"
                 raise ReachbenchError(f"{where}.extend: no extended figure '{extension.extend}' (declared: {declared})")
             figures[index] = _extended_figure(figures[index], extension, where)
-            _check_curves(suite, figures[index], [
-                (c, f"{where}.curves[{k}]", f"{where}.curves[{k}] (figure '{extension.extend}' is a sweep over its x)")
-                for k, c in enumerate(extension.curves)
-            ])
+            _check_curves(
+                suite,
+                figures[index],
+                [
+                    (c, f"{where}.curves[{k}]", f"{where}.curves[{k}] (figure '{extension.extend}' is a sweep over its x)")
+                    for k, c in enumerate(extension.curves)
+                ],
+            )
             continue
         figure = validate(FigureSpec, raw, where)
         _add_unique("figure", figure.id, where, seen)
-        _check_curves(suite, figure, [
-            (curve, f"{where}.panels[{p}].curves[{c}]", f"{where}.x (panels[{p}].curves[{c}])")
-            for p, panel in enumerate(figure.panels) for c, curve in enumerate(panel.curves)
-        ])
+        _check_curves(
+            suite,
+            figure,
+            [
+                (curve, f"{where}.panels[{p}].curves[{c}]", f"{where}.x (panels[{p}].curves[{c}])")
+                for p, panel in enumerate(figure.panels)
+                for c, curve in enumerate(panel.curves)
+            ],
+        )
         figures.append(figure)
     figure_ids = [f.id for f in figures]
     for i, raw in enumerate(suite.file.claims):
         where = f"{suite.path}: claims[{i}]"
         claim = validate(ClaimSpec, raw, where)
         if claim.family == "extension" and not suite.extends:
-            raise ReachbenchError(f"{where}.family: 'extension' is the family of an extending suite's claims, and this suite extends none")
+            raise ReachbenchError(
+                f"{where}.family: 'extension' is the family of an extending suite's claims, and this suite extends none"
+            )
         _add_unique("claim", claim.id, where, seen)
         _check_claim(suite, claim, figure_ids, where)
         claims.append(claim)

@@ -7,18 +7,18 @@ from __future__ import annotations
 import os
 from collections import Counter
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from typing import Any
 
-from reachbench.core.errors import ReachbenchError
 from reachbench.core.algorithm_registry import load_algorithm
+from reachbench.core.errors import ReachbenchError
 from reachbench.reports.data import LoadedRun, SuiteData
 from reachbench.reports.report_spec import FigureSpec
 from reachbench.store.results_dir import ResultStore
 
 
-@lru_cache(maxsize=None)
+@cache
 def _defaults(algorithm: str) -> tuple[tuple[str, Any], ...] | None:
     try:
         config = load_algorithm(algorithm).Config()
@@ -73,14 +73,17 @@ def curve_runs(figure: FigureSpec, data: SuiteData) -> list[CurveRuns]:
             for run in runs:
                 for key, value in non_default_params(run.config.algorithm, run.config.params).items():
                     changed.setdefault(key, set()).add(_format_value(value))
-            entries.append(CurveRuns(
-                panel=panel.title, curve=curve.label,
-                algorithms=tuple(sorted({r.config.algorithm for r in runs})),
-                envs=tuple(sorted({r.config.env.label() for r in runs})),
-                changed={k: tuple(sorted(v)) for k, v in changed.items()},
-                found=sorted(selected.found, key=lambda r: r.run.config.seed),
-                missing=len(selected.missing),
-            ))
+            entries.append(
+                CurveRuns(
+                    panel=panel.title,
+                    curve=curve.label,
+                    algorithms=tuple(sorted({r.config.algorithm for r in runs})),
+                    envs=tuple(sorted({r.config.env.label() for r in runs})),
+                    changed={k: tuple(sorted(v)) for k, v in changed.items()},
+                    found=sorted(selected.found, key=lambda r: r.run.config.seed),
+                    missing=len(selected.missing),
+                )
+            )
     return entries
 
 

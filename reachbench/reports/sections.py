@@ -9,14 +9,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from reachbench.core.provenance import provenance
+from reachbench.core.suite import Suite
 from reachbench.reports.claims import CheckResult, ClaimResult
-from reachbench.reports.diagnosis import diagnose
 from reachbench.reports.data import LoadedRun, SuiteData
+from reachbench.reports.diagnosis import diagnose
 from reachbench.reports.pictures import CurvePicture
 from reachbench.reports.plots import RAGGED_NOTE
-from reachbench.reports.runs import CurveRuns
 from reachbench.reports.report_spec import FAMILIES, FigureSpec
-from reachbench.core.suite import Suite
+from reachbench.reports.runs import CurveRuns
 
 
 @dataclass
@@ -71,7 +71,9 @@ def provenance_lines(sections: list[SuiteSection], made: dict | None = None) -> 
     return [
         f"Made {time.strftime('%Y-%m-%d %H:%M:%S %Z')} at git commit {made['git_commit']} (Python {made['python']}).",
         f"Runs were made at git commit(s): {', '.join(sorted(commits)) or 'none'}.",
-        "Versions in the run logs: " + (", ".join(f"{k} {'/'.join(sorted(v))}" for k, v in sorted(versions.items())) or "none") + ".",
+        "Versions in the run logs: "
+        + (", ".join(f"{k} {'/'.join(sorted(v))}" for k, v in sorted(versions.items())) or "none")
+        + ".",
         f"{done} of {len(runs)} runs done (a run shared by suites counted once); seeds {', '.join(map(str, seeds)) or 'none'}; "
         f"every run's id, seed, commit and the sha256 of its log: {LOG_MANIFEST}.",
         _cpus(list(runs.values())),
@@ -89,8 +91,10 @@ def _run_time(runs: list[LoadedRun]) -> str:
     walls = [r.wall_seconds for r in runs if r.wall_seconds is not None]
     if not walls:
         return "Run time: no log of these runs records its wall time."
-    return (f"Run time: {sum(walls) / 3600:.1f} h summed over the {len(walls)} logs that record it "
-            f"(each run's wall time as its worker saw it; the longest {max(walls) / 3600:.2f} h).")
+    return (
+        f"Run time: {sum(walls) / 3600:.1f} h summed over the {len(walls)} logs that record it "
+        f"(each run's wall time as its worker saw it; the longest {max(walls) / 3600:.2f} h)."
+    )
 
 
 def claim_notes(result: ClaimResult) -> list[str]:
@@ -158,5 +162,7 @@ def picture_note(picture: CurvePicture) -> str:
     if picture.rendering is None:
         return f"no pictures for this run ({picture.reason})"
     reached = sum(picture.rendering.reached)
-    return (f"{picture.rendering.sim}, final policy on evaluation goals {', '.join(map(str, picture.rendering.goals))}: "
-            f"reached {reached} of {len(picture.rendering.reached)}")
+    return (
+        f"{picture.rendering.sim}, final policy on evaluation goals {', '.join(map(str, picture.rendering.goals))}: "
+        f"reached {reached} of {len(picture.rendering.reached)}"
+    )

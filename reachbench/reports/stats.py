@@ -9,8 +9,8 @@ from __future__ import annotations
 import hashlib
 import math
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -161,7 +161,10 @@ def performance_profile(scores: np.ndarray, taus: np.ndarray) -> np.ndarray:
 
 
 def performance_profile_ci(
-    scores: np.ndarray, taus: np.ndarray, rng: np.random.Generator, confidence: float = 0.95,
+    scores: np.ndarray,
+    taus: np.ndarray,
+    rng: np.random.Generator,
+    confidence: float = 0.95,
     resamples: int = DEFAULT_RESAMPLES,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The profile with a pointwise bootstrap band over runs: (profile, low, high)."""

@@ -21,8 +21,18 @@ AUC = MetricSpec(name="eval_success_auc")
 STEPS_TO_90 = MetricSpec(name="steps_to_success", threshold=0.9)
 FINAL_REACHED = MetricSpec(name="final_eval_reached")
 
-HEADER = ("panel", "curve", "seeds", "final success", "final success IQM", "final reached", "success AUC",
-          "real steps to 90%", "reached 90%", "final return (last 10 episodes)")
+HEADER = (
+    "panel",
+    "curve",
+    "seeds",
+    "final success",
+    "final success IQM",
+    "final reached",
+    "success AUC",
+    "real steps to 90%",
+    "reached 90%",
+    "final return (last 10 episodes)",
+)
 
 
 @dataclass(frozen=True)
@@ -74,23 +84,42 @@ def summarize_figure(figure: FigureSpec, data: SuiteData, rng: np.random.Generat
             reached = sum(1 for r in selected.found if r.data is not None and reached_threshold(r.data, STEPS_TO_90))
             interval = lambda v: mean_interval(v, rng) if len(v) else None  # noqa: E731
             rows.append(
-                SummaryRow(panel.title, curve.label, len(selected.found), selected.expected,
-                           interval(finals), iqm_interval(finals, rng) if len(finals) else None,
-                           interval(reached_rates), interval(aucs), interval(steps), reached, interval(returns))
+                SummaryRow(
+                    panel.title,
+                    curve.label,
+                    len(selected.found),
+                    selected.expected,
+                    interval(finals),
+                    iqm_interval(finals, rng) if len(finals) else None,
+                    interval(reached_rates),
+                    interval(aucs),
+                    interval(steps),
+                    reached,
+                    interval(returns),
+                )
             )
     return rows
 
 
 def sweep_table(figure: FigureSpec, data: SuiteData, rng: np.random.Generator) -> tuple[tuple[str, ...], list[tuple[str, ...]]]:
     """(header, rows): per curve, the metric's mean [95% CI] (seeds) at each swept value."""
-    curves = [(panel.title, curve.label, sweep_curve(data.select(curve.select).found, figure, rng))
-              for panel in figure.panels for curve in panel.curves]
+    curves = [
+        (panel.title, curve.label, sweep_curve(data.select(curve.select).found, figure, rng))
+        for panel in figure.panels
+        for curve in panel.curves
+    ]
     values = sorted({float(x) for _, _, sweep in curves if sweep is not None for x in sweep.x})
     header = ("panel", "curve", *(f"{figure.sweep_param}={x:g}" for x in values))
     rows = []
     for panel, label, sweep in curves:
-        cells = {float(x): f"{Interval(m, lo, hi).fmt()} (n={n})" for x, m, lo, hi, n in
-                 zip(*(sweep.x, sweep.mean, sweep.low, sweep.high, sweep.seeds))} if sweep is not None else {}
+        cells = (
+            {
+                float(x): f"{Interval(m, lo, hi).fmt()} (n={n})"
+                for x, m, lo, hi, n in zip(*(sweep.x, sweep.mean, sweep.low, sweep.high, sweep.seeds))
+            }
+            if sweep is not None
+            else {}
+        )
         rows.append((panel, label, *(cells.get(x, "n/a") for x in values)))
     return header, rows
 
