@@ -275,7 +275,7 @@ def test_a_deterministic_virtual_batch_is_predicted_once_for_all_p_updates(mode,
     algo.model.predict = lambda obs, action: predicted.append(1) or predict(obs, action)
     algo.agent.update = lambda batch: updated.append(batch) or update(batch)
     algo.after_real_step()
-    rounds = algo.config.updates_per_step
+    rounds = algo.config.td3.updates_per_step
     assert len(updated) == rounds * 4 and len(predicted) == rounds * predictions_per_round
     if predictions_per_round == 1:
         # The three virtual updates of a round see the very same transitions.

@@ -19,10 +19,10 @@ def test_the_model_free_row_has_the_td3_defaults_of_alg2():
     # Plus `device` (reachbench.core.devices.DeviceConfig), where the networks run, which every
     # algorithm config with a network has.
     assert fields | {"device"} == set(ModelFreeTD3Config.model_fields)
-    assert fields < set(MBMFConfig.model_fields)
+    assert fields < set(MBMFConfig.flat_fields()) and MBMFConfig.parts()["td3"] is TD3AgentConfig
     model_free, model_based = ModelFreeTD3Config(), MBMFConfig()
     for name in fields:
-        assert getattr(model_free, name) == getattr(model_based, name), name
+        assert getattr(model_free, name) == getattr(model_based.td3, name), name
     assert model_free.net_arch == [256, 256] and model_free.action_noise == 0.2 and model_free.updates_per_step == 2
 
 

@@ -24,10 +24,11 @@ from pydantic import Field
 
 from reachbench.components.env_info import episode_limit
 from reachbench.components.learned_env import LearnedModelEnv
-from reachbench.components.models import DynamicsModel, ModelTrainer, ModelTrainingConfig, TransitionData
+from reachbench.components.models import DynamicsModel, ModelTrainer, TransitionData
+from reachbench.components.models.config import GatedModelConfig
 from reachbench.components.models.training import FitResult
 from reachbench.components.planning import Planner, RandomShooting, make_goal_cost
-from reachbench.components.planning.ties import TieBreak
+from reachbench.components.planning.config import PlanningConfig
 from reachbench.components.replay import ReplayBuffer
 from reachbench.components.td3_agent import GoalTD3Agent, TD3AgentConfig, explore_episode
 from reachbench.components.td3_learner import TD3Learner
@@ -42,36 +43,11 @@ Obs = dict[str, np.ndarray]
 GOAL_SLICE = slice(0, 3)
 
 
-class DynamicsModelFields(DeviceConfig):
-    """T_phi's size and how it is fit: the fields every algorithm with a learned model declares
-    (and, from `DeviceConfig`, where T_phi, the planner and any TD3 networks run)."""
+class ModelBasedConfig(DeviceConfig):
+    """T_phi (`model`), the random-shooting MPC actor (`planning`) and the MPC episodes' task setting."""
 
-    model_hidden: list[int] = Field(default=[200, 200], min_length=1, description="T_phi's hidden layers")
-    ensemble: int = Field(default=1, gt=0, description="T_phi members (predictions averaged)")
-    model_learning_rate: float = Field(default=1e-3, gt=0)
-    model_batch_size: int = Field(default=256, gt=0)
-    model_steps: int = Field(default=500, gt=0, description="the most gradient steps per refit of T_phi (warm-started)")
-    val_fraction: float = Field(default=0.1, gt=0, lt=1, description="real transitions held out to validate T_phi")
-
-
-class ModelBasedConfig(DynamicsModelFields):
-    """T_phi, the random-shooting MPC actor and the MPC episodes' task setting."""
-
-    model_patience: int = Field(
-        default=2,
-        ge=0,
-        description="a refit stops after this many validation checks (every 50 steps) in a row without a 1% improvement, keeping the best weights; 0: always model_steps",
-    )
-    gate_threshold: float = Field(
-        default=0.1, gt=0, description="'T_phi accurate' when its validation MSE is below this fraction of predicting 'no change'"
-    )
-    candidates: int = Field(default=1000, gt=0, description="random shooting: N action sequences")
-    plan_horizon: int = Field(default=10, gt=0, description="random shooting: H steps")
-    tie_break: TieBreak = Field(
-        default="none",
-        description="random shooting: among the sequences tied at the lowest cost (sparse reward), none takes the first; distance the one of least summed predicted distance to the goal (beyond the paper)",
-    )
-    cost_shaping: float = Field(default=0.0, ge=0, description="sparse reward: weight of the distance added to the planning cost")
+    model: GatedModelConfig = GatedModelConfig()
+    planning: PlanningConfig = PlanningConfig()
     warmup_steps: int = Field(default=200, gt=0, description="random-action real steps before T_phi is first fit")
     task: TaskSetting = Field(
         default="reach-next",
@@ -97,29 +73,23 @@ class _ModelBased(Algorithm):
         self.act_dim = self.env.action_space.shape[0]
         self.rng = np.random.default_rng(self.seed)
         self.device = resolve(c.device)
-        self.data = TransitionData(self.obs_dim, self.act_dim, c.val_fraction, seed=self.seed)
-        self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble, device=self.device)
+        self.data = TransitionData(self.obs_dim, self.act_dim, c.model.val_fraction, seed=self.seed)
+        self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model.hidden, c.model.ensemble, device=self.device)
         self.trainer = ModelTrainer(
             self.model,
-            ModelTrainingConfig(
-                learning_rate=c.model_learning_rate,
-                batch_size=c.model_batch_size,
-                steps=c.model_steps,
-                patience=c.model_patience,
-                gate_threshold=c.gate_threshold,
-            ),
+            c.model.training(),
             seed=self.seed,
         )
         self.planner: Planner = RandomShooting(
             self.model,
-            make_goal_cost(self.task, c.cost_shaping),
+            make_goal_cost(self.task, c.planning.cost_shaping),
             self.act_dim,
-            candidates=c.candidates,
-            horizon=c.plan_horizon,
+            candidates=c.planning.candidates,
+            horizon=c.planning.horizon,
             goal_slice=GOAL_SLICE,
             seed=self.seed,
             device=self.device,
-            tie_break=c.tie_break,
+            tie_break=c.planning.tie_break,
         )
         self.model_accurate = False
         self.fits = 0
@@ -250,8 +220,10 @@ class MPC(_ModelBased):
         return self.planner.plan(observation["observation"], observation["desired_goal"])
 
 
-class TD3PartsConfig(ModelBasedConfig, TD3AgentConfig):
-    """T_phi and the MPC actor, plus the TD3 agent (update rule, replay, exploration)."""
+class TD3PartsConfig(ModelBasedConfig):
+    """T_phi and the MPC actor, plus the TD3 agent (`td3`: update rule, replay, exploration)."""
+
+    td3: TD3AgentConfig = TD3AgentConfig()
 
 
 class _WithTD3(_ModelBased):
@@ -261,7 +233,9 @@ class _WithTD3(_ModelBased):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
-        self.agent = GoalTD3Agent(self.obs_dim, self.goal_dim, self.act_dim, self.task, self.config, self.rng, device=self.device)
+        self.agent = GoalTD3Agent(
+            self.obs_dim, self.goal_dim, self.act_dim, self.task, self.config.td3, self.rng, device=self.device
+        )
 
     def state_dict(self) -> dict[str, Any]:
         return {**super().state_dict(), "agent": self.agent.state_dict()}
@@ -345,7 +319,7 @@ class MBMFMPC(_WithTD3):
             action = batch["action"]
         elif mode == "actor":
             action = self.agent.act(batch["obs"], batch["goal"])
-            action = np.clip(action + self.config.action_noise * self.rng.standard_normal(action.shape), -1.0, 1.0)
+            action = np.clip(action + self.config.td3.action_noise * self.rng.standard_normal(action.shape), -1.0, 1.0)
         else:
             action = self.rng.uniform(-1.0, 1.0, size=batch["action"].shape)
         action = action.astype(np.float32)
@@ -363,7 +337,7 @@ class MBMFMPC(_WithTD3):
         # literal and real virtual batches are a function of the replayed batch and T_phi
         # alone (neither moves between the P updates), so one prediction serves all P.
         reuse = c.virtual_action in ("literal", "real")
-        for _ in range(c.updates_per_step):
+        for _ in range(c.td3.updates_per_step):
             batch = self.agent.sample()
             self.agent.update(batch)
             if self.model_accurate:
@@ -449,7 +423,7 @@ class Virtual(_WithTD3):
         self.agent.store(obs, action, next_obs)
         self.env.count_virtual(1)
         if self.agent.ready:
-            for _ in range(self.config.updates_per_step):
+            for _ in range(self.config.td3.updates_per_step):
                 self.agent.update(self.agent.sample())
 
     def virtual_episode(self) -> None:

@@ -10,23 +10,22 @@ while-iteration is one MPPI episode, so `refit: iteration` and `refit: episode` 
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any
 
 import torch
-from pydantic import Field
 
 from reachbench.algorithms.mbmf import GOAL_SLICE, MBMFMPC, MBMFConfig
 from reachbench.components.planning import make_goal_cost
+from reachbench.components.planning.config import MPPIConfig
 from reachbench.components.planning.mppi import MPPI
+from reachbench.components.td3_agent import TD3AgentConfig
 
 
 class MBMFMPPIConfig(MBMFConfig):
-    her: bool = Field(default=True, description="hindsight relabelling (future strategy), Alg. 3 lines 11-16")
-    samples: int = Field(default=512, gt=0, description="MPPI: K perturbed sequences per step")
-    temperature: float = Field(default=0.1, gt=0, description="MPPI: lambda of exp(-(S - min S) / lambda)")
-    noise_std: float = Field(default=0.5, gt=0, description="MPPI: sigma of the perturbations")
-    iterations: int = Field(default=1, gt=0, description="MPPI: weighted updates per real step")
-    prior: Literal["td3", "zero"] = Field(default="td3", description="what seeds and extends the nominal sequence")
+    """Alg. 2's config with HER on (Alg. 3 lines 11-16) and MPPI in place of random shooting."""
+
+    td3: TD3AgentConfig = TD3AgentConfig(her=True)
+    mppi: MPPIConfig = MPPIConfig()
 
 
 class MBMFMPPI(MBMFMPC):
@@ -39,14 +38,14 @@ class MBMFMPPI(MBMFMPC):
         c = self.config
         self.planner = MPPI(
             self.model,
-            make_goal_cost(self.task, c.cost_shaping),
+            make_goal_cost(self.task, c.planning.cost_shaping),
             self.act_dim,
-            samples=c.samples,
-            horizon=c.plan_horizon,
-            temperature=c.temperature,
-            noise_std=c.noise_std,
-            iterations=c.iterations,
-            prior=self._td3_prior if c.prior == "td3" else None,
+            samples=c.mppi.samples,
+            horizon=c.planning.horizon,
+            temperature=c.mppi.temperature,
+            noise_std=c.mppi.noise_std,
+            iterations=c.mppi.iterations,
+            prior=self._td3_prior if c.mppi.prior == "td3" else None,
             goal_slice=GOAL_SLICE,
             seed=self.seed,
             device=self.device,

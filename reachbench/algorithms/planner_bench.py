@@ -17,15 +17,15 @@ import numpy as np
 import torch
 from pydantic import Field, model_validator
 
-from reachbench.algorithms.mbmf import DynamicsModelFields
 from reachbench.components.env_info import episode_limit
 from reachbench.components.models import DynamicsModel, FitResult, ModelTrainer, ModelTrainingConfig, TransitionData
+from reachbench.components.models.config import DynamicsModelConfig
 from reachbench.components.planning import Planner, RandomShooting, TieBreak, make_goal_cost
 from reachbench.components.planning.mppi import MPPI
 from reachbench.components.replay import HindsightRelabeler, ReplayBuffer
 from reachbench.components.td3_learner import TD3Learner, TD3UpdateRule
 from reachbench.core.algorithm import Algorithm, AlgorithmConfig, Observation
-from reachbench.core.devices import resolve
+from reachbench.core.devices import DeviceConfig, resolve
 from reachbench.core.errors import ReachbenchError
 
 # FetchReach's achieved goal is the grip position, the observation's first three entries.
@@ -39,8 +39,10 @@ def _stream_seed(seed: int, stream: int) -> int:
     return int(np.random.SeedSequence(entropy=seed, spawn_key=(stream,)).generate_state(1)[0])
 
 
-class PlannerBenchConfig(DynamicsModelFields, TD3UpdateRule):
-    """Planner, its samples and prior, the real data, T_phi and the offline TD3 prior."""
+class PlannerBenchConfig(DeviceConfig, TD3UpdateRule):
+    """Planner, its samples and prior, the real data, T_phi (`model`, fit once) and the offline TD3 prior."""
+
+    model: DynamicsModelConfig = DynamicsModelConfig(steps=2000)
 
     planner: Literal["mppi", "random-shooting"] = Field(default="mppi", description="the planner benchmarked")
     samples: int = Field(
@@ -61,7 +63,6 @@ class PlannerBenchConfig(DynamicsModelFields, TD3UpdateRule):
     data_steps: int = Field(
         default=2000, gt=0, description="real random-action steps collected before T_phi is fit (set budget.steps to this)"
     )
-    model_steps: int = Field(default=2000, gt=0, description="gradient steps of T_phi's single fit")
     td3_updates: int = Field(default=0, ge=0, description="offline TD3 + HER updates on the real data (prior: td3 needs some)")
     batch_size: int = Field(default=256, gt=0, description="TD3 minibatch")
     n_sampled_goal: int = Field(default=4, gt=0, description="HER: relabelled goals per transition")
@@ -95,15 +96,15 @@ class PlannerBench(Algorithm):
         self.goal_dim = self.env.observation_space["desired_goal"].shape[0]
         self.act_dim = self.env.action_space.shape[0]
         self.device = resolve(c.device)
-        self.data = TransitionData(self.obs_dim, self.act_dim, c.val_fraction, seed=_stream_seed(self.seed, _DATA_STREAM))
+        self.data = TransitionData(self.obs_dim, self.act_dim, c.model.val_fraction, seed=_stream_seed(self.seed, _DATA_STREAM))
         self.replay = ReplayBuffer(self.obs_dim, self.act_dim, self.goal_dim, capacity=c.data_steps)
         with torch.random.fork_rng():
             torch.manual_seed(_stream_seed(self.seed, _MODEL_STREAM))
-            self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model_hidden, c.ensemble, device=self.device)
+            self.model = DynamicsModel(self.obs_dim, self.act_dim, c.model.hidden, c.model.ensemble, device=self.device)
         self.trainer = ModelTrainer(
             self.model,
             ModelTrainingConfig(
-                learning_rate=c.model_learning_rate, batch_size=c.model_batch_size, steps=c.model_steps, patience=0
+                learning_rate=c.model.learning_rate, batch_size=c.model.batch_size, steps=c.model.steps, patience=0
             ),
             seed=_stream_seed(self.seed, _MODEL_STREAM),
         )

@@ -14,7 +14,7 @@ def cmd_algorithms(args: argparse.Namespace) -> int:
     loaded, problems = load_all()
     for name, cls in sorted(loaded.items()):
         print(f"{name}: {summary_line(cls.__doc__)}")
-        for field_name, info in cls.Config.model_fields.items():
+        for field_name, info in cls.Config.flat_fields().items():
             annotation = type_text(info.annotation)
             note = f"  # {info.description}" if info.description else ""
             print(f"    {field_name}: {annotation} = {info.get_default(call_default_factory=True)!r}{note}")

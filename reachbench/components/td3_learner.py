@@ -22,22 +22,21 @@ from typing import Any
 
 import numpy as np
 import torch
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 from torch import nn
 
 from reachbench.components.models.batched import BatchedMLP
 from reachbench.components.models.dynamics import mlp
 from reachbench.components.models.normalizer import Normalizer
+from reachbench.core.algorithm import ConfigPart
 
 # Normalized inputs are clipped like HER's baselines: rare extreme values do not dominate.
 _INPUT_CLIP = 5.0
 
 
-class TD3UpdateRule(BaseModel):
-    """Network sizes and TD3's update rule (Fujimoto et al., 2018). Algorithms that own a
-    `TD3Learner` inherit these fields into their config, so they are declared once."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class TD3UpdateRule(ConfigPart):
+    """Network sizes and TD3's update rule (Fujimoto et al., 2018), declared once: the `td3`
+    part of the model-based configs, and mixed into the configs that are TD3 alone."""
 
     net_arch: list[int] = Field(default=[256, 256], min_length=1)
     learning_rate: float = Field(default=1e-3, gt=0)

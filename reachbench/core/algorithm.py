@@ -13,12 +13,25 @@ from collections.abc import Callable
 from typing import Any, ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, SerializerFunctionWrapHandler, model_serializer
+from pydantic import BaseModel, ConfigDict, SerializationInfo, SerializerFunctionWrapHandler, model_serializer, model_validator
+from pydantic.fields import FieldInfo
 
 # `Observation` is re-exported: plugins import it from here.
 from reachbench.core.contract import AlgorithmLog, Observation, RealEnv
 
-__all__ = ["Algorithm", "AlgorithmConfig", "Observation"]
+__all__ = ["Algorithm", "AlgorithmConfig", "ConfigPart", "Observation"]
+
+
+class ConfigPart(BaseModel):
+    """A group of an algorithm's params that its config nests for the code (`config.model.hidden`),
+    while suite files, studies, `reachbench algorithms` and run ids see them flat, each
+    under its alias where it has one (`model_hidden`), else under its name."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    @classmethod
+    def flat_name(cls, name: str) -> str:
+        return cls.model_fields[name].alias or name
 
 
 class AlgorithmConfig(BaseModel):
@@ -28,6 +41,9 @@ class AlgorithmConfig(BaseModel):
     logged runs would change every one of their ids. Such a field is named in `added_fields`
     of the class that declares it: at its default it is left out of the dump (the run is
     the one of before the field existed); at any other value it is part of the run.
+
+    A field whose type is a `ConfigPart` groups params for the code; its fields are read and
+    dumped flat, beside the others (`flat_fields`), so nesting them changes no run id.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -42,6 +58,61 @@ class AlgorithmConfig(BaseModel):
             field = cls.model_fields.get(name)
             if field is None or field.is_required():
                 raise TypeError(f"{cls.__name__}.added_fields: '{name}' is not a field with a default")
+        flat = [key for part in cls.parts().values() for key in map(part.flat_name, part.model_fields)]
+        clashes = sorted({key for key in flat if flat.count(key) > 1 or key in cls.model_fields})
+        if clashes:
+            raise TypeError(f"{cls.__name__}: flat param name(s) {', '.join(clashes)} given by two fields")
+
+    @classmethod
+    def parts(cls) -> dict[str, type[ConfigPart]]:
+        """The nested parts, by field name."""
+        return {
+            name: field.annotation
+            for name, field in cls.model_fields.items()
+            if isinstance(field.annotation, type) and issubclass(field.annotation, ConfigPart)
+        }
+
+    @classmethod
+    def flat_fields(cls) -> dict[str, FieldInfo]:
+        """Every param as a suite file writes it: a part's fields in its place, under their
+        flat names, each with the default this config gives it."""
+        fields: dict[str, FieldInfo] = {}
+        parts = cls.parts()
+        for name, field in cls.model_fields.items():
+            if name not in parts:
+                fields[name] = field
+                continue
+            default = field.get_default(call_default_factory=True)
+            for part_name, part_field in parts[name].model_fields.items():
+                flat = FieldInfo.merge_field_infos(part_field, default=getattr(default, part_name))
+                fields[parts[name].flat_name(part_name)] = flat
+        return fields
+
+    @model_validator(mode="before")
+    @classmethod
+    def _nest_parts(cls, data: Any) -> Any:
+        """Flat params (a suite file's) into the parts they belong to."""
+        parts = cls.parts()
+        if not parts or not isinstance(data, dict):
+            return data
+        data = dict(data)
+        for name, part in parts.items():
+            if name in data:  # given nested, by code
+                continue
+            flat_names = {part.flat_name(key) for key in part.model_fields}
+            given = {key: data.pop(key) for key in list(data) if key in flat_names}
+            if given:
+                default = cls.model_fields[name].get_default(call_default_factory=True)
+                data[name] = {**default.model_dump(by_alias=True), **given}
+        return data
+
+    @classmethod
+    def flat_key(cls, loc: tuple[Any, ...]) -> tuple[Any, ...]:
+        """The key a validation error names, as a suite file writes it: ('model', 'model_hidden')
+        is 'model_hidden'."""
+        if len(loc) > 1 and loc[0] in cls.parts():
+            return loc[1:]
+        return loc
 
     @classmethod
     def omitted_at_default(cls) -> dict[str, Any]:
@@ -55,12 +126,16 @@ class AlgorithmConfig(BaseModel):
         return dict(sorted(omitted.items()))
 
     @model_serializer(mode="wrap")
-    def _omit_added_fields_at_default(self, handler: SerializerFunctionWrapHandler) -> Any:
+    def _flat_dump(self, handler: SerializerFunctionWrapHandler, info: SerializationInfo) -> Any:
         data = handler(self)
         if isinstance(data, dict):
             for name, default in self.omitted_at_default().items():
                 if getattr(self, name) == default:
                     data.pop(name, None)
+            for name in self.parts():
+                if name in data:
+                    data.pop(name)
+                    data.update(getattr(self, name).model_dump(mode=info.mode, by_alias=True))
         return data
 
 

@@ -239,7 +239,7 @@ def _algorithm_fields(name: str) -> set[str] | None:
     from reachbench.core.algorithm_registry import load_algorithm
 
     try:
-        return set(load_algorithm(name).Config.model_fields)
+        return set(load_algorithm(name).Config.flat_fields())
     except ReachbenchError:
         return None
 

@@ -43,11 +43,15 @@ def _model_at(model: type[BaseModel], loc: tuple[Any, ...]) -> type[BaseModel]:
 def describe_validation_error(error: ValidationError, model: type[BaseModel], where: str) -> str:
     """One clause per problem: `<where>: key 'a.b': <what is wrong> (allowed: ...)`."""
     clauses = []
+    # A config that nests parts names its keys flat, as a suite file writes them.
+    flat_key = getattr(model, "flat_key", lambda loc: loc)
+    flat_fields = getattr(model, "flat_fields", None)
     for problem in error.errors():
-        loc = tuple(problem["loc"])
+        loc = flat_key(tuple(problem["loc"]))
         key = key_path(loc)
         if problem["type"] == "extra_forbidden":
-            allowed = ", ".join(_model_at(model, loc).model_fields)
+            owner = _model_at(model, loc)
+            allowed = ", ".join(flat_fields() if owner is model and flat_fields is not None else owner.model_fields)
             clauses.append(f"{where}: unknown key '{key}' (allowed: {allowed})")
         elif problem["type"] == "missing":
             clauses.append(f"{where}: missing key '{key}'")

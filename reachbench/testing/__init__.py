@@ -31,7 +31,7 @@ def check_algorithm(name: str) -> type[Algorithm]:
     (an `Algorithm` subclass, nothing abstract left, a `Config` of its own) and those a
     suite relies on: every config field has a default, and the defaults validate."""
     algorithm = load_algorithm(name)
-    required = [key for key, field in algorithm.Config.model_fields.items() if field.is_required()]
+    required = [key for key, field in algorithm.Config.flat_fields().items() if field.is_required()]
     assert not required, f"{name}: config fields without a default: {', '.join(required)}"
     algorithm.Config()
     return algorithm

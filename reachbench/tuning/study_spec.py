@@ -168,7 +168,7 @@ def load_study(path: str | Path) -> Study:
     study = Study(path=path, file=study_file)
     base = study_file.base
     try:
-        fields = load_algorithm(base.algorithm).Config.model_fields
+        fields = load_algorithm(base.algorithm).Config.flat_fields()
     except ReachbenchError as error:
         raise ReachbenchError(f"{path}: base.algorithm: {error}") from None
     for key in study_file.search:
