@@ -32,6 +32,7 @@ def test_an_old_module_is_the_new_module_itself_so_old_pickles_still_load():
         "from reachbench.algorithms.sb3_offpolicy import TD3 as NewTD3\n"
         "from reachbench.core.config import Budget\n"
         "assert harness.run is new and TD3 is NewTD3\n"
+        "assert new.__spec__.name == 'reachbench.execution.single_run'  # the alias leaves it its own\n"
         "assert pickle.loads(b'charness.config\\nBudget\\n.') is Budget  # a class pickled by its old path\n"
         "print('ok')\n"
     )
