@@ -67,11 +67,15 @@ replicate: setup
 # paper profile's logs in RESULTS (outside the work tree; `reachbench reference` keeps them in
 # main's history, never in its tree: docs/reference.md). No pictures: their GIFs would double
 # the report (a quick report with them is 16 MB).
+# With CONFIRM_RESULTS (the confirmatory replication's logs) it renders the confirm profile
+# from them, the pilot's verdicts (the paper profile's, from RESULTS) beside each claim's.
+CONFIRM_RESULTS ?=
+REFERENCE_RUNS = $(if $(CONFIRM_RESULTS),--profile confirm --results '$(CONFIRM_RESULTS)' --pilot paper --pilot-results '$(RESULTS)',--profile paper --results '$(RESULTS)')
 reference-report: setup
 	$(if $(filter command line,$(origin RESULTS)),,$(error reference-report renders the paper profile's logs: give their directory, make reference-report RESULTS=dir))
 	@# Every file under figures/ and data/ is the report's own: a figure no longer drawn must not stay.
 	rm -rf reports/paper/figures reports/paper/data
-	$(BIN)/reachbench report $(REFERENCE_SUITES) --profile paper --results '$(RESULTS)' --out reports/paper $(REFERENCE_FORM) --readme README.md
+	$(BIN)/reachbench report $(REFERENCE_SUITES) $(REFERENCE_RUNS) --out reports/paper $(REFERENCE_FORM) --readme README.md
 
 bench: setup
 	$(BIN)/python -m reachbench.benchmarks

@@ -310,3 +310,61 @@ def test_a_claim_with_runs_missing_never_holds_but_may_fail(tmp_path, dense_succ
         assert diagnosis.text == "1 run(s) missing; the verdict waits for them; the primary endpoint holds on the runs there are"
     if verdict == "fails" and missing_seed is not None:
         assert "(1 run(s) still missing)" in diagnosis.text
+
+
+def _fig3_profile_logs(results: Path, profile: str, dense_success: float):
+    """fig3's runs of `profile`: 200 episodes, dense at `dense_success`, sparse at 0.1."""
+    suite = load_suite(PAPER / "fig3.yaml", profile)
+
+    def make(run):
+        success = dense_success if run.config.env.reward == "dense" else 0.1
+        return [], [evaluation(s, s // 100, success) for s in range(0, 20001, 1000)]
+
+    write_suite_logs(suite, results, make)
+    return suite
+
+
+@pytest.mark.slow
+def test_the_pilots_verdicts_stand_beside_the_confirmatory_ones(tmp_path, capsys):
+    from reachbench.cli.main import main
+
+    confirm, pilot, out = tmp_path / "confirm", tmp_path / "pilot", tmp_path / "out"
+    _fig3_profile_logs(confirm, "confirm", dense_success=0.95)  # 9 seeds: dense beats sparse on each
+    _fig3_profile_logs(pilot, "paper", dense_success=0.1)  # 5 seeds: every pair ties
+    readme = tmp_path / "README.md"
+    readme.write_text(f"{README_START}\n{README_END}\n")
+    argv = ["report", str(PAPER / "fig3.yaml"), "--profile", "confirm", "--results", str(confirm), "--out", str(out)]
+    assert main([*argv, "--pilot", "paper", "--pilot-results", str(pilot), "--readme", str(readme), "--no-pictures"]) == 0
+    for page in (out / "index.md", readme):
+        lines = page.read_text().splitlines()
+        header = next(line for line in lines if line.startswith("| claim |"))
+        assert header.endswith("| seeds | pilot (exploratory) | figure |")
+        row = next(line for line in lines if line.startswith("| **C5**"))
+        # Confirmed: 9 of 9 pairs lean holds, the exact sign-flip floor 2^-9; the pilot beside it.
+        assert f"| **holds** | difference 0.90 [0.90, 0.90] | {2**-9:.3g} (holds; family of 1) | 9 pairs |" in row
+        assert "| inconclusive (leans neither way); p 1; 5 pairs |" in row
+        assert (
+            "Evidence: confirmatory: the pre-registered confirm profile, on fresh seeds. The paper's results: 1 holds, "
+            "0 fails, 0 inconclusive (of 1)." in page.read_text()
+        )
+        assert (
+            "Beside each verdict, the pilot's (exploratory: profile paper, seeds 0-4, 10 of its 10 runs, listed in "
+            "data/pilot-logs.csv), evaluated the same way on its own runs. Pilot: The paper's results: 0 holds, 0 fails, "
+            "1 inconclusive (of 1)."
+        ) in page.read_text()
+    assert "pilot (exploratory)" in (out / "index.html").read_text()
+    # Each side's logs in a manifest of its own: the confirmation's 18, the pilot's 10.
+    with open(out / "data" / "logs.csv", newline="") as stream:
+        assert {row["seed"] for row in csv.DictReader(stream)} == {str(s) for s in range(5, 14)}
+    with open(out / "data" / "pilot-logs.csv", newline="") as stream:
+        rows = list(csv.DictReader(stream))
+    assert len(rows) == 10 and all(row["status"] == "done" for row in rows)
+
+    # Without --pilot the table has no pilot column; a pilot of the rendered profile is refused.
+    assert main([*argv, "--no-pictures"]) == 0
+    assert "pilot (exploratory)" not in (out / "index.md").read_text()
+    assert main([*argv, "--pilot", "confirm", "--no-pictures"]) == 2
+    assert main([*argv, "--pilot-results", str(pilot), "--no-pictures"]) == 2
+    err = capsys.readouterr().err
+    assert "--pilot confirm: names the profile the report renders; a pilot is another one" in err
+    assert "--pilot-results needs --pilot, the profile the pilot ran" in err

@@ -6,13 +6,23 @@ import argparse
 from pathlib import Path
 
 from reachbench.cli.common import add_results_flag, load_suites
+from reachbench.core.errors import ReachbenchError
 
 
 def cmd_report(args: argparse.Namespace) -> int:
     from reachbench.reports.report import build_report
+    from reachbench.reports.verdicts import pilot_evidence
     from reachbench.store.results_dir import ResultStore
 
     suites = load_suites(args)
+    pilot = None
+    if args.pilot is not None:
+        if args.pilot == args.profile:
+            raise ReachbenchError(f"--pilot {args.pilot}: names the profile the report renders; a pilot is another one")
+        pilot_suites = load_suites(argparse.Namespace(suites=args.suites, profile=args.pilot))
+        pilot = pilot_evidence(pilot_suites, ResultStore(Path(args.pilot_results or args.results)))
+    elif args.pilot_results is not None:
+        raise ReachbenchError("--pilot-results needs --pilot, the profile the pilot ran")
     index = build_report(
         suites,
         ResultStore(Path(args.results)),
@@ -20,6 +30,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         pictures=not args.no_pictures,
         link_logs=not args.no_log_links,
         readme=Path(args.readme) if args.readme else None,
+        pilot=pilot,
     )
     print(f"report: {index.resolve()}")
     print(f"        {index.with_suffix('.md').resolve()}")
@@ -63,6 +74,17 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         metavar="README.md",
         help='also write the claims table ("Does it replicate?") into this file, between the lines '
         "<!-- replication-table:start --> and <!-- replication-table:end -->, its links relative to the file",
+    )
+    report.add_argument(
+        "--pilot",
+        metavar="PROFILE",
+        help="set the verdicts of an exploratory pilot beside each claim's: the same suites' claims evaluated the same "
+        "way on the runs of this profile (e.g. --profile confirm --pilot paper)",
+    )
+    report.add_argument(
+        "--pilot-results",
+        metavar="DIR",
+        help="results directory holding the pilot's run logs (default: --results)",
     )
     report.set_defaults(handler=cmd_report)
     compare_parser = sub.add_parser(

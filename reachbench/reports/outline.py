@@ -47,6 +47,7 @@ from reachbench.reports.sections import (
     runs_table,
     verdict_counts,
 )
+from reachbench.reports.verdicts import PilotEvidence
 
 TITLE = "reachbench report"
 
@@ -55,6 +56,7 @@ TITLE = "reachbench report"
 class Contents:
     sections: list[SuiteSection]
     made: dict | None = None  # the rendering code's provenance (`reachbench.core.provenance`); None: taken now
+    pilot: PilotEvidence | None = None  # the pilot's verdicts, beside the claims'
 
 
 def _title(contents: Contents) -> list[Block]:
@@ -77,7 +79,7 @@ def _linking_manifest(line: str) -> list[Inline]:
 
 
 def _replication(contents: Contents) -> list[Block]:
-    return [Group([Heading(2, text("Does it replicate?")), *replication_blocks(contents.sections)])]
+    return [Group([Heading(2, text("Does it replicate?")), *replication_blocks(contents.sections, contents.pilot)])]
 
 
 def _suites(contents: Contents) -> list[Block]:
@@ -88,10 +90,11 @@ def _suites(contents: Contents) -> list[Block]:
 PAGE: tuple[Callable[[Contents], list[Block]], ...] = (_title, _summary, _replication, _suites)
 
 
-def report_document(sections: list[SuiteSection], made: dict | None = None) -> list[Block]:
+def report_document(sections: list[SuiteSection], made: dict | None = None, pilot: PilotEvidence | None = None) -> list[Block]:
     """Both pages' blocks; `made` is the rendering code's provenance, taken before the report
-    writes anything (its own outputs would make a clean tree look dirty)."""
-    contents = Contents(sections, made)
+    writes anything (its own outputs would make a clean tree look dirty); `pilot`, the pilot's
+    verdicts to show beside the claims'."""
+    contents = Contents(sections, made, pilot)
     return [block for part in PAGE for block in part(contents)]
 
 

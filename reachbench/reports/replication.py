@@ -15,7 +15,8 @@ from reachbench.reports.diagnosis import Diagnosis, diagnose, lean_text
 from reachbench.reports.document import Block, ByPage, Inline, Label, Link, Paragraph, Small, Strong, Table, Verdict, text
 from reachbench.reports.page_markdown import markdown
 from reachbench.reports.report_spec import FAMILIES, PAPER_CLAIM_ID
-from reachbench.reports.sections import SuiteSection, family_counts
+from reachbench.reports.sections import PILOT_LOG_MANIFEST, SuiteSection, family_counts
+from reachbench.reports.verdicts import PilotEvidence
 
 README_START = "<!-- replication-table:start -->"
 README_END = "<!-- replication-table:end -->"
@@ -29,6 +30,7 @@ HEADER = (
     "seeds",
     "figure",
 )
+PILOT_HEADER = "pilot (exploratory)"
 #: The profile whose runs are the pre-registered confirmation; every other is exploratory.
 CONFIRM_PROFILE = "confirm"
 
@@ -126,7 +128,27 @@ def _seed_range(seeds: list[int]) -> str:
     return ", ".join(map(str, seeds))
 
 
-def _cells(row: ClaimRow) -> list[list[Inline]]:
+def pilot_cell(claim_id: str, pilot: PilotEvidence) -> list[Inline]:
+    """The pilot's verdict of a claim: `inconclusive (leans holds: 5 of 5 seeds); p 0.438; 5 pairs`."""
+    result = pilot.results.get(claim_id)
+    if result is None:
+        return text("not in the pilot")
+    lean = f" ({lean_text(result)})" if result.verdict == "inconclusive" else ""
+    seeds = "; ".join(check_seeds(c) for c in result.primary)
+    return text(Verdict(result.verdict, result.verdict), f"{lean}; p {result.p_value:.3g}; {seeds}")
+
+
+def pilot_summary(pilot: PilotEvidence) -> str:
+    """What the pilot column shows, and the pilot's verdicts counted by family."""
+    counts = family_counts(list(pilot.results.values()))
+    return (
+        f"Beside each verdict, the pilot's (exploratory: profile {pilot.profile}, seeds {_seed_range(list(pilot.seeds))}, "
+        f"{pilot.runs_done} of its {pilot.runs} runs, listed in {PILOT_LOG_MANIFEST}), evaluated the same way on its own "
+        f"runs. Pilot: {counts}."
+    )
+
+
+def _cells(row: ClaimRow, pilot: PilotEvidence | None = None) -> list[list[Inline]]:
     result, claim = row.result, row.result.claim
     figure = ByPage(
         html=[Link(claim.figure, f"#fig-{claim.figure}")] if claim.figure else [],
@@ -140,13 +162,15 @@ def _cells(row: ClaimRow) -> list[list[Inline]]:
         text("; ".join(check_interval(c) for c in result.primary)),
         text(p_text(result)),
         text("; ".join(check_seeds(c) for c in result.primary)),
+        *([pilot_cell(claim.id, pilot)] if pilot is not None else []),
         [figure],
     ]
 
 
-def replication_blocks(sections: list[SuiteSection]) -> list[Block]:
-    """The claims as one table per family. Each claim's figure links to its place on the
-    HTML page, and to its image (the figure's, else the claim's per-seed differences) in Markdown."""
+def replication_blocks(sections: list[SuiteSection], pilot: PilotEvidence | None = None) -> list[Block]:
+    """The claims as one table per family, with the pilot's verdict beside each when `pilot`
+    is given. Each claim's figure links to its place on the HTML page, and to its image (the
+    figure's, else the claim's per-seed differences) in Markdown."""
     rows = claim_rows(sections)
     runs = {r.run.run_id: r.data is not None for section in sections for r in section.data.runs}
     evidence = f"Evidence: {evidence_label(sections)}."
@@ -154,11 +178,15 @@ def replication_blocks(sections: list[SuiteSection]) -> list[Block]:
         f"{family_counts([r.result for r in rows])}. From {sum(runs.values())} of the {len(runs)} runs of the suites; each "
         "verdict is its primary endpoint's one-sided exact test at 5% after Holm's correction within its family."
     )
-    blocks: list[Block] = [ByPage(html=[Paragraph(text(evidence))], markdown=[Paragraph(text(f"{evidence} {summary}"))])]
+    beside = f" {pilot_summary(pilot)}" if pilot is not None else ""
+    blocks: list[Block] = [
+        ByPage(html=[Paragraph(text(evidence + beside))], markdown=[Paragraph(text(f"{evidence} {summary}{beside}"))])
+    ]
+    header = HEADER if pilot is None else (*HEADER[:-1], PILOT_HEADER, HEADER[-1])
     for family, heading in FAMILIES.items():
         chosen = [r for r in rows if r.family == family]
         if chosen:
-            blocks += [Label(3, heading), Table(HEADER, [_cells(r) for r in chosen])]
+            blocks += [Label(3, heading), Table(header, [_cells(r, pilot) for r in chosen])]
     if not rows:
         blocks.append(
             ByPage(
@@ -169,10 +197,10 @@ def replication_blocks(sections: list[SuiteSection]) -> list[Block]:
     return blocks
 
 
-def replication_table(sections: list[SuiteSection], link_from: Path) -> str:
+def replication_table(sections: list[SuiteSection], link_from: Path, pilot: PilotEvidence | None = None) -> str:
     """The claims tables in Markdown, with figure links relative to the directory `link_from`
-    (the report's, or the README's)."""
-    return markdown(replication_blocks(sections), link_from)
+    (the report's, or the README's), and the pilot's verdicts when `pilot` is given."""
+    return markdown(replication_blocks(sections, pilot), link_from)
 
 
 def update_readme(readme: Path, table: str) -> None:

@@ -14,24 +14,22 @@ from pathlib import Path
 
 import numpy as np
 
-from reachbench.core.errors import ReachbenchError
 from reachbench.core.provenance import provenance
 from reachbench.core.suite import Suite
-from reachbench.reports.claims import evaluate_claim
 from reachbench.reports.data import SuiteData
 from reachbench.reports.export import write_figure_csvs, write_log_manifest
-from reachbench.reports.families import adjust_families
 from reachbench.reports.outline import TITLE, report_document
 from reachbench.reports.page_html import html_page
 from reachbench.reports.page_markdown import markdown_page
 from reachbench.reports.pictures import render_pictures
 from reachbench.reports.plots import render_differences, render_figure, render_profile
 from reachbench.reports.replication import replication_table, update_readme
-from reachbench.reports.report_spec import Declarations, FigureSpec, load_declarations
+from reachbench.reports.report_spec import FigureSpec
 from reachbench.reports.runs import curve_runs, log_link, mixed_provenance_note
-from reachbench.reports.sections import LOG_MANIFEST, FigureSection, SuiteSection
+from reachbench.reports.sections import LOG_MANIFEST, PILOT_LOG_MANIFEST, FigureSection, SuiteSection
 from reachbench.reports.stats import seeded_rng
 from reachbench.reports.tables import figure_table
+from reachbench.reports.verdicts import PilotEvidence, adjusted_claims, unique_declarations
 from reachbench.store.results_dir import ResultStore
 
 
@@ -61,23 +59,6 @@ def _figure_section(suite: Suite, figure: FigureSpec, data: SuiteData, out_dir: 
     )
 
 
-def _unique_ids(suites: list[Suite]) -> dict[Path, Declarations]:
-    """Each suite's declarations, refusing a figure or claim id that two suites declare: their
-    images and CSV files share one directory and would overwrite each other."""
-    declared: dict[Path, Declarations] = {}
-    owners: dict[tuple[str, str], Path] = {}
-    for suite in suites:
-        declared[suite.path] = declarations = load_declarations(suite)
-        ids = [("figure", f.id) for f in declarations.figures] + [("claim", c.id) for c in declarations.claims]
-        for kind, name in ids:
-            first = owners.setdefault((kind, name), suite.path)
-            if first != suite.path:
-                raise ReachbenchError(
-                    f"{suite.path}: {kind} id {name!r} is also declared in {first}; a report of both needs distinct ids"
-                )
-    return declared
-
-
 def build_sections(
     suites: list[Suite],
     store: ResultStore,
@@ -90,15 +71,13 @@ def build_sections(
     Without `link_logs` the pages name each run's log by its id and link none (for a report
     kept where its logs are not, such as one committed without them)."""
     sections = []
-    declared = _unique_ids(suites)
+    declared = unique_declarations(suites)
     datas = {suite.path: SuiteData(suite, store) for suite in suites}
-    # Holm's correction runs over each family's claims of every rendered suite together.
-    raw = [evaluate_claim(claim, datas[suite.path]) for suite in suites for claim in declared[suite.path].claims]
-    adjusted = iter(adjust_families(raw))
+    adjusted = adjusted_claims(suites, declared, datas)
     for suite in suites:
         declarations = declared[suite.path]
         data = datas[suite.path]
-        claims = [next(adjusted) for _ in declarations.claims]
+        claims = adjusted[suite.path]
         plots = {c.claim.id: paths[0] for c in claims if (paths := render_differences(c, out_dir / "figures"))}
         figures = []
         for figure in declarations.figures:
@@ -124,17 +103,21 @@ def build_report(
     pictures: bool = False,
     link_logs: bool = True,
     readme: Path | None = None,
+    pilot: PilotEvidence | None = None,
 ) -> Path:
     """Render everything into `out_dir`, with the log manifest `data/logs.csv`; with `readme`,
-    put the claims table between its markers (`reachbench.reports.replication`). Returns the
+    put the claims table between its markers (`reachbench.reports.replication`); with `pilot`,
+    the pilot's verdicts stand beside the claims' (`reachbench.reports.verdicts`). Returns the
     path of `index.html`."""
     made = provenance()  # before the report's own files make the tree dirty
     out_dir.mkdir(parents=True, exist_ok=True)
     sections = build_sections(suites, store, out_dir, pictures, link_logs)
     write_log_manifest([s.data for s in sections], store, out_dir / LOG_MANIFEST)
+    if pilot is not None:
+        write_log_manifest(list(pilot.data), pilot.store, out_dir / PILOT_LOG_MANIFEST)
     if readme is not None:
-        update_readme(readme, replication_table(sections, readme.parent))
-    document = report_document(sections, made)
+        update_readme(readme, replication_table(sections, readme.parent, pilot))
+    document = report_document(sections, made, pilot)
     (out_dir / "index.md").write_text(markdown_page(document, out_dir), encoding="utf-8")
     index = out_dir / "index.html"
     index.write_text(html_page(document, out_dir, TITLE), encoding="utf-8")

@@ -51,6 +51,8 @@ class SuiteSection:
 
 #: The log manifest (`reachbench.reports.export.write_log_manifest`), relative to the report.
 LOG_MANIFEST = "data/logs.csv"
+#: The pilot's log manifest, beside it when a report sets a pilot's verdicts beside its own.
+PILOT_LOG_MANIFEST = "data/pilot-logs.csv"
 
 
 def provenance_lines(sections: list[SuiteSection], made: dict | None = None) -> list[str]:
