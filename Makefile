@@ -14,7 +14,10 @@ PROFILE ?= paper
 JOBS ?=
 RESULTS ?= results
 TIME_LIMIT ?=
-PAPER_SUITES := $(sort $(wildcard suites/paper/*.yaml))
+# The paper's results first (a replication under a time limit starts its runs in this order),
+# then its proposals, then the project's own; any other suite of suites/paper/ after them.
+PAPER_ORDER := $(patsubst %,suites/paper/%.yaml,fig2 fig3 fig4 fig5 fig6 fig7 fig8-planners fig8 beyond sim)
+PAPER_SUITES := $(PAPER_ORDER) $(filter-out $(PAPER_ORDER),$(sort $(wildcard suites/paper/*.yaml)))
 # The reference replication (the pilot, `paper`, and the confirmatory `confirm`) adds the
 # project's model-free baselines (claims B1-B3); a quick first look leaves them out.
 REFERENCE_SUITES := $(PAPER_SUITES) suites/baselines.yaml

@@ -25,8 +25,9 @@ profiles:
   quick: {seeds: [0], budget: {steps: 2000}}
   paper: {seeds: [0, 1, 2, 3, 4]}
   # The pre-registered confirmation: B2, B3 at 8 seeds (the floor at Holm's 0.05/11); B1 asks
-  # for more than the cap and runs the same 8.
-  confirm: {seeds: [5, 6, 7, 8, 9, 10, 11, 12]}
+  # for more than the cap and runs the same 8. TD3 without HER serves the figure and no claim:
+  # not run here.
+  confirm: {seeds: [5, 6, 7, 8, 9, 10, 11, 12], exclude: [{label: td3}]}
 
 figures:
   - id: baselines-success

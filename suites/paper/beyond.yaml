@@ -37,10 +37,11 @@ profiles:
   paper:
     seeds: [0, 1, 2, 3, 4]
     budget: {steps: 2000}
-  # The pre-registered confirmation: V2 at 8 seeds (the floor at Holm's 0.05/11); V1 asks for
-  # more than the cap and runs the same 8.
+  # The pre-registered confirmation: V2 at 8 seeds (the floor at Holm's 0.05/11). V1 asks for
+  # more than the cap (the pilot: 2 of 5 seeds lean holds, difference -40 [-159, 79] steps):
+  # Alg. 2 as written is not run here, nor the model-free rows, which no claim reads.
   confirm:
-    exclude: [{label: mf-td3-her-6-updates}]
+    exclude: [{label: alg2-paper}, {label: mf-td3-her}, {label: mf-td3-her-6-updates}]
     seeds: [5, 6, 7, 8, 9, 10, 11, 12]
     budget: {steps: 2000}
 

@@ -33,15 +33,16 @@ evaluation: {every: 2000, episodes: 20}
 profiles:
   quick: {seeds: [0], budget: {episodes: 8}, evaluation: {every: 200, episodes: 5}}
   paper: {seeds: [0, 1, 2, 3, 4], budget: {episodes: 400}, evaluation: {every: 2000, episodes: 20}}
-  # The pre-registered confirmation: C10, C11 at 9 seeds (the floor); C11b asks for more than
-  # the cap. 12,000 real steps (the sparse arms learn by 8,000-12,000 in the pilot; the primary
-  # windows end at 10,000 dense and 12,000 sparse); evaluation every 250 steps on 50 goals.
-  # The update-rate control rows serve only the secondary checks of C11b: not run here.
+  # The pre-registered confirmation: C10, C11 at 9 seeds (the floor). 12,000 real steps (the
+  # sparse arms learn by 8,000-12,000 in the pilot; the primary windows end at 10,000 dense and
+  # 12,000 sparse); evaluation every 250 steps on 50 goals. C11b asks for far more than the cap
+  # (its dense half: difference 0.034 [-0.227, 0.295] on 5 pairs), so, as C7, it is not run here:
+  # neither the model-free rows nor their update-rate controls.
   confirm:
     seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13]
     budget: {steps: 12000}
     evaluation: {every: 250, episodes: 50}
-    exclude: [{label: td3-model-free-6-updates}]
+    exclude: [{label: td3-model-free}, {label: td3-model-free-6-updates}]
 
 figures:
   - id: fig6

@@ -44,16 +44,19 @@ profiles:
   paper:   # 5 seeds like the other paper suites (the benchmark was first run on seeds 0-2)
     seeds: [0, 1, 2, 3, 4]
   # The pre-registered confirmation: 9 seeds for C15 and C16a (cheap runs; the floor at Holm's
-  # 0.05/3 is 6); 100 goals as the pilot.
+  # 0.05/3 is 6); 100 goals as the pilot. Sample counts 1-64 only: the primary endpoints read
+  # 1-16, the secondary ones 16 and 64; 256 and 1,024 cost two thirds of a seed's time and no
+  # endpoint reads them (param_to_reach then censors at 64).
   confirm:
     seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13]
+    exclude: [{params.samples: 256}, {params.samples: 1024}]
 
 figures:
   - id: fig8-planners
     title: "Planners alone on a frozen T_phi: final-step success against the number of sampled sequences"
     caption: >
       Sparse reward, random goals, 50-step episodes. Each run: 2000 real random-action steps,
-      T_phi (an MLP, 128x128) fit once on them, the planner (H=10) then evaluated on 20 goals
+      T_phi (an MLP, 128x128) fit once on them, the planner (H=10) then evaluated on 100 goals
       per seed; mean over seeds with a 95% bootstrap interval. MPPI: K perturbed sequences,
       lambda 0.1, sigma 0.5, one update per step; random shooting: N uniform sequences; the TD3
       prior is a TD3 + HER actor trained offline on the same data. Both planners break
