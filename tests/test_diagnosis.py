@@ -368,3 +368,19 @@ def test_the_pilots_verdicts_stand_beside_the_confirmatory_ones(tmp_path, capsys
     err = capsys.readouterr().err
     assert "--pilot confirm: names the profile the report renders; a pilot is another one" in err
     assert "--pilot-results needs --pilot, the profile the pilot ran" in err
+
+
+@pytest.mark.slow
+def test_a_claim_whose_rows_the_profile_leaves_out_says_it_is_not_run(tmp_path):
+    from tests.test_claims_paper import c7_make
+
+    # fig4's confirm profile runs reach-next only: C7's other side is not run, not missing.
+    c7 = claim_on(tmp_path, "fig4", "C7", c7_make(False, True), profile="confirm")
+    assert c7.missing_runs == [] and c7.verdict == "inconclusive"
+    assert [c.not_run for c in c7.primary] == [9, 9]  # reach-stop (then reach-break), seeds 5-13
+    diagnosis = diagnose(c7)
+    assert diagnosis.category == "unpowered" and diagnosis.label == "not powered within the cap"
+    assert diagnosis.text.startswith("not run in this profile: it leaves out the runs of a side")
+    # The same claim with a side that merely has too few seeds keeps the general reason.
+    c6 = claim_on(tmp_path, "fig4", "C6", c7_make(False, True), profile="confirm", seeds=[5])
+    assert all(c.not_run == 0 for c in c6.primary) and diagnose(c6).text.startswith("fewer than 2 seeds on a side")

@@ -28,6 +28,7 @@ from typing import Literal
 
 import numpy as np
 
+from reachbench.core.suite import matches
 from reachbench.reports.data import LoadedRun, Selected, SuiteData
 from reachbench.reports.inference import (
     Interval,
@@ -102,6 +103,8 @@ class CheckResult:
     #: Per-seed oriented differences (paired) or values minus the bound (threshold), for the plot.
     differences: np.ndarray = field(default_factory=lambda: np.zeros(0))
     without_value: int = 0
+    #: Runs a side selects that the suite's profile leaves out (`profiles.<name>.exclude`).
+    not_run: int = 0
 
     @property
     def lean(self) -> Lean:
@@ -247,6 +250,11 @@ def _too_few(samples: dict[str, Sample]) -> str | None:
     return f"needs >= {MIN_SEEDS} seeds per side ({'; '.join(short)})" if short else None
 
 
+def _not_run(data: SuiteData, selections: list) -> int:
+    """Runs the selections name that the suite's profile leaves out."""
+    return sum(1 for run in data.suite.excluded if any(matches(run.selectors(), s) for s in selections))
+
+
 def _with_notes(reason: str, notes: list[str]) -> str:
     return f"{reason} ({'; '.join(notes)})" if notes else reason
 
@@ -286,6 +294,7 @@ def _threshold(check: CheckSpec, data: SuiteData, primary: bool) -> CheckResult:
             primary,
             estimate=estimate,
             without_value=sample.without_value,
+            not_run=_not_run(data, [check.select]),
         )
     # Oriented so that larger is the claim's way: value - bound for at_least, bound - value for at_most.
     differences = sample.values - bound if check.at_least is not None else bound - sample.values
@@ -382,7 +391,14 @@ def _comparison(check: CheckSpec, data: SuiteData, primary: bool) -> CheckResult
     too_few = _too_few({"better": better_sample, "worse": worse_sample})
     if too_few:
         return CheckResult(
-            description, "inconclusive", _with_notes(too_few, notes), seeds, primary, comparison=True, without_value=without
+            description,
+            "inconclusive",
+            _with_notes(too_few, notes),
+            seeds,
+            primary,
+            comparison=True,
+            without_value=without,
+            not_run=_not_run(data, [check.better, check.worse]),
         )
     margin = margin_in_units(check, data, worse_sample.values)
     paired = pair_by_seed(better_sample, worse_sample)

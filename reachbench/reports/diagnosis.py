@@ -95,6 +95,11 @@ def diagnose(result: ClaimResult) -> Diagnosis | None:
                 f"fewer than {MIN_SEEDS} seeds on a side have a value: runs too short for the "
                 "metric's window, or logs that predate the metric",
             )
+        if any(c.not_run for c in short):
+            return Diagnosis(
+                "unpowered",
+                "not run in this profile: it leaves out the runs of a side (the suite file's comment on the profile says why)",
+            )
         return Diagnosis(
             "unpowered",
             f"fewer than {MIN_SEEDS} seeds on a side: the suite (or its profile) runs too few seeds to test it at all",
