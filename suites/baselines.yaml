@@ -24,10 +24,11 @@ evaluation: {every: 500, episodes: 20}
 profiles:
   quick: {seeds: [0], budget: {steps: 2000}}
   paper: {seeds: [0, 1, 2, 3, 4]}
-  # The pre-registered confirmation: B2, B3 at 8 seeds (the floor at Holm's 0.05/11); B1 asks
-  # for more than the cap and runs the same 8. TD3 without HER serves the figure and no claim:
-  # not run here.
-  confirm: {seeds: [5, 6, 7, 8, 9, 10, 11, 12], exclude: [{label: td3}]}
+  # The pre-registered confirmation: B1, B2 at 8 seeds (the floor at Holm's 0.05/11; the pilot
+  # asks 8). B3 is undecidable as designed: against normalised SB3 (90% at 1,500 steps on every
+  # seed) the project's TD3 + HER sits on the 500-step margin (difference 500 [-260, 1260]), so
+  # its mf-td3 row is not run here; nor TD3 without HER, which serves the figure and no claim.
+  confirm: {seeds: [5, 6, 7, 8, 9, 10, 11, 12], exclude: [{label: td3}, {label: mf-td3-her}]}
 
 figures:
   - id: baselines-success

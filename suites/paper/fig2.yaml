@@ -36,15 +36,32 @@ profiles:
     seeds: [0, 1, 2, 3, 4]
     budget: {episodes: 300}
     evaluation: {every: 1000, episodes: 20}
-  # The pre-registered confirmation (fresh seeds, never the pilot's 0-4). Seeds: the power
-  # analysis of the pilot asks 9 per side for C1, C2 (the exact test's floor at Holm's
-  # 0.05/14) and more than the cap of 20 for C3 and C4 (their SB3 rows die on some seeds);
-  # 9 within the time cap. 200 episodes: every primary endpoint of fig2 and fig3 ends there
-  # (C1 at episode 200, C2 over episodes 1-200, C3 to C5 over the run). 50 goals.
+  # The pre-registered confirmation (fresh seeds, never the pilot's 0-4), from the power
+  # analysis of the pilot with the normalised SB3 rows. C2 leans fails on both rows (normalised,
+  # DDPG and TD3 learn without HER: mean return -53.5 [-83.7, -23.4] and -55.6 [-69.2, -42.0]
+  # over episodes 1-200, 4 and 5 of 5 seeds above -90); a fail of one of its 2 checks must
+  # reach 0.05/14/2, and the power analysis asks 11 seeds. C1, C4 and fig3's C5 ask 9 (the
+  # floor at 0.05/14; C4 leans fails: TD3 + HER and DDPG + HER reach 90% at the same 2,000
+  # steps on every seed). C3 asks for more than the cap (DDPG's improvement 0.35 [0.02, 0.68]
+  # against a margin of 0.2) and takes the seeds its rows run for C2 and C4. So the rows without
+  # HER under sparse reward run 11 seeds, and TD3's dense row too (C5 pairs it with TD3's
+  # sparse one); the HER rows 9 (C4 pairs them; C3, which compares them with the rows without
+  # HER, is then unpaired, 9 against 11 seeds, within the time cap); the fixed-goal rows and
+  # DDPG's dense row, which only C1 reads, 9. 200 episodes: every primary endpoint of fig2 and
+  # fig3 ends there (C1 at episode 200, C2 over episodes 1-200, C3 to C5 over the run). 50 goals.
   confirm:
-    seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13]
+    seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
     budget: {episodes: 200}
     evaluation: {every: 1000, episodes: 50}
+    exclude:
+      - {seed: 14, env.goal: fixed}
+      - {seed: 15, env.goal: fixed}
+      - {seed: 14, label: ddpg, env.reward: dense}
+      - {seed: 15, label: ddpg, env.reward: dense}
+      - {seed: 14, label: ddpg-her}
+      - {seed: 15, label: ddpg-her}
+      - {seed: 14, label: td3-her}
+      - {seed: 15, label: td3-her}
 
 figures:
   - id: fig2

@@ -25,9 +25,10 @@ profiles:
     seeds: [0, 1, 2, 3, 4]
     budget: {episodes: 300}
     evaluation: {every: 1000, episodes: 20}
-  # Shares its runs with fig2's confirm profile (same configs). C5: 9 seeds (the floor).
+  # Shares its runs with fig2's confirm profile (same configs and seeds). C5 asks 9 (the floor;
+  # the pilot: difference 0.29 [0.19, 0.40], 5 of 5 pairs); it runs fig2's 11, paired by seed.
   confirm:
-    seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13]
+    seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
     budget: {episodes: 200}
     evaluation: {every: 1000, episodes: 50}
 

@@ -43,12 +43,13 @@ profiles:
     params: {data_steps: 500, model_hidden: [32, 32], model_steps: 300, plan_horizon: 5, td3_updates: 300, net_arch: [32, 32]}
   paper:   # 5 seeds like the other paper suites (the benchmark was first run on seeds 0-2)
     seeds: [0, 1, 2, 3, 4]
-  # The pre-registered confirmation: 9 seeds for C15 and C16a (cheap runs; the floor at Holm's
-  # 0.05/3 is 6); 100 goals as the pilot. Sample counts 1-64 only: the primary endpoints read
+  # The pre-registered confirmation: 7 seeds for C15 and C16a (the floor at Holm's 0.05/3 is
+  # 6, and the pilot asks 6: every seed leans holds, differences 7.15 [6.85, 7.45] and 3.59
+  # [3.45, 3.74]); 100 goals as the pilot. Sample counts 1-64 only: the primary endpoints read
   # 1-16, the secondary ones 16 and 64; 256 and 1,024 cost two thirds of a seed's time and no
   # endpoint reads them (param_to_reach then censors at 64).
   confirm:
-    seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13]
+    seeds: [5, 6, 7, 8, 9, 10, 11]
     exclude: [{params.samples: 256}, {params.samples: 1024}]
 
 figures:
