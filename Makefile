@@ -76,9 +76,8 @@ CONFIRM_RESULTS ?=
 REFERENCE_RUNS = $(if $(CONFIRM_RESULTS),--profile confirm --results '$(CONFIRM_RESULTS)' --pilot paper --pilot-results '$(RESULTS)',--profile paper --results '$(RESULTS)')
 reference-report: setup
 	$(if $(filter command line,$(origin RESULTS)),,$(error reference-report renders the paper profile's logs: give their directory, make reference-report RESULTS=dir))
-	@# Every file under figures/ and data/ is the report's own: a figure no longer drawn must not stay.
-	rm -rf reports/paper/figures reports/paper/data
-	$(BIN)/reachbench report $(REFERENCE_SUITES) $(REFERENCE_RUNS) --out reports/paper $(REFERENCE_FORM) --readme README.md
+	@# --fresh: every file under figures/ and data/ is the report's own; a figure no longer drawn must not stay.
+	$(BIN)/reachbench report $(REFERENCE_SUITES) $(REFERENCE_RUNS) --out reports/paper $(REFERENCE_FORM) --readme README.md --fresh
 
 bench: setup
 	$(BIN)/python -m reachbench.benchmarks

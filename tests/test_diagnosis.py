@@ -329,7 +329,7 @@ def test_the_pilots_verdicts_stand_beside_the_confirmatory_ones(tmp_path, capsys
     from reachbench.cli.main import main
 
     confirm, pilot, out = tmp_path / "confirm", tmp_path / "pilot", tmp_path / "out"
-    _fig3_profile_logs(confirm, "confirm", dense_success=0.95)  # 9 seeds: dense beats sparse on each
+    _fig3_profile_logs(confirm, "confirm", dense_success=0.95)  # 11 seeds: dense beats sparse on each
     _fig3_profile_logs(pilot, "paper", dense_success=0.1)  # 5 seeds: every pair ties
     readme = tmp_path / "README.md"
     readme.write_text(f"{README_START}\n{README_END}\n")
@@ -340,8 +340,8 @@ def test_the_pilots_verdicts_stand_beside_the_confirmatory_ones(tmp_path, capsys
         header = next(line for line in lines if line.startswith("| claim |"))
         assert header.endswith("| seeds | pilot (exploratory) | figure |")
         row = next(line for line in lines if line.startswith("| **C5**"))
-        # Confirmed: 9 of 9 pairs lean holds, the exact sign-flip floor 2^-9; the pilot beside it.
-        assert f"| **holds** | difference 0.90 [0.90, 0.90] | {2**-9:.3g} (holds; family of 1) | 9 pairs |" in row
+        # Confirmed: 11 of 11 pairs lean holds, the exact sign-flip floor 2^-11; the pilot beside it.
+        assert f"| **holds** | difference 0.90 [0.90, 0.90] | {2**-11:.3g} (holds; family of 1) | 11 pairs |" in row
         assert "| inconclusive (leans neither way); p 1; 5 pairs |" in row
         assert (
             "Evidence: confirmatory: the pre-registered confirm profile, on fresh seeds. The paper's results: 1 holds, "
@@ -353,16 +353,21 @@ def test_the_pilots_verdicts_stand_beside_the_confirmatory_ones(tmp_path, capsys
             "1 inconclusive (of 1)."
         ) in page.read_text()
     assert "pilot (exploratory)" in (out / "index.html").read_text()
-    # Each side's logs in a manifest of its own: the confirmation's 18, the pilot's 10.
+    # Each side's logs in a manifest of its own: the confirmation's 22, the pilot's 10.
     with open(out / "data" / "logs.csv", newline="") as stream:
-        assert {row["seed"] for row in csv.DictReader(stream)} == {str(s) for s in range(5, 14)}
+        assert {row["seed"] for row in csv.DictReader(stream)} == {str(s) for s in range(5, 16)}
     with open(out / "data" / "pilot-logs.csv", newline="") as stream:
         rows = list(csv.DictReader(stream))
     assert len(rows) == 10 and all(row["status"] == "done" for row in rows)
 
-    # Without --pilot the table has no pilot column; a pilot of the rendered profile is refused.
+    # Without --pilot the table has no pilot column; --fresh drops what an earlier report left.
+    (out / "figures" / "stale.png").write_bytes(b"old")
     assert main([*argv, "--no-pictures"]) == 0
-    assert "pilot (exploratory)" not in (out / "index.md").read_text()
+    assert "pilot (exploratory)" not in (out / "index.md").read_text() and (out / "figures" / "stale.png").exists()
+    assert main([*argv, "--no-pictures", "--fresh"]) == 0
+    assert not (out / "figures" / "stale.png").exists() and not (out / "data" / "pilot-logs.csv").exists()
+    assert (out / "figures" / "fig3-success.png").exists() and (out / "data" / "logs.csv").exists()
+    # A pilot of the rendered profile is refused, and so are pilot results without a pilot.
     assert main([*argv, "--pilot", "confirm", "--no-pictures"]) == 2
     assert main([*argv, "--pilot-results", str(pilot), "--no-pictures"]) == 2
     err = capsys.readouterr().err

@@ -31,6 +31,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         link_logs=not args.no_log_links,
         readme=Path(args.readme) if args.readme else None,
         pilot=pilot,
+        fresh=args.fresh,
     )
     print(f"report: {index.resolve()}")
     print(f"        {index.with_suffix('.md').resolve()}")
@@ -74,6 +75,12 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         metavar="README.md",
         help='also write the claims table ("Does it replicate?") into this file, between the lines '
         "<!-- replication-table:start --> and <!-- replication-table:end -->, its links relative to the file",
+    )
+    report.add_argument(
+        "--fresh",
+        action="store_true",
+        help="first empty the output's figures/ and data/ (the report's own), so that no figure or CSV file of "
+        "an earlier report stays; the report's provenance is taken before, so a committed report keeps a clean commit",
     )
     report.add_argument(
         "--pilot",

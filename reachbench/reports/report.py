@@ -10,6 +10,7 @@ depend on the other rendered claims of their family only through Holm's correcti
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -104,12 +105,17 @@ def build_report(
     link_logs: bool = True,
     readme: Path | None = None,
     pilot: PilotEvidence | None = None,
+    fresh: bool = False,
 ) -> Path:
     """Render everything into `out_dir`, with the log manifest `data/logs.csv`; with `readme`,
     put the claims table between its markers (`reachbench.reports.replication`); with `pilot`,
-    the pilot's verdicts stand beside the claims' (`reachbench.reports.verdicts`). Returns the
-    path of `index.html`."""
-    made = provenance()  # before the report's own files make the tree dirty
+    the pilot's verdicts stand beside the claims' (`reachbench.reports.verdicts`); with
+    `fresh`, `figures/` and `data/` of `out_dir` are emptied first, so that a figure no longer
+    drawn does not stay. Returns the path of `index.html`."""
+    made = provenance()  # before the report's own files (or their removal) make the tree dirty
+    if fresh:
+        for stale in (out_dir / "figures", out_dir / "data"):
+            shutil.rmtree(stale, ignore_errors=True)
     out_dir.mkdir(parents=True, exist_ok=True)
     sections = build_sections(suites, store, out_dir, pictures, link_logs)
     write_log_manifest([s.data for s in sections], store, out_dir / LOG_MANIFEST)
