@@ -197,6 +197,53 @@ def test_status_shows_a_run_in_flight_with_how_far_it_is(tmp_path, capsys):
 
 
 @pytest.mark.slow
+def test_run_leaves_a_run_that_another_live_process_of_this_host_runs_to_it(tmp_path, capsys):
+    import os
+    import socket
+
+    from reachbench.cli.main import TIME_LIMIT_EXIT
+    from reachbench.core.config import resolve_run_config
+    from reachbench.core.suite import load_suite
+
+    suite_path = tmp_path / "s.yaml"
+    suite_path.write_text(
+        "name: s\nalgorithms: [{name: oracle}]\nenv: {horizon: 25}\nseeds: [0, 1]\n"
+        "budget: {episodes: 2}\nevaluation: {every: 0, episodes: 1}\n"
+    )
+    results = tmp_path / "r"
+    results.mkdir()
+    busy, free = (run.run_id for run in load_suite(suite_path).runs)
+    owner = f"{os.getpid()}@{socket.gethostname()}"  # this test's process: alive, and not the runner
+    partial = results / f"{busy}.{owner}.mcap.partial"
+    partial.write_bytes(b"")
+    assert main(["run", str(suite_path), "--results", str(results), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert f"running  {busy}" in out and "of 1 missing run(s)" in out, out
+    assert main(["run", str(suite_path), "--results", str(results), "--jobs", "1", "--quiet"]) == TIME_LIMIT_EXIT
+    out = capsys.readouterr().out
+    assert "2 runs; 0 already done, 1 running in another process, 0 failed before, 1 to run" in out, out
+    assert f"left to pid {owner}: {busy}" in out and "1 run(s) left to the other process" in out
+    assert sorted(p.name for p in results.glob("*.mcap")) == [f"{free}.mcap"] and partial.exists()
+    # Once its owner is gone the run is missing again, and the next `run` does it.
+    partial.rename(results / f"{busy}.999999999@{socket.gethostname()}.mcap.partial")
+    assert main(["run", str(suite_path), "--results", str(results), "--jobs", "1", "--quiet"]) == 0
+    assert len(list(results.glob("*.mcap"))) == 2
+    single = resolve_run_config(
+        algorithm="oracle",
+        params={},
+        env={},
+        seed=0,
+        budget={"steps": 20},
+        evaluation={"every": 0, "episodes": 1},
+        where="run",
+    )
+    (results / f"{single.run_id}.{owner}.mcap.partial").write_bytes(b"")
+    argv = ["run", "--algo", "oracle", "--steps", "20", "--eval-every", "0", "--eval-episodes", "1", "--results", str(results)]
+    assert main(argv) == 2
+    assert f"is being run by pid {owner} on this host" in capsys.readouterr().err
+
+
+@pytest.mark.slow
 def test_a_reader_that_goes_away_ends_the_command_quietly(tmp_path):
     # `reachbench status | head -1`: the pipe closes while status is still printing.
     read_end, write_end = os.pipe()

@@ -172,7 +172,12 @@ def test_status_counts_a_run_in_flight_at_the_part_it_has_left(tmp_path, capsys)
     assert main(["status", str(suite), "--results", str(results)]) == 0
     status = capsys.readouterr().out
     assert "2 missing run(s) (1 running, counted at what is left)" in status
-    # A `run` beside it would compute the run in flight whole: the dry run counts it whole.
+    # A `run` beside it leaves the run in flight to its process: the dry run counts only the other.
     assert main(["run", str(suite), "--dry-run", "--results", str(results), "--jobs", str(os.cpu_count() or 1)]) == 0
     dry = capsys.readouterr().out
-    assert "2 missing run(s) on" in dry and "counted at what is left" not in dry
+    assert "of 1 missing run(s) on" in dry and "counted at what is left" not in dry
+    # Another host's process cannot be checked from here: a `run` here would compute its run whole.
+    for path in results.glob(f"{flying.run_id}.{owner}.*"):
+        path.rename(results / path.name.replace(f"@{socket.gethostname()}", "@another-host"))
+    assert main(["run", str(suite), "--dry-run", "--results", str(results), "--jobs", str(os.cpu_count() or 1)]) == 0
+    assert "of 2 missing run(s) on" in capsys.readouterr().out

@@ -136,7 +136,7 @@ def test_a_run_in_flight_says_how_far_it_is_and_leaves_nothing_when_it_ends(resu
         flight.describe(now=started + 600)
         == f"40/60 steps, last evaluation 67% at step 40, 10 min in, pid {os.getpid()}@{socket.gethostname()}"
     )
-    assert store.status(config.run_id) == "missing"  # a second `run` would compute it too
+    assert store.status(config.run_id) == "running"  # a second `run` leaves it to this process
     writer.abort()
     assert store.in_flight(config.run_id) == [] and list(results_dir.iterdir()) == []
     execute_run(config, results_dir)
@@ -193,3 +193,15 @@ def test_a_partial_of_a_killed_but_unreaped_process_is_stale(tmp_path):
         }
     finally:
         child.wait()
+
+
+def test_a_live_process_that_started_after_a_partial_was_written_is_not_its_owner(tmp_path):
+    # After a reboot a partial's pid may name a newcomer: it started after the file's last write.
+    store = ResultStore(tmp_path)
+    partial = tmp_path / f"abc.{os.getpid()}@{socket.gethostname()}.mcap.partial"
+    partial.write_bytes(b"")
+    assert store.status("abc") == "running"
+    os.utime(partial, (time.time() - 10 * 365 * 86400,) * 2)  # written long before this process started
+    assert store.in_flight("abc") == [] and store.status("abc") == "missing"
+    remove_stale_partials(tmp_path, "abc")
+    assert not partial.exists()

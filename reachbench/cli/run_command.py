@@ -122,7 +122,7 @@ def _run_suites(args: argparse.Namespace) -> int:
             print(f"  {run_id}  {label}")
     # Runs left for later come first: a job script calls again while it gets 75, and the
     # last call, with nothing left, reports the failures.
-    if report.deferred:
+    if report.deferred or report.left_running:
         return TIME_LIMIT_EXIT
     return 1 if failed else 0
 
@@ -150,6 +150,12 @@ def _run_single(args: argparse.Namespace) -> int:
     )
     store = ResultStore(Path(args.results))
     status = store.status(config.run_id)
+    if status == "running":
+        owners = ", ".join(f"pid {f.pid}@{f.host}" for f in store.in_flight(config.run_id, read_progress=False))
+        raise ReachbenchError(
+            f"run: {config.label()} (run id {config.run_id}) is being run by {owners} on this host; "
+            "wait for it to end, or stop it (its snapshot is resumed from by the next `run`)"
+        )
     if args.dry_run:
         print(f"  {status:<8} {config.run_id}  {config.label()}  {args.steps} steps")
         return 0
@@ -176,7 +182,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         help="run suite files, or one algorithm on one env spec and seed; one MCAP log per run",
         description="`reachbench run SUITE.yaml...` runs every missing run of the suites in parallel; "
         "`reachbench run --algo NAME ...` runs one run. Either way a run that was interrupted (Ctrl-C, a kill, "
-        "a lost node) resumes from its last snapshot (--checkpoint-every) and ends with the same log.",
+        "a lost node) resumes from its last snapshot (--checkpoint-every) and ends with the same log. A run that "
+        f"another live process of this host is running is left to it, and the exit status is then {TIME_LIMIT_EXIT}.",
     )
     run.add_argument("suites", nargs="*", metavar="SUITE.yaml", help="suite files to run")
     run.add_argument("--profile", help="suite profile overriding seeds and budgets (e.g. quick, paper)")

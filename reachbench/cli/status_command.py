@@ -11,7 +11,7 @@ from reachbench.cli.common import add_results_flag, load_suites
 
 
 def print_status(plan, store: Any) -> None:
-    """A line per run; a missing run with a live partial log shows as `running` and how far it is."""
+    """A line per run; a run with a live partial log (or another host's) shows as `running` and how far it is."""
     suite = plan.suite
     print(f"{suite.name} ({suite.path}{', profile ' + suite.profile if suite.profile else ''}): {len(suite.runs)} runs")
     shown: dict[str, str] = {}
@@ -20,7 +20,8 @@ def print_status(plan, store: Any) -> None:
         budget = config.budget
         amount = f"{budget.steps} steps" if budget.steps else f"{budget.episodes} episodes"
         status = plan.status[run.run_id]
-        in_flight = store.in_flight(run.run_id) if status == "missing" else []
+        # A `missing` run may be in flight on another host, which this host cannot check.
+        in_flight = store.in_flight(run.run_id) if status in ("running", "missing") else []
         shown[run.run_id] = "running" if in_flight else status
         detail = "".join(f"  [{f.describe()}]" for f in in_flight)
         snapshot = store.snapshot(run.run_id) if status == "missing" and not in_flight else None

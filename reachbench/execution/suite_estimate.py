@@ -9,9 +9,11 @@ from reachbench.execution.reference_rates import default_reference
 from reachbench.store.results_dir import fraction_done
 
 
-def missing_configs(plans: list, retry_failed: bool) -> list:
-    """The configs of the runs a `run` would start, each run id once."""
+def missing_configs(plans: list, retry_failed: bool, with_running: bool = False) -> list:
+    """The configs of the runs a `run` would start, each run id once (with `with_running`,
+    also those another process of this host runs, which `run` leaves to it)."""
     to_run = {"missing", "corrupt", "failed"} if retry_failed else {"missing", "corrupt"}
+    to_run |= {"running"} if with_running else set()
     return list(
         {run.run_id: run.config for plan in plans for run in plan.suite.runs if plan.status[run.run_id] in to_run}.values()
     )
@@ -20,9 +22,10 @@ def missing_configs(plans: list, retry_failed: bool) -> list:
 def cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = False, count_in_flight: bool = False) -> str:
     """One line: the estimated wall time of the runs `run` would start (each run id once); a
     run with a snapshot counts only the part after it. With `count_in_flight` (for `status`),
-    a run in flight counts only the part it has left; a `run` started beside it would
-    compute it whole (from its snapshot, if any), so `--dry-run` counts it so."""
-    configs = missing_configs(plans, retry_failed)
+    a run in flight counts too, at the part it has left. `--dry-run` counts what a `run`
+    would start: not a run another process of this host runs, and a run in flight on another
+    host whole (from its snapshot, if any), since this host cannot tell it is alive."""
+    configs = missing_configs(plans, retry_failed, with_running=count_in_flight)
     done: dict[str, float] = {}
     for config in configs:
         # A `run` resumes a run from its snapshot: only the rest of it is left to do.

@@ -40,6 +40,7 @@ class SuiteReport:
     failed: list[RunOutcome] = field(default_factory=list)
     skipped_failed: list[SuiteRun] = field(default_factory=list)
     deferred: list[str] = field(default_factory=list)  # not started: they would not end within the time limit
+    left_running: list[str] = field(default_factory=list)  # not started: another process of this host runs them
     progress: SuiteProgress | None = None  # the bar's accounting, None when nothing ran
 
 
@@ -78,13 +79,15 @@ def run_suites(
 
     A missing run with a valid snapshot in the store resumes from it; the runs write
     snapshots every `checkpoint_every` seconds at least (`reachbench.execution.checkpoint`; None: none).
+    A run that another live process of this host is running is left to it (`left_running`).
     """
     out = out or sys.stdout
     report = SuiteReport()
     to_run = _choose_runs(suites, store, retry_failed, out, report)
     name = "+".join(suite.name for suite in suites)
     if not to_run:
-        print(f"{name}: nothing to run", file=out)
+        others = f" ({len(report.left_running)} left to another process of this host)" if report.left_running else ""
+        print(f"{name}: nothing to run{others}", file=out)
         return report
     tasks = [
         RunTask(r.run_id, r.title, r.config.model_dump_json(), checkpoint_every) for r in to_run.values() if r.broken is None
@@ -118,6 +121,7 @@ def _choose_runs(
     for suite in suites:
         plan = plan_suite(suite, store)
         failed_before = plan.runs_with("failed")
+        running = plan.runs_with("running")
         corrupt = [] if retry_failed else plan.runs_with("corrupt")  # --retry-failed reruns failed runs only
         for run in corrupt:
             print(
@@ -130,10 +134,18 @@ def _choose_runs(
             report.skipped_failed += [r for r in failed_before if r.run_id not in {x.run_id for x in report.skipped_failed}]
         print(
             f"{suite.name}: {len(suite.runs)} runs; {len(plan.runs_with('done'))} already done, "
-            f"{len(failed_before)} failed before, {len(chosen)} to run"
+            + (f"{len(running)} running in another process, " if running else "")
+            + f"{len(failed_before)} failed before, {len(chosen)} to run"
             + (f" (profile {suite.profile})" if suite.profile else ""),
             file=out,
         )
+        for run in running:
+            if run.run_id not in report.left_running:
+                report.left_running.append(run.run_id)
+                owners = ", ".join(f"pid {f.pid}@{f.host}" for f in store.in_flight(run.run_id, read_progress=False))
+                print(
+                    f"{suite.name}: left to {owners or 'its process'}: {run.run_id}  {run.title} seed={run.config.seed}", file=out
+                )
         for run in chosen:
             to_run.setdefault(run.run_id, run)
     return to_run
@@ -210,6 +222,12 @@ def _print_summary(
 ) -> None:
     """What ended, and what the time limit held back or could not price."""
     print(f"{name}: {len(report.finished)} finished, {len(report.failed)} failed in {seconds:.0f}s", file=out)
+    if report.left_running:
+        print(
+            f"{name}: {len(report.left_running)} run(s) left to the other process of this host that runs them; "
+            "a `run` after it ends finds them done (or resumes them from their snapshots)",
+            file=out,
+        )
     if report.deferred:
         report.started = [run_id for run_id in report.started if run_id not in set(report.deferred)]
         print(

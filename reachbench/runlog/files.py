@@ -59,12 +59,27 @@ def partial_owner(partial: Path, run_id: str) -> tuple[int | None, str]:
     return (int(pid) if pid.isdigit() else None), host
 
 
-def owner_alive(pid: int | None, host: str) -> bool | None:
+def _started_at(pid: int) -> float | None:
+    """When a process of this host started (epoch seconds, to about a second), or None where
+    /proc does not say."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+        boot = next(line for line in Path("/proc/stat").read_text().splitlines() if line.startswith("btime "))
+        return int(boot.split()[1]) + int(fields[19]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, StopIteration):
+        return None
+
+
+def owner_alive(pid: int | None, host: str, written_at: float | None = None) -> bool | None:
     """Whether the process that owns a partial file is alive; None for another host's
-    process, which this host cannot see."""
+    process, which this host cannot see. With `written_at` (the file's mtime), a live process
+    that started after it is a newcomer with a reused pid (after a reboot), not the owner."""
     if host not in ("", socket.gethostname()):
         return None
-    return pid is not None and process_alive(pid)
+    if pid is None or not process_alive(pid):
+        return False
+    started = _started_at(pid) if written_at is not None else None
+    return started is None or written_at is None or started <= written_at + 2.0  # btime has whole seconds
 
 
 def remove_stale_partials(directory: Path, run_id: str) -> None:
@@ -74,8 +89,15 @@ def remove_stale_partials(directory: Path, run_id: str) -> None:
     for suffix in (PARTIAL_SUFFIX, PROGRESS_SUFFIX):
         for path in directory.glob(f"{run_id}.*{suffix}"):
             pid, host = partial_owner(path, run_id)
-            if pid is not None and owner_alive(pid, host) is False:
+            if pid is not None and owner_alive(pid, host, _mtime(path)) is False:
                 path.unlink(missing_ok=True)
+
+
+def _mtime(path: Path) -> float | None:
+    try:
+        return path.stat().st_mtime
+    except OSError:
+        return None
 
 
 def is_complete_log(path: Path) -> bool:

@@ -27,7 +27,8 @@ from reachbench.store.snapshot import SnapshotRefused, read_header, snapshot_pat
 
 # corrupt: a finished log's name on a file that is not a whole MCAP file (a disk or copy
 # accident, since logs are published whole); it is set aside and the run is redone.
-RunStatus = Literal["done", "failed", "missing", "corrupt"]
+# running: a live process of this host writes its partial log; `run` leaves it to that process.
+RunStatus = Literal["done", "running", "failed", "missing", "corrupt"]
 
 
 def fraction_done(progress: dict[str, Any]) -> float | None:
@@ -92,23 +93,34 @@ class ResultStore:
         log = self.log(run_id)
         if log.exists():
             return "done" if is_complete_log(log) else "corrupt"
+        # Before the failure record: a process may be retrying a run that failed.
+        if any(flight.alive for flight in self.in_flight(run_id, read_progress=False)):
+            return "running"
         if self.failure(run_id).exists():
             return "failed"
         return "missing"
 
-    def in_flight(self, run_id: str) -> list[InFlight]:
+    def in_flight(self, run_id: str, read_progress: bool = True) -> list[InFlight]:
         """The partial logs of a run whose process is alive, or may be (on another host).
-        A run in flight is still `missing` to `status`: a second `run` would compute it too."""
+        With a live owner on this host the run is `running` to `status`, and `run` leaves it
+        to that process; another host's process cannot be checked from here (it may have
+        died), so its run stays `missing` and a `run` here would compute it too."""
         found = []
         for partial in sorted(self.root.glob(f"{run_id}.*{PARTIAL_SUFFIX}")):
             pid, host = partial_owner(partial, run_id)
-            alive = owner_alive(pid, host)
+            try:
+                written_at: float | None = partial.stat().st_mtime
+            except OSError:  # it ended (published or removed) meanwhile
+                continue
+            alive = owner_alive(pid, host, written_at)
             if alive is False:
                 continue
-            try:
-                progress = json.loads(progress_path_for(partial).read_text())
-            except (OSError, ValueError):
-                progress = None
+            progress = None
+            if read_progress:
+                try:
+                    progress = json.loads(progress_path_for(partial).read_text())
+                except (OSError, ValueError):
+                    progress = None
             found.append(InFlight(pid, host, alive, progress if isinstance(progress, dict) else None))
         return found
 
