@@ -172,3 +172,25 @@ def test_runs_held_back_make_the_exit_75_even_when_a_run_failed(tmp_path, capsys
     assert "0 finished, 1 failed" in out and "1 run(s) failed" in out and "1 run(s) not started" in out
     # The last call, with nothing held back, reports the failure.
     assert main(argv) == 1
+
+
+def test_a_run_with_a_snapshot_is_priced_at_the_part_after_it(tmp_path, monkeypatch):
+    from reachbench.execution.suite_runner import _FreshEstimates
+
+    runs = load_suite(_suite(tmp_path, steps=40)).runs
+    random_run = next(r for r in runs if r.config.algorithm == "random")
+    oracle_run = next(r for r in runs if r.config.algorithm == "oracle")
+    results = tmp_path / "r"
+    write_probe(results, random_run.config, {"real_steps": 40, "wall_seconds": 400.0})
+    store = ResultStore(results)
+    headers = {random_run.run_id: {"budget_steps": 40, "budget_episodes": None, "real_steps": 30, "episodes": 1}}
+    monkeypatch.setattr(ResultStore, "snapshot", lambda self, run_id: headers.get(run_id))
+    prices = _FreshEstimates(store, {r.run_id: r for r in (random_run, oracle_run)})
+    assert prices(random_run.run_id) == pytest.approx(100.0)  # a quarter of 400 s is left
+    assert prices(oracle_run.run_id) is None and prices.guess(oracle_run.run_id) == pytest.approx(400.0)
+    headers[oracle_run.run_id] = {"budget_steps": 40, "real_steps": 20}
+    assert prices.guess(oracle_run.run_id) == pytest.approx(200.0)
+    # Under a 2-minute limit the resumed run fits, where the whole run would not.
+    assert TimeLimit(120.0, prices, prices.guess).admits(random_run.run_id)
+    del headers[random_run.run_id]
+    assert not TimeLimit(120.0, prices, prices.guess).admits(random_run.run_id)

@@ -17,7 +17,7 @@ from reachbench.execution.executors import Executor, RunOutcome, RunTask
 from reachbench.execution.progress import SuiteProgress, clock_text
 from reachbench.execution.time_limit import TimeLimit
 from reachbench.runlog.files import FINISHED_SUFFIX
-from reachbench.store.results_dir import ResultStore, RunStatus
+from reachbench.store.results_dir import ResultStore, RunStatus, fraction_done
 
 
 @dataclass
@@ -251,7 +251,8 @@ def _print_summary(
 
 class _FreshEstimates:
     """A run's estimated wall time by run id, from a cost model re-read whenever the number of
-    finished logs has changed (a run that just ended calibrates the next start)."""
+    finished logs has changed (a run that just ended calibrates the next start); a run with a
+    snapshot is priced at the part after it."""
 
     def __init__(self, store: ResultStore, to_run: dict[str, SuiteRun]) -> None:
         self.store, self.to_run = store, to_run
@@ -265,10 +266,15 @@ class _FreshEstimates:
         return self._model
 
     def __call__(self, run_id: str) -> float | None:
-        return self._fresh_model().run_seconds(self.to_run[run_id].config)
+        return self._left(run_id, self._fresh_model().run_seconds(self.to_run[run_id].config))
 
     def guess(self, run_id: str) -> float | None:
-        return self._fresh_model().slowest_rate_seconds(self.to_run[run_id].config)
+        return self._left(run_id, self._fresh_model().slowest_rate_seconds(self.to_run[run_id].config))
+
+    def _left(self, run_id: str, whole: float | None) -> float | None:
+        """The part of a run's price after its snapshot, which the run resumes from."""
+        done = fraction_done(self.store.snapshot(run_id) or {})
+        return None if whole is None else whole * (1.0 - (done or 0.0))
 
 
 def _suite_progress(to_run: dict[str, SuiteRun], store: ResultStore, executor: Executor) -> SuiteProgress:

@@ -1,10 +1,11 @@
 """`run --time-limit`: start only the runs the cost model expects to end in time.
 
-A run that is stopped part-way leaves nothing (there are no mid-run checkpoints), so on a
-machine that is lent for a fixed time (a scheduler's job, a session) the last runs started
-are lost. Under a time limit a run starts only if its estimated wall time fits in what is
-left; a longer one is passed over for a shorter one further down the queue, and every run
-not started stays missing for the next call, which resumes.
+A run that is stopped part-way keeps only its last snapshot (`--checkpoint-every`), and on a
+machine that is lent for a fixed time (a scheduler's job, a session) a run cut off at the end
+leaves a partial run for another machine to finish. Under a time limit a run starts only if
+its estimated wall time fits in what is left (for a run resumed from its snapshot, the part
+after it); a longer one is passed over for a shorter one further down the queue, and every
+run not started stays missing for the next call, which resumes.
 
 A run whose algorithm has no finished log or probe has no estimate. If any other run is
 priced, it is guessed at the slowest rate known (seconds per real step) times its steps: the
