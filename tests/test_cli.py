@@ -219,6 +219,9 @@ def test_run_leaves_a_run_that_another_live_process_of_this_host_runs_to_it(tmp_
     assert main(["run", str(suite_path), "--results", str(results), "--dry-run"]) == 0
     out = capsys.readouterr().out
     assert f"running  {busy}" in out and "of 1 missing run(s)" in out, out
+    # --retry-failed would start only failed runs: the one in flight has not failed.
+    assert main(["run", str(suite_path), "--results", str(results), "--retry-failed", "--quiet"]) == 0
+    assert "s: nothing to run\n" in capsys.readouterr().out
     assert main(["run", str(suite_path), "--results", str(results), "--jobs", "1", "--quiet"]) == TIME_LIMIT_EXIT
     out = capsys.readouterr().out
     assert "2 runs; 0 already done, 1 running in another process, 0 failed before, 1 to run" in out, out
@@ -239,8 +242,11 @@ def test_run_leaves_a_run_that_another_live_process_of_this_host_runs_to_it(tmp_
     )
     (results / f"{single.run_id}.{owner}.mcap.partial").write_bytes(b"")
     argv = ["run", "--algo", "oracle", "--steps", "20", "--eval-every", "0", "--eval-episodes", "1", "--results", str(results)]
-    assert main(argv) == 2
-    assert f"is being run by pid {owner} on this host" in capsys.readouterr().err
+    assert main([*argv, "--dry-run"]) == 0
+    assert f"running  {single.run_id}" in capsys.readouterr().out
+    assert main(argv) == TIME_LIMIT_EXIT
+    assert f"is being run by pid {owner} on this host: left to it" in capsys.readouterr().err
+    assert not (results / f"{single.run_id}.mcap").exists()
 
 
 @pytest.mark.slow

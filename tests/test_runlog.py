@@ -17,7 +17,7 @@ from reachbench.core.config import resolve_run_config
 from reachbench.core.contract import EvalResult
 from reachbench.core.protocol import EpisodeRecord
 from reachbench.execution.single_run import execute_run
-from reachbench.runlog.files import ProgressFile, process_alive, remove_stale_partials
+from reachbench.runlog.files import ProgressFile, process_alive, process_started, remove_stale_partials
 from reachbench.runlog.reader import load_results, read_evaluation_episodes, read_run
 from reachbench.runlog.writer import RunLogWriter
 from reachbench.store.results_dir import ResultStore
@@ -195,13 +195,37 @@ def test_a_partial_of_a_killed_but_unreaped_process_is_stale(tmp_path):
         child.wait()
 
 
-def test_a_live_process_that_started_after_a_partial_was_written_is_not_its_owner(tmp_path):
-    # After a reboot a partial's pid may name a newcomer: it started after the file's last write.
+def test_a_live_process_with_the_owners_pid_but_another_start_is_not_the_owner(tmp_path):
+    # After a reboot or a container's restart a partial's pid may name a newcomer.
     store = ResultStore(tmp_path)
-    partial = tmp_path / f"abc.{os.getpid()}@{socket.gethostname()}.mcap.partial"
+    owner = f"{os.getpid()}@{socket.gethostname()}"
+    partial, progress = (tmp_path / f"abc.{owner}{suffix}" for suffix in (".mcap.partial", ".progress.json"))
     partial.write_bytes(b"")
+    assert store.status("abc") == "running"  # no progress file yet: the pid alone decides
+    started = process_started(os.getpid())
+    assert started is not None
+    progress.write_text(json.dumps({"owner_started": started}))
     assert store.status("abc") == "running"
-    os.utime(partial, (time.time() - 10 * 365 * 86400,) * 2)  # written long before this process started
+    progress.write_text(json.dumps({"owner_started": started - 1}))
     assert store.in_flight("abc") == [] and store.status("abc") == "missing"
     remove_stale_partials(tmp_path, "abc")
-    assert not partial.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_process_start_is_read_in_ticks_since_boot():
+    boot = float(next(line for line in Path("/proc/stat").read_text().splitlines() if line.startswith("btime")).split()[1])
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        started = process_started(child.pid)
+        assert started is not None and abs(boot + started / os.sysconf("SC_CLK_TCK") - time.time()) < 3.0
+        assert process_started(os.getpid()) < started
+    finally:
+        child.kill()
+        child.wait()
+
+
+def test_a_progress_file_names_its_owners_start(results_dir):
+    writer = RunLogWriter(results_dir, _config(), {})
+    (flight,) = ResultStore(results_dir).in_flight(_config().run_id)
+    assert flight.progress["owner_started"] == process_started(os.getpid()) and flight.alive
+    writer.abort()

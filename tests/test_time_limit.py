@@ -176,6 +176,7 @@ def test_runs_held_back_make_the_exit_75_even_when_a_run_failed(tmp_path, capsys
 
 def test_a_run_with_a_snapshot_is_priced_at_the_part_after_it(tmp_path, monkeypatch):
     from reachbench.execution.suite_runner import _FreshEstimates
+    from reachbench.store.snapshot import code_version
 
     runs = load_suite(_suite(tmp_path, steps=40)).runs
     random_run = next(r for r in runs if r.config.algorithm == "random")
@@ -183,13 +184,17 @@ def test_a_run_with_a_snapshot_is_priced_at_the_part_after_it(tmp_path, monkeypa
     results = tmp_path / "r"
     write_probe(results, random_run.config, {"real_steps": 40, "wall_seconds": 400.0})
     store = ResultStore(results)
-    headers = {random_run.run_id: {"budget_steps": 40, "budget_episodes": None, "real_steps": 30, "episodes": 1}}
+    code = code_version()
+    headers = {random_run.run_id: {"budget_steps": 40, "budget_episodes": None, "real_steps": 30, "code_version": code}}
     monkeypatch.setattr(ResultStore, "snapshot", lambda self, run_id: headers.get(run_id))
     prices = _FreshEstimates(store, {r.run_id: r for r in (random_run, oracle_run)})
     assert prices(random_run.run_id) == pytest.approx(100.0)  # a quarter of 400 s is left
     assert prices(oracle_run.run_id) is None and prices.guess(oracle_run.run_id) == pytest.approx(400.0)
-    headers[oracle_run.run_id] = {"budget_steps": 40, "real_steps": 20}
+    headers[oracle_run.run_id] = {"budget_steps": 40, "real_steps": 20, "code_version": code}
     assert prices.guess(oracle_run.run_id) == pytest.approx(200.0)
+    # Another code version's snapshot is refused at the start, and the run starts over.
+    headers[oracle_run.run_id]["code_version"] = "0" * 40
+    assert prices.guess(oracle_run.run_id) == pytest.approx(400.0)
     # Under a 2-minute limit the resumed run fits, where the whole run would not.
     assert TimeLimit(120.0, prices, prices.guess).admits(random_run.run_id)
     del headers[random_run.run_id]

@@ -150,15 +150,17 @@ def _run_single(args: argparse.Namespace) -> int:
     )
     store = ResultStore(Path(args.results))
     status = store.status(config.run_id)
-    if status == "running":
-        owners = ", ".join(f"pid {f.pid}@{f.host}" for f in store.in_flight(config.run_id, read_progress=False))
-        raise ReachbenchError(
-            f"run: {config.label()} (run id {config.run_id}) is being run by {owners} on this host; "
-            "wait for it to end, or stop it (its snapshot is resumed from by the next `run`)"
-        )
     if args.dry_run:
         print(f"  {status:<8} {config.run_id}  {config.label()}  {args.steps} steps")
         return 0
+    if status == "running":
+        owners = ", ".join(f"pid {f.pid}@{f.host}" for f in store.in_flight(config.run_id))
+        print(
+            f"{config.label()} (run id {config.run_id}) is being run by {owners} on this host: left to it "
+            "(the next `run` after it ends finds it done, or resumes it from its snapshot)",
+            file=sys.stderr,
+        )
+        return TIME_LIMIT_EXIT
     if status == "done":
         print(f"{config.label()}: already done (run id {config.run_id}); nothing to run")
         path = store.log(config.run_id)

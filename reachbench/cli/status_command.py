@@ -12,7 +12,10 @@ from reachbench.cli.common import add_results_flag, load_suites
 
 def print_status(plan, store: Any) -> None:
     """A line per run; a run with a live partial log (or another host's) shows as `running` and how far it is."""
+    from reachbench.store.snapshot import code_version
+
     suite = plan.suite
+    code = code_version()
     print(f"{suite.name} ({suite.path}{', profile ' + suite.profile if suite.profile else ''}): {len(suite.runs)} runs")
     shown: dict[str, str] = {}
     for run in suite.runs:
@@ -26,9 +29,12 @@ def print_status(plan, store: Any) -> None:
         detail = "".join(f"  [{f.describe()}]" for f in in_flight)
         snapshot = store.snapshot(run.run_id) if status == "missing" and not in_flight else None
         if snapshot is not None:
-            detail += (
-                f"  [snapshot at step {snapshot.get('real_steps')}, episode {snapshot.get('episodes')}: `run` resumes from it]"
+            resumes = (
+                "`run` resumes from it"
+                if snapshot.get("code_version") == code
+                else f"of other code ({snapshot.get('code_version')}): `run` starts over"
             )
+            detail += f"  [snapshot at step {snapshot.get('real_steps')}, episode {snapshot.get('episodes')}: {resumes}]"
         print(
             f"  {shown[run.run_id]:<8} {run.run_id}  {run.title:<24} {config.env.label():<28} seed={config.seed:<3} {amount}{detail}"
         )

@@ -6,7 +6,7 @@ from typing import Any
 
 from reachbench.execution.estimate import CostModel, estimate
 from reachbench.execution.reference_rates import default_reference
-from reachbench.store.results_dir import fraction_done
+from reachbench.store.snapshot import code_version
 
 
 def missing_configs(plans: list, retry_failed: bool, with_running: bool = False) -> list:
@@ -21,16 +21,16 @@ def missing_configs(plans: list, retry_failed: bool, with_running: bool = False)
 
 def cost_estimate(plans: list, store: Any, workers: int, retry_failed: bool = False, count_in_flight: bool = False) -> str:
     """One line: the estimated wall time of the runs `run` would start (each run id once); a
-    run with a snapshot counts only the part after it. With `count_in_flight` (for `status`),
+    run with a snapshot of this code counts only the part after it. With `count_in_flight` (for `status`),
     a run in flight counts too, at the part it has left. `--dry-run` counts what a `run`
     would start: not a run another process of this host runs, and a run in flight on another
     host whole (from its snapshot, if any), since this host cannot tell it is alive."""
     configs = missing_configs(plans, retry_failed, with_running=count_in_flight)
     done: dict[str, float] = {}
+    code = code_version()
     for config in configs:
         # A `run` resumes a run from its snapshot: only the rest of it is left to do.
-        snapshot = store.snapshot(config.run_id)
-        fractions = [f for f in [fraction_done(snapshot or {})] if f is not None]
+        fractions = [f for f in [store.snapshot_done(config.run_id, code)] if f is not None]
         if count_in_flight:
             fractions += [f for f in (flight.fraction_done() for flight in store.in_flight(config.run_id)) if f is not None]
         if fractions:

@@ -17,7 +17,8 @@ from reachbench.execution.executors import Executor, RunOutcome, RunTask
 from reachbench.execution.progress import SuiteProgress, clock_text
 from reachbench.execution.time_limit import TimeLimit
 from reachbench.runlog.files import FINISHED_SUFFIX
-from reachbench.store.results_dir import ResultStore, RunStatus, fraction_done
+from reachbench.store.results_dir import ResultStore, RunStatus
+from reachbench.store.snapshot import code_version
 
 
 @dataclass
@@ -121,7 +122,8 @@ def _choose_runs(
     for suite in suites:
         plan = plan_suite(suite, store)
         failed_before = plan.runs_with("failed")
-        running = plan.runs_with("running")
+        # --retry-failed leaves only failed runs to another process: it would start no other.
+        running = [r for r in plan.runs_with("running") if not retry_failed or store.failure(r.run_id).exists()]
         corrupt = [] if retry_failed else plan.runs_with("corrupt")  # --retry-failed reruns failed runs only
         for run in corrupt:
             print(
@@ -142,7 +144,7 @@ def _choose_runs(
         for run in running:
             if run.run_id not in report.left_running:
                 report.left_running.append(run.run_id)
-                owners = ", ".join(f"pid {f.pid}@{f.host}" for f in store.in_flight(run.run_id, read_progress=False))
+                owners = ", ".join(f"pid {f.pid}@{f.host}" for f in store.in_flight(run.run_id))
                 print(
                     f"{suite.name}: left to {owners or 'its process'}: {run.run_id}  {run.title} seed={run.config.seed}", file=out
                 )
@@ -252,12 +254,13 @@ def _print_summary(
 class _FreshEstimates:
     """A run's estimated wall time by run id, from a cost model re-read whenever the number of
     finished logs has changed (a run that just ended calibrates the next start); a run with a
-    snapshot is priced at the part after it."""
+    snapshot of this code is priced at the part after it."""
 
     def __init__(self, store: ResultStore, to_run: dict[str, SuiteRun]) -> None:
         self.store, self.to_run = store, to_run
         self._finished = -1
         self._model = CostModel()
+        self._code = code_version()
 
     def _fresh_model(self) -> CostModel:
         finished = sum(1 for _ in self.store.root.glob(f"*{FINISHED_SUFFIX}"))
@@ -272,8 +275,8 @@ class _FreshEstimates:
         return self._left(run_id, self._fresh_model().slowest_rate_seconds(self.to_run[run_id].config))
 
     def _left(self, run_id: str, whole: float | None) -> float | None:
-        """The part of a run's price after its snapshot, which the run resumes from."""
-        done = fraction_done(self.store.snapshot(run_id) or {})
+        """The part of a run's price after its snapshot, where the run resumes from it."""
+        done = self.store.snapshot_done(run_id, self._code)
         return None if whole is None else whole * (1.0 - (done or 0.0))
 
 

@@ -59,27 +59,25 @@ def partial_owner(partial: Path, run_id: str) -> tuple[int | None, str]:
     return (int(pid) if pid.isdigit() else None), host
 
 
-def _started_at(pid: int) -> float | None:
-    """When a process of this host started (epoch seconds, to about a second), or None where
-    /proc does not say."""
+def process_started(pid: int) -> int | None:
+    """When a process of this host started, in clock ticks since boot (the 22nd field of
+    /proc/<pid>/stat): with its pid it names one process; None where /proc does not say."""
     try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
-        boot = next(line for line in Path("/proc/stat").read_text().splitlines() if line.startswith("btime "))
-        return int(boot.split()[1]) + int(fields[19]) / os.sysconf("SC_CLK_TCK")
-    except (OSError, ValueError, IndexError, StopIteration):
+        return int(Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[19])
+    except (OSError, ValueError, IndexError):
         return None
 
 
-def owner_alive(pid: int | None, host: str, written_at: float | None = None) -> bool | None:
+def owner_alive(pid: int | None, host: str, started: int | None = None) -> bool | None:
     """Whether the process that owns a partial file is alive; None for another host's
-    process, which this host cannot see. With `written_at` (the file's mtime), a live process
-    that started after it is a newcomer with a reused pid (after a reboot), not the owner."""
+    process, which this host cannot see. With `started` (the owner's start, from its progress
+    file), a live process with that pid that started otherwise is a newcomer (a pid reused
+    after a reboot or a container's restart), not the owner."""
     if host not in ("", socket.gethostname()):
         return None
     if pid is None or not process_alive(pid):
         return False
-    started = _started_at(pid) if written_at is not None else None
-    return started is None or written_at is None or started <= written_at + 2.0  # btime has whole seconds
+    return started is None or process_started(pid) in (None, started)
 
 
 def remove_stale_partials(directory: Path, run_id: str) -> None:
@@ -89,15 +87,18 @@ def remove_stale_partials(directory: Path, run_id: str) -> None:
     for suffix in (PARTIAL_SUFFIX, PROGRESS_SUFFIX):
         for path in directory.glob(f"{run_id}.*{suffix}"):
             pid, host = partial_owner(path, run_id)
-            if pid is not None and owner_alive(pid, host, _mtime(path)) is False:
+            progress = read_progress(directory / f"{run_id}.{pid}@{host}{PROGRESS_SUFFIX}")
+            if pid is not None and owner_alive(pid, host, (progress or {}).get("owner_started")) is False:
                 path.unlink(missing_ok=True)
 
 
-def _mtime(path: Path) -> float | None:
+def read_progress(path: Path) -> dict[str, Any] | None:
+    """A progress file's content, or None where there is none that can be read."""
     try:
-        return path.stat().st_mtime
-    except OSError:
+        progress = json.loads(path.read_text())
+    except (OSError, ValueError):
         return None
+    return progress if isinstance(progress, dict) else None
 
 
 def is_complete_log(path: Path) -> bool:
@@ -167,6 +168,8 @@ class ProgressFile:
                 "last_evaluation": None,
             }
         )
+        # Beside the pid, so that a reader can tell this process from a later one with its pid.
+        self._state["owner_started"] = process_started(os.getpid())
         self._written_at = 0.0
         self._write()
 

@@ -22,6 +22,7 @@ from reachbench.runlog.files import (
     owner_alive,
     partial_owner,
     progress_path_for,
+    read_progress,
 )
 from reachbench.store.snapshot import SnapshotRefused, read_header, snapshot_path
 
@@ -94,13 +95,13 @@ class ResultStore:
         if log.exists():
             return "done" if is_complete_log(log) else "corrupt"
         # Before the failure record: a process may be retrying a run that failed.
-        if any(flight.alive for flight in self.in_flight(run_id, read_progress=False)):
+        if any(flight.alive for flight in self.in_flight(run_id)):
             return "running"
         if self.failure(run_id).exists():
             return "failed"
         return "missing"
 
-    def in_flight(self, run_id: str, read_progress: bool = True) -> list[InFlight]:
+    def in_flight(self, run_id: str) -> list[InFlight]:
         """The partial logs of a run whose process is alive, or may be (on another host).
         With a live owner on this host the run is `running` to `status`, and `run` leaves it
         to that process; another host's process cannot be checked from here (it may have
@@ -108,20 +109,11 @@ class ResultStore:
         found = []
         for partial in sorted(self.root.glob(f"{run_id}.*{PARTIAL_SUFFIX}")):
             pid, host = partial_owner(partial, run_id)
-            try:
-                written_at: float | None = partial.stat().st_mtime
-            except OSError:  # it ended (published or removed) meanwhile
-                continue
-            alive = owner_alive(pid, host, written_at)
+            progress = read_progress(progress_path_for(partial))
+            alive = owner_alive(pid, host, (progress or {}).get("owner_started"))
             if alive is False:
                 continue
-            progress = None
-            if read_progress:
-                try:
-                    progress = json.loads(progress_path_for(partial).read_text())
-                except (OSError, ValueError):
-                    progress = None
-            found.append(InFlight(pid, host, alive, progress if isinstance(progress, dict) else None))
+            found.append(InFlight(pid, host, alive, progress))
         return found
 
     def snapshot(self, run_id: str) -> dict[str, Any] | None:
@@ -135,6 +127,15 @@ class ResultStore:
             return read_header(path)
         except (OSError, SnapshotRefused):
             return None
+
+    def snapshot_done(self, run_id: str, code: str) -> float | None:
+        """The part of its budget the run's snapshot has done, where that snapshot was written
+        by `code` (`reachbench.store.snapshot.code_version`); None where it has none a run of
+        this code resumes from (another code version's is refused: the run starts over)."""
+        header = self.snapshot(run_id)
+        if header is None or header.get("code_version") != code:
+            return None
+        return fraction_done(header)
 
     def record_failure(self, run_id: str, label: str, config_json: str, error: str) -> Path:
         path = self.failure(run_id)
