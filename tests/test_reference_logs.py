@@ -90,7 +90,7 @@ def test_saved_logs_come_back_on_a_clone_of_main_alone_and_main_keeps_its_tree(r
 
     code, out, err = reference(monkeypatch, capsys, repo, "save", str(logs), "fig2: 1 run")
     assert code == 0, err
-    assert out.startswith("main records reference-logs at ") and out.endswith(": 1 logs\n")
+    assert out.startswith("main records reference-logs at ") and out.endswith(": 1 logs, 1 new\n")
     assert git(repo, "rev-parse", "HEAD^{tree}") == tree_before
     assert git(repo, "log", "-1", "--format=%s") == "reference-logs: fig2: 1 run"
 
@@ -116,12 +116,14 @@ def test_a_second_save_records_only_new_logs_and_an_unchanged_one_adds_no_merge(
     (logs / "aaaa.mcap").write_bytes(b"a")
     reference(monkeypatch, capsys, repo, "save", str(logs), "batch 1")
     (logs / "cccc.mcap").write_bytes(b"c")
-    reference(monkeypatch, capsys, repo, "save", str(logs), "batch 2")
+    (logs / "dddd.mcap").write_bytes(b"d")
+    code, out, _ = reference(monkeypatch, capsys, repo, "save", str(logs), "batch 2")
+    assert code == 0 and out.endswith(": 3 logs, 2 new\n")
     head = git(repo, "rev-parse", "HEAD")
     code, out, _ = reference(monkeypatch, capsys, repo, "save", str(logs), "batch 2 again")
     assert code == 0 and "already records" in out
     assert git(repo, "rev-parse", "HEAD") == head
-    assert sorted(git(repo, "ls-tree", "--name-only", "HEAD^2").split()) == [".gitignore", "aaaa.mcap", "cccc.mcap"]
+    assert sorted(git(repo, "ls-tree", "--name-only", "HEAD^2").split()) == [".gitignore", "aaaa.mcap", "cccc.mcap", "dddd.mcap"]
 
 
 @needs_git

@@ -106,6 +106,12 @@ def _count_logs(worktree: Path) -> int:
     return sum(1 for name in git(worktree, "ls-files", f"*{LOG_SUFFIX}").splitlines() if name)
 
 
+def _count_added_logs(worktree: Path) -> int:
+    """Logs staged in `worktree` that its branch did not hold yet."""
+    staged = git(worktree, "diff", "--cached", "--name-only", "--diff-filter=A", "--", f"*{LOG_SUFFIX}")
+    return sum(1 for name in staged.splitlines() if name)
+
+
 def _describe_head(worktree: Path) -> str:
     return git(worktree, "log", "-1", "--format=%h %s")
 
@@ -160,6 +166,8 @@ def save(repo: Path, logs: Path, message: str) -> str:
     if git(repo, "rev-parse", "--abbrev-ref", "HEAD") != "main":
         raise ReachbenchError("reference save: record the logs from a checkout of main")
     git(logs, "add", "-A", "--", ".", *NOT_SAVED)
+    # Counted before the commit, so the message can be checked against what it records.
+    added = _count_added_logs(logs)
     if not _git_ok(logs, "diff", "--cached", "--quiet"):
         git(logs, "commit", "--quiet", "-m", message)
     tip = git(repo, "rev-parse", BRANCH)
@@ -177,7 +185,7 @@ def save(repo: Path, logs: Path, message: str) -> str:
         f"{MERGE_PREFIX}{message}",
         BRANCH,
     )
-    return f"main records {BRANCH} at {tip[:7]}: {_count_logs(logs)} logs"
+    return f"main records {BRANCH} at {tip[:7]}: {_count_logs(logs)} logs, {added} new"
 
 
 # --------------------------------------------------------------------------- directories and archives
